@@ -1,0 +1,80 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb_ode: a thin wrapper over SUNDIALS CVODE that advances a small ODE by one period. */
+#ifndef TB_ODE_H
+#define TB_ODE_H
+
+#include <stddef.h>
+
+#include "tb/error.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/**
+ * Right-hand side dy/dt = f(t, y).
+ * @param t_s   time in seconds
+ * @param y     state, n values (read only)
+ * @param ydot  derivative, n values (written)
+ * @param user  the cfg.user pointer
+ * @return 0 on success, > 0 for a recoverable error (the solver retries with a smaller
+ *         step), < 0 to stop the integration (tb_ode_advance returns TB_ESOLVER).
+ */
+typedef int (*tb_ode_rhs_fn)(double t_s, const double *y, double *ydot, void *user);
+
+enum tb_ode_method {
+  TB_ODE_BDF,  /**< stiff problems: BDF with Newton iteration and a dense linear solver */
+  TB_ODE_ADAMS /**< non-stiff problems: Adams-Moulton with fixed-point iteration */
+};
+
+struct tb_ode_cfg {
+  size_t n;                  /**< number of states, 1..TB_ODE_MAX_STATES */
+  tb_ode_rhs_fn rhs;         /**< right-hand side, not NULL */
+  void *user;                /**< passed to rhs */
+  enum tb_ode_method method; /**< integration method */
+  double rtol;               /**< relative tolerance, > 0 (1e-8 is a good default) */
+  double atol;               /**< absolute tolerance for every state, > 0 */
+  double max_step_s;         /**< largest internal step, 0 for no limit */
+  long max_steps;            /**< internal steps allowed per tb_ode_advance, 0 for 10000 */
+};
+
+#define TB_ODE_MAX_STATES 64
+
+typedef struct tb_ode tb_ode;
+
+/**
+ * Create an integrator at (t0_s, y0). Allocates (SUNDIALS memory); not cycle-safe.
+ * The process shares one SUNContext among all integrators; it is created with the
+ * first and freed with the last. Not thread-safe against concurrent create/destroy.
+ * @return TB_OK, TB_EINVAL (bad cfg), TB_ENOMEM or TB_ESOLVER.
+ */
+TB_MUST_CHECK int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s,
+                                const double *y0);
+
+/**
+ * Integrate to exactly t_out_s (never past it: the solver's stop time is set there) and
+ * copy the state into y (n values). Does not allocate; cycle-safe.
+ * @return TB_OK, TB_EINVAL (t_out_s before the current time, NULL y) or TB_ESOLVER.
+ */
+TB_MUST_CHECK int tb_ode_advance(tb_ode *ode, double t_out_s, double *y);
+
+/**
+ * Restart the integration from (t0_s, y0), e.g. after a discontinuity in the inputs or
+ * a state jump. Does not allocate; cycle-safe.
+ * @return TB_OK, TB_EINVAL or TB_ESOLVER.
+ */
+TB_MUST_CHECK int tb_ode_reset(tb_ode *ode, double t0_s, const double *y0);
+
+/** Current time of the integrator in seconds. Cycle-safe. */
+double tb_ode_time(const tb_ode *ode);
+
+/** Internal steps taken since creation (for diagnostics). Cycle-safe. */
+long tb_ode_steps(const tb_ode *ode);
+
+/** Free an integrator and clear *ode; NULL and *ode == NULL are accepted. */
+void tb_ode_destroy(tb_ode **ode);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
