@@ -1,0 +1,108 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* Topic names, types and QoS of trackbench (docs/topics.md is the same table in prose). */
+#include "tb/topics.h"
+
+struct topic_row {
+  const char *name;
+  const dds_topic_descriptor_t *desc;
+};
+
+static const struct topic_row topics[TB_TOPIC_COUNT] = {
+    [TB_TOPIC_VEHICLE_PARAMS] = {"tb_vehicle_params", &tb_VehicleParams_desc},
+    [TB_TOPIC_SLOPE_PROFILE] = {"tb_slope_profile", &tb_SlopeProfile_desc},
+    [TB_TOPIC_RUN_CONTROL] = {"tb_run_control", &tb_RunControl_desc},
+    [TB_TOPIC_STATION_SAMPLES] = {"tb_station_samples", &tb_StationSampleBatch_desc},
+    [TB_TOPIC_STATION_STATUS] = {"tb_station_status", &tb_StationStatus_desc},
+};
+
+const char *tb_topic_name(enum tb_topic topic)
+{
+  return (unsigned)topic < TB_TOPIC_COUNT ? topics[topic].name : NULL;
+}
+
+const dds_topic_descriptor_t *tb_topic_descriptor(enum tb_topic topic)
+{
+  return (unsigned)topic < TB_TOPIC_COUNT ? topics[topic].desc : NULL;
+}
+
+dds_qos_t *tb_topic_qos(enum tb_topic topic)
+{
+  if ((unsigned)topic >= TB_TOPIC_COUNT)
+    return NULL;
+  dds_qos_t *qos = dds_create_qos();
+  if (!qos)
+    return NULL;
+  /* XCDR1 only: every type is @final, so other vendors' DDS can read every topic. */
+  dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos, 1, &xcdr1);
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_destination_order(qos, DDS_DESTINATIONORDER_BY_SOURCE_TIMESTAMP);
+  switch (topic) {
+  case TB_TOPIC_VEHICLE_PARAMS:
+  case TB_TOPIC_SLOPE_PROFILE:
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    break;
+  case TB_TOPIC_RUN_CONTROL:
+    /* The master's liveliness is how a running station notices that the master is gone. */
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
+    break;
+  case TB_TOPIC_STATION_SAMPLES:
+    /* Every sample is kept: the writer holds the last TB_SAMPLE_HISTORY_S seconds of
+     * batches for late or restarting recorders, and blocks rather than drop. */
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, TB_SAMPLE_HISTORY_S * TB_SAMPLE_BATCHES_PER_S);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
+    break;
+  case TB_TOPIC_STATION_STATUS:
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_deadline(qos, TB_STATUS_DEADLINE_NS);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
+    break;
+  case TB_TOPIC_COUNT: break;
+  }
+  return qos;
+}
+
+dds_entity_t tb_topic_create(dds_entity_t participant, enum tb_topic topic)
+{
+  if ((unsigned)topic >= TB_TOPIC_COUNT)
+    return DDS_RETCODE_BAD_PARAMETER;
+  dds_qos_t *qos = tb_topic_qos(topic);
+  if (!qos)
+    return DDS_RETCODE_OUT_OF_RESOURCES;
+  dds_entity_t t = dds_create_topic(participant, topics[topic].desc, topics[topic].name, qos, NULL);
+  dds_delete_qos(qos);
+  return t;
+}
+
+static dds_qos_t *partition_qos(const char *partition)
+{
+  dds_qos_t *qos = dds_create_qos();
+  if (qos)
+    dds_qset_partition1(qos, partition ? partition : TB_DEFAULT_PARTITION);
+  return qos;
+}
+
+dds_entity_t tb_topic_publisher(dds_entity_t participant, const char *partition)
+{
+  dds_qos_t *qos = partition_qos(partition);
+  if (!qos)
+    return DDS_RETCODE_OUT_OF_RESOURCES;
+  dds_entity_t pub = dds_create_publisher(participant, qos, NULL);
+  dds_delete_qos(qos);
+  return pub;
+}
+
+dds_entity_t tb_topic_subscriber(dds_entity_t participant, const char *partition)
+{
+  dds_qos_t *qos = partition_qos(partition);
+  if (!qos)
+    return DDS_RETCODE_OUT_OF_RESOURCES;
+  dds_entity_t sub = dds_create_subscriber(participant, qos, NULL);
+  dds_delete_qos(qos);
+  return sub;
+}
