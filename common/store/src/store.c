@@ -1,0 +1,554 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* The recorder's SQLite database: schema, prepared inserts, resume points, CSV export. */
+#include "tb/store.h"
+
+#include <inttypes.h>
+#include <sqlite3.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The sample columns, in one place for the schema, the insert and the export. */
+#define SAMPLE_COLUMNS(X)                                                                          \
+  X(t_mono_ns, INTEGER)                                                                            \
+  X(t_real_ns, INTEGER)                                                                            \
+  X(torque_meas_nm, REAL)                                                                          \
+  X(speed_meas_rad_s, REAL)                                                                        \
+  X(target_speed_rad_s, REAL)                                                                      \
+  X(target_accel_rad_s2, REAL)                                                                     \
+  X(torque_cmd_nm, REAL)                                                                           \
+  X(dob_estimate_nm, REAL)                                                                         \
+  X(distance_m, REAL)                                                                              \
+  X(grade_rad, REAL)                                                                               \
+  X(inclination_rad, REAL)                                                                         \
+  X(road_torque_nm, REAL)                                                                          \
+  X(cycle_time_ns, INTEGER)                                                                        \
+  X(wakeup_latency_ns, INTEGER)
+
+#define COL_DECL(name, type)  ", " #name " " #type
+#define COL_NAME(name, type)  ", " #name
+#define COL_PARAM(name, type) ",?"
+
+static const char schema[] =
+    "CREATE TABLE IF NOT EXISTS runs("
+    " run_id TEXT PRIMARY KEY, scenario TEXT, vehicle_id TEXT, profile_id TEXT,"
+    " params_json TEXT, profile_json TEXT, calibration_id TEXT, software_version TEXT,"
+    " started_realtime_ns INTEGER, ended_realtime_ns INTEGER, end_command TEXT);"
+    "CREATE TABLE IF NOT EXISTS samples(run_id TEXT NOT NULL, side INTEGER NOT NULL,"
+    " seq INTEGER NOT NULL" SAMPLE_COLUMNS(
+        COL_DECL) ", PRIMARY KEY(run_id, side, seq))"
+                  " WITHOUT ROWID;"
+                  "CREATE TABLE IF NOT EXISTS status(rx_realtime_ns INTEGER, side INTEGER, state "
+                  "INTEGER,"
+                  " mode INTEGER, run_id TEXT, command_seq INTEGER, message TEXT, control_rate_hz "
+                  "REAL,"
+                  " cycles INTEGER, overruns INTEGER, wakeup_latency_p99_ns INTEGER,"
+                  " wakeup_latency_max_ns INTEGER, cycle_time_max_ns INTEGER, samples_published "
+                  "INTEGER,"
+                  " ring_overflows INTEGER, can_rx_frames INTEGER, can_tx_frames INTEGER,"
+                  " can_errors INTEGER, can_drops INTEGER, can_bus_load REAL, can_bus_off INTEGER);"
+                  "CREATE TABLE IF NOT EXISTS alarms(run_id TEXT, side INTEGER, code INTEGER,"
+                  " severity INTEGER, t_real_ns INTEGER, text TEXT, UNIQUE(side, code, t_real_ns));"
+                  "CREATE TABLE IF NOT EXISTS vehicle_params(rx_realtime_ns INTEGER, vehicle_id "
+                  "TEXT,"
+                  " params_json TEXT);"
+                  "CREATE TABLE IF NOT EXISTS slope_profiles(rx_realtime_ns INTEGER, profile_id "
+                  "TEXT,"
+                  " segments_json TEXT);"
+                  "CREATE TABLE IF NOT EXISTS run_control(rx_realtime_ns INTEGER, run_id TEXT,"
+                  " scenario TEXT, command_seq INTEGER, command INTEGER, vehicle_id TEXT, "
+                  "profile_id TEXT,"
+                  " left_mode INTEGER, left_torque_setpoint_nm REAL, left_inertia_setpoint_kgm2 "
+                  "REAL,"
+                  " right_mode INTEGER, right_torque_setpoint_nm REAL, right_inertia_setpoint_kgm2 "
+                  "REAL,"
+                  " issued_realtime_ns INTEGER, UNIQUE(run_id, command_seq));"
+                  "CREATE TABLE IF NOT EXISTS gaps(run_id TEXT, side INTEGER, from_seq INTEGER,"
+                  " to_seq INTEGER, rx_realtime_ns INTEGER);";
+
+enum stmt_id {
+  ST_SAMPLE,
+  ST_STATUS,
+  ST_ALARM,
+  ST_VEHICLE,
+  ST_PROFILE,
+  ST_RUN_CONTROL,
+  ST_RUN_START,
+  ST_RUN_END,
+  ST_GAP,
+  ST_RESUME,
+  ST_COUNT_SIDE,
+  ST_COUNT_ALL,
+  ST_N
+};
+
+static const char *const stmt_sql[ST_N] = {
+    [ST_SAMPLE] = "INSERT OR IGNORE INTO samples(run_id, side, seq" SAMPLE_COLUMNS(
+        COL_NAME) ") VALUES(?,?,?" SAMPLE_COLUMNS(COL_PARAM) ")",
+    [ST_STATUS] = "INSERT INTO status VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+    [ST_ALARM] = "INSERT OR IGNORE INTO alarms VALUES(?,?,?,?,?,?)",
+    [ST_VEHICLE] = "INSERT INTO vehicle_params VALUES(?,?,?)",
+    [ST_PROFILE] = "INSERT INTO slope_profiles VALUES(?,?,?)",
+    [ST_RUN_CONTROL] = "INSERT OR IGNORE INTO run_control VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+    [ST_RUN_START] =
+        "INSERT OR IGNORE INTO runs(run_id, scenario, vehicle_id, profile_id, params_json,"
+        " profile_json, calibration_id, software_version, started_realtime_ns)"
+        " VALUES(?1, ?2, ?3, ?4,"
+        " (SELECT params_json FROM vehicle_params WHERE vehicle_id = ?3 ORDER BY rowid DESC"
+        "  LIMIT 1),"
+        " (SELECT segments_json FROM slope_profiles WHERE profile_id = ?4 ORDER BY rowid DESC"
+        "  LIMIT 1),"
+        " (SELECT json_extract(params_json, '$.calibration_id') FROM vehicle_params"
+        "  WHERE vehicle_id = ?3 ORDER BY rowid DESC LIMIT 1),"
+        " ?5, ?6)",
+    [ST_RUN_END] = "UPDATE runs SET ended_realtime_ns = ?2, end_command = ?3 WHERE run_id = ?1"
+                   " AND ended_realtime_ns IS NULL",
+    [ST_GAP] = "INSERT INTO gaps VALUES(?,?,?,?,?)",
+    [ST_RESUME] = "SELECT max(seq) FROM samples WHERE run_id = ? AND side = ?",
+    [ST_COUNT_SIDE] = "SELECT count(*) FROM samples WHERE run_id = ? AND side = ?",
+    [ST_COUNT_ALL] = "SELECT count(*) FROM samples WHERE run_id = ?",
+};
+
+struct tb_store {
+  sqlite3 *db;
+  sqlite3_stmt *st[ST_N];
+  bool in_txn;
+};
+
+static void set_err(char *err, size_t len, const char *fmt, ...)
+{
+  if (!err || len == 0)
+    return;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, len, fmt, ap);
+  va_end(ap);
+}
+
+int tb_store_open(tb_store **out, const char *path, char *err, size_t err_len)
+{
+  if (!out || !path) {
+    set_err(err, err_len, "no database path");
+    return TB_EINVAL;
+  }
+  int ret = TB_ENOMEM;
+  tb_store *s = calloc(1, sizeof(*s));
+  if (!s)
+    goto err_alloc;
+  ret = TB_EIO;
+  if (sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) !=
+      SQLITE_OK) {
+    set_err(err, err_len, "%s: %s", path, s->db ? sqlite3_errmsg(s->db) : "cannot open");
+    goto err_open;
+  }
+  sqlite3_busy_timeout(s->db, 5000);
+  char *msg = NULL;
+  if (sqlite3_exec(s->db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;", NULL, NULL,
+                   &msg) != SQLITE_OK ||
+      sqlite3_exec(s->db, schema, NULL, NULL, &msg) != SQLITE_OK) {
+    set_err(err, err_len, "%s: %s", path, msg ? msg : sqlite3_errmsg(s->db));
+    sqlite3_free(msg);
+    goto err_schema;
+  }
+  for (int i = 0; i < ST_N; i++) {
+    if (sqlite3_prepare_v3(s->db, stmt_sql[i], -1, SQLITE_PREPARE_PERSISTENT, &s->st[i], NULL) !=
+        SQLITE_OK) {
+      set_err(err, err_len, "%s: preparing statement %d: %s", path, i, sqlite3_errmsg(s->db));
+      goto err_schema;
+    }
+  }
+  *out = s;
+  return TB_OK;
+
+err_schema:
+  for (int i = 0; i < ST_N; i++)
+    sqlite3_finalize(s->st[i]);
+err_open:
+  sqlite3_close(s->db);
+  free(s);
+err_alloc:
+  return ret;
+}
+
+void tb_store_close(tb_store **s)
+{
+  if (!s || !*s)
+    return;
+  if ((*s)->in_txn && tb_store_commit(*s) != TB_OK)
+    sqlite3_exec((*s)->db, "ROLLBACK", NULL, NULL, NULL);
+  for (int i = 0; i < ST_N; i++)
+    sqlite3_finalize((*s)->st[i]);
+  sqlite3_close((*s)->db);
+  free(*s);
+  *s = NULL;
+}
+
+int tb_store_begin(tb_store *s)
+{
+  if (!s || s->in_txn)
+    return TB_ESTATE;
+  if (sqlite3_exec(s->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK)
+    return TB_EIO;
+  s->in_txn = true;
+  return TB_OK;
+}
+
+int tb_store_commit(tb_store *s)
+{
+  if (!s || !s->in_txn)
+    return TB_ESTATE;
+  if (sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK)
+    return TB_EIO;
+  s->in_txn = false;
+  return TB_OK;
+}
+
+/* Run a prepared statement to completion and reset it. */
+static int run(sqlite3_stmt *st)
+{
+  int rc = sqlite3_step(st);
+  sqlite3_reset(st);
+  sqlite3_clear_bindings(st);
+  return rc == SQLITE_DONE || rc == SQLITE_ROW ? TB_OK : TB_EIO;
+}
+
+static void bind_text(sqlite3_stmt *st, int i, const char *text)
+{
+  sqlite3_bind_text(st, i, text, -1, SQLITE_TRANSIENT);
+}
+
+int tb_store_add_samples(tb_store *s, const tb_StationSampleBatch *b, unsigned *inserted)
+{
+  if (!s || !b)
+    return TB_EINVAL;
+  unsigned n_new = 0;
+  sqlite3_stmt *st = s->st[ST_SAMPLE];
+  for (uint32_t i = 0; i < b->samples._length; i++) {
+    const tb_StationSample *x = &b->samples._buffer[i];
+    int k = 1;
+    bind_text(st, k++, b->run_id);
+    sqlite3_bind_int(st, k++, (int)b->side);
+    sqlite3_bind_int64(st, k++, (sqlite3_int64)x->seq);
+#define BIND_COL_INTEGER(name) sqlite3_bind_int64(st, k++, (sqlite3_int64)x->name)
+#define BIND_COL_REAL(name)    sqlite3_bind_double(st, k++, x->name)
+#define BIND_COL(name, type)   BIND_COL_##type(name);
+    SAMPLE_COLUMNS(BIND_COL)
+    if (run(st) != TB_OK)
+      return TB_EIO;
+    n_new += (unsigned)sqlite3_changes(s->db);
+  }
+  if (inserted)
+    *inserted = n_new;
+  return TB_OK;
+}
+
+int tb_store_add_status(tb_store *s, const tb_StationStatus *x, int64_t rx_realtime_ns)
+{
+  if (!s || !x)
+    return TB_EINVAL;
+  sqlite3_stmt *st = s->st[ST_STATUS];
+  int k = 1;
+  sqlite3_bind_int64(st, k++, rx_realtime_ns);
+  sqlite3_bind_int(st, k++, (int)x->side);
+  sqlite3_bind_int(st, k++, (int)x->state);
+  sqlite3_bind_int(st, k++, (int)x->mode);
+  bind_text(st, k++, x->run_id);
+  sqlite3_bind_int64(st, k++, x->command_seq);
+  bind_text(st, k++, x->message);
+  sqlite3_bind_double(st, k++, x->control_rate_hz);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->cycles);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->overruns);
+  sqlite3_bind_int64(st, k++, x->wakeup_latency_p99_ns);
+  sqlite3_bind_int64(st, k++, x->wakeup_latency_max_ns);
+  sqlite3_bind_int64(st, k++, x->cycle_time_max_ns);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->samples_published);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->ring_overflows);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->can_rx_frames);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->can_tx_frames);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->can_errors);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->can_drops);
+  sqlite3_bind_double(st, k++, x->can_bus_load);
+  sqlite3_bind_int(st, k++, x->can_bus_off ? 1 : 0);
+  if (run(st) != TB_OK)
+    return TB_EIO;
+  for (uint32_t i = 0; i < x->alarms._length; i++) {
+    const tb_Alarm *a = &x->alarms._buffer[i];
+    sqlite3_stmt *sa = s->st[ST_ALARM];
+    bind_text(sa, 1, x->run_id);
+    sqlite3_bind_int(sa, 2, (int)x->side);
+    sqlite3_bind_int(sa, 3, (int)a->code);
+    sqlite3_bind_int(sa, 4, (int)a->severity);
+    sqlite3_bind_int64(sa, 5, a->t_real_ns);
+    bind_text(sa, 6, a->text);
+    if (run(sa) != TB_OK)
+      return TB_EIO;
+  }
+  return TB_OK;
+}
+
+/* JSON text of the parameters, built by SQLite's json_object so that quoting is right. */
+static char *vehicle_json(sqlite3 *db, const tb_VehicleParams *v)
+{
+  static const char sql[] =
+      "SELECT json_object('vehicle_id', ?1, 'mass_kg', ?2, 'sprocket_radius_m', ?3,"
+      " 'equivalent_inertia_kgm2', ?4, 'slip_ratio', ?5, 'left_share', ?6,"
+      " 'road_load_model', ?7, 'rolling_resistance_coeff', ?8, 'drag_coefficient', ?9,"
+      " 'frontal_area_m2', ?10, 'air_density_kg_m3', ?11, 'coastdown_a_n', ?12,"
+      " 'coastdown_b_n_per_m_s', ?13, 'coastdown_c_n_per_m2_s2', ?14, 'gravity_m_s2', ?15,"
+      " 'contact_length_m', ?16, 'centroid_height_m', ?17, 'centroid_offset_m', ?18,"
+      " 'calibration_id', ?19)";
+  sqlite3_stmt *st = NULL;
+  char *json = NULL;
+  if (sqlite3_prepare_v2(db, sql, -1, &st, NULL) != SQLITE_OK)
+    return NULL;
+  const double d[] = {v->mass_kg,
+                      v->sprocket_radius_m,
+                      v->equivalent_inertia_kgm2,
+                      v->slip_ratio,
+                      v->left_share,
+                      (double)v->road_load_model,
+                      v->rolling_resistance_coeff,
+                      v->drag_coefficient,
+                      v->frontal_area_m2,
+                      v->air_density_kg_m3,
+                      v->coastdown_a_n,
+                      v->coastdown_b_n_per_m_s,
+                      v->coastdown_c_n_per_m2_s2,
+                      v->gravity_m_s2,
+                      v->contact_length_m,
+                      v->centroid_height_m,
+                      v->centroid_offset_m};
+  bind_text(st, 1, v->vehicle_id);
+  for (int i = 0; i < (int)(sizeof d / sizeof d[0]); i++)
+    sqlite3_bind_double(st, i + 2, d[i]);
+  bind_text(st, 19, v->calibration_id);
+  if (sqlite3_step(st) == SQLITE_ROW)
+    json = strdup((const char *)sqlite3_column_text(st, 0));
+  sqlite3_finalize(st);
+  return json;
+}
+
+int tb_store_add_vehicle(tb_store *s, const tb_VehicleParams *v, int64_t rx_realtime_ns)
+{
+  if (!s || !v)
+    return TB_EINVAL;
+  char *json = vehicle_json(s->db, v);
+  if (!json)
+    return TB_EIO;
+  sqlite3_stmt *st = s->st[ST_VEHICLE];
+  sqlite3_bind_int64(st, 1, rx_realtime_ns);
+  bind_text(st, 2, v->vehicle_id);
+  bind_text(st, 3, json);
+  int ret = run(st);
+  free(json);
+  return ret;
+}
+
+int tb_store_add_profile(tb_store *s, const tb_SlopeProfile *p, int64_t rx_realtime_ns)
+{
+  if (!s || !p)
+    return TB_EINVAL;
+  /* [[length_m, grade_rad], ...] with full double precision. */
+  size_t cap = 32 + (size_t)p->segments._length * 56;
+  char *json = malloc(cap);
+  if (!json)
+    return TB_ENOMEM;
+  size_t len = 0;
+  json[len++] = '[';
+  for (uint32_t i = 0; i < p->segments._length; i++)
+    len += (size_t)snprintf(json + len, cap - len, "%s[%.17g,%.17g]", i ? "," : "",
+                            p->segments._buffer[i].length_m, p->segments._buffer[i].grade_rad);
+  snprintf(json + len, cap - len, "]");
+  sqlite3_stmt *st = s->st[ST_PROFILE];
+  sqlite3_bind_int64(st, 1, rx_realtime_ns);
+  bind_text(st, 2, p->profile_id);
+  bind_text(st, 3, json);
+  int ret = run(st);
+  free(json);
+  return ret;
+}
+
+static const char *command_name(tb_RunCommand c)
+{
+  switch (c) {
+  case tb_CMD_IDLE: return "idle";
+  case tb_CMD_CONFIGURE: return "configure";
+  case tb_CMD_START: return "start";
+  case tb_CMD_STOP: return "stop";
+  case tb_CMD_ESTOP: return "estop";
+  case tb_CMD_RESET: return "reset";
+  }
+  return "unknown";
+}
+
+int tb_store_add_run_control(tb_store *s, const tb_RunControl *rc, int64_t rx_realtime_ns)
+{
+  if (!s || !rc)
+    return TB_EINVAL;
+  sqlite3_stmt *st = s->st[ST_RUN_CONTROL];
+  int k = 1;
+  sqlite3_bind_int64(st, k++, rx_realtime_ns);
+  bind_text(st, k++, rc->run_id);
+  bind_text(st, k++, rc->scenario);
+  sqlite3_bind_int64(st, k++, rc->command_seq);
+  sqlite3_bind_int(st, k++, (int)rc->command);
+  bind_text(st, k++, rc->vehicle_id);
+  bind_text(st, k++, rc->profile_id);
+  for (int side = 0; side < 2; side++) {
+    sqlite3_bind_int(st, k++, (int)rc->side[side].mode);
+    sqlite3_bind_double(st, k++, rc->side[side].torque_setpoint_nm);
+    sqlite3_bind_double(st, k++, rc->side[side].inertia_setpoint_kgm2);
+  }
+  sqlite3_bind_int64(st, k++, rc->issued_realtime_ns);
+  if (run(st) != TB_OK)
+    return TB_EIO;
+  if (rc->command == tb_CMD_START) {
+    sqlite3_stmt *rs = s->st[ST_RUN_START];
+    bind_text(rs, 1, rc->run_id);
+    bind_text(rs, 2, rc->scenario);
+    bind_text(rs, 3, rc->vehicle_id);
+    bind_text(rs, 4, rc->profile_id);
+    bind_text(rs, 5, TB_SOFTWARE_VERSION);
+    sqlite3_bind_int64(rs, 6, rc->issued_realtime_ns);
+    return run(rs);
+  }
+  if (rc->command == tb_CMD_STOP || rc->command == tb_CMD_ESTOP) {
+    sqlite3_stmt *re = s->st[ST_RUN_END];
+    bind_text(re, 1, rc->run_id);
+    sqlite3_bind_int64(re, 2, rc->issued_realtime_ns);
+    bind_text(re, 3, command_name(rc->command));
+    return run(re);
+  }
+  return TB_OK;
+}
+
+int tb_store_add_gap(tb_store *s, const char *run_id, tb_Side side, uint64_t from_seq,
+                     uint64_t to_seq, int64_t rx_realtime_ns)
+{
+  if (!s || !run_id || to_seq < from_seq)
+    return TB_EINVAL;
+  sqlite3_stmt *st = s->st[ST_GAP];
+  bind_text(st, 1, run_id);
+  sqlite3_bind_int(st, 2, (int)side);
+  sqlite3_bind_int64(st, 3, (sqlite3_int64)from_seq);
+  sqlite3_bind_int64(st, 4, (sqlite3_int64)to_seq);
+  sqlite3_bind_int64(st, 5, rx_realtime_ns);
+  return run(st);
+}
+
+int tb_store_resume_point(tb_store *s, const char *run_id, tb_Side side, bool *found,
+                          uint64_t *next_seq)
+{
+  if (!s || !run_id || !found || !next_seq)
+    return TB_EINVAL;
+  sqlite3_stmt *st = s->st[ST_RESUME];
+  bind_text(st, 1, run_id);
+  sqlite3_bind_int(st, 2, (int)side);
+  int ret = TB_EIO;
+  if (sqlite3_step(st) == SQLITE_ROW) {
+    *found = sqlite3_column_type(st, 0) != SQLITE_NULL;
+    *next_seq = *found ? (uint64_t)sqlite3_column_int64(st, 0) + 1 : 0;
+    ret = TB_OK;
+  }
+  sqlite3_reset(st);
+  sqlite3_clear_bindings(st);
+  return ret;
+}
+
+int tb_store_count_samples(tb_store *s, const char *run_id, int side, uint64_t *count)
+{
+  if (!s || !run_id || !count)
+    return TB_EINVAL;
+  sqlite3_stmt *st = s->st[side < 0 ? ST_COUNT_ALL : ST_COUNT_SIDE];
+  bind_text(st, 1, run_id);
+  if (side >= 0)
+    sqlite3_bind_int(st, 2, side);
+  int ret = TB_EIO;
+  if (sqlite3_step(st) == SQLITE_ROW) {
+    *count = (uint64_t)sqlite3_column_int64(st, 0);
+    ret = TB_OK;
+  }
+  sqlite3_reset(st);
+  sqlite3_clear_bindings(st);
+  return ret;
+}
+
+/* CSV field: numbers as stored (REAL with 17 digits), text quoted when needed. */
+static void csv_field(FILE *out, sqlite3_stmt *st, int col)
+{
+  switch (sqlite3_column_type(st, col)) {
+  case SQLITE_INTEGER: fprintf(out, "%lld", (long long)sqlite3_column_int64(st, col)); break;
+  case SQLITE_FLOAT: fprintf(out, "%.17g", sqlite3_column_double(st, col)); break;
+  case SQLITE_NULL: break;
+  default: {
+    const char *t = (const char *)sqlite3_column_text(st, col);
+    if (strpbrk(t, ",\"\n")) {
+      fputc('"', out);
+      for (; *t; t++) {
+        if (*t == '"')
+          fputc('"', out);
+        fputc(*t, out);
+      }
+      fputc('"', out);
+    } else {
+      fputs(t, out);
+    }
+  }
+  }
+}
+
+int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int side, FILE *out,
+                        char *err, size_t err_len)
+{
+  static const struct {
+    const char *name, *order;
+    bool has_side;
+  } tables[] = {
+      {"samples", "side, seq", true},        {"status", "rx_realtime_ns", true},
+      {"alarms", "t_real_ns", true},         {"gaps", "side, from_seq", true},
+      {"run_control", "command_seq", false}, {"runs", "started_realtime_ns", false},
+  };
+  if (!s || !table || !out)
+    return TB_EINVAL;
+  int t = -1;
+  for (int i = 0; i < (int)(sizeof tables / sizeof tables[0]); i++)
+    if (strcmp(tables[i].name, table) == 0)
+      t = i;
+  if (t < 0) {
+    set_err(err, err_len,
+            "unknown table '%s' (allowed: samples, status, alarms, gaps, run_control, runs)",
+            table);
+    return TB_EINVAL;
+  }
+  char sql[256];
+  snprintf(sql, sizeof sql, "SELECT * FROM %s WHERE (?1 IS NULL OR run_id = ?1)%s ORDER BY %s",
+           tables[t].name, tables[t].has_side ? " AND (?2 < 0 OR side = ?2)" : "", tables[t].order);
+  sqlite3_stmt *st = NULL;
+  if (sqlite3_prepare_v2(s->db, sql, -1, &st, NULL) != SQLITE_OK) {
+    set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
+    return TB_EIO;
+  }
+  if (run_id)
+    bind_text(st, 1, run_id);
+  if (tables[t].has_side)
+    sqlite3_bind_int(st, 2, side);
+  int ncol = sqlite3_column_count(st);
+  for (int c = 0; c < ncol; c++)
+    fprintf(out, "%s%s", c ? "," : "", sqlite3_column_name(st, c));
+  fputc('\n', out);
+  int rc;
+  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    for (int c = 0; c < ncol; c++) {
+      if (c)
+        fputc(',', out);
+      csv_field(out, st, c);
+    }
+    fputc('\n', out);
+  }
+  sqlite3_finalize(st);
+  if (rc != SQLITE_DONE) {
+    set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
+    return TB_EIO;
+  }
+  return ferror(out) ? TB_EIO : TB_OK;
+}
