@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: Apache-2.0
+# tb-recorder: every DDS sample into SQLite; CSV export.
+tb_add_program(tb-recorder SOURCES main.c DEPS tb_store tb_topics Threads::Threads)

@@ -1,0 +1,422 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-recorder: stores every DDS sample of a bench in SQLite; exports runs as CSV. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <dds/dds.h>
+
+#include "tb/store.h"
+#include "tb/topics.h"
+
+#define TAKE_MAX 64
+
+struct options {
+  const char *db_path;
+  const char *partition;
+  dds_domainid_t domain;
+  int commit_ms;
+  double duration_s;
+  int quiet;
+};
+
+struct side_track {
+  char run_id[sizeof(((tb_StationSampleBatch *)0)->run_id)];
+  struct tb_seq_tracker seq;
+  uint64_t stored;
+};
+
+struct recorder {
+  const struct options *opt;
+  tb_store *store;
+  dds_entity_t participant, guard, waitset;
+  dds_entity_t readers[TB_TOPIC_COUNT];
+  struct side_track side[2];
+  uint64_t rows_since_commit;
+  int signo;
+};
+
+static void usage(FILE *out)
+{
+  fprintf(out,
+          "Usage: tb-recorder [OPTIONS]\n"
+          "       tb-recorder export --db FILE --table TABLE [--run ID] [--side left|right]\n"
+          "                          [--out FILE]\n"
+          "\n"
+          "Subscribes to every trackbench topic and stores every sample in an SQLite\n"
+          "database (WAL journal, one transaction per commit interval). Detects sequence\n"
+          "gaps per station and reports them; the expected count is zero. A restarted\n"
+          "recorder catches up from the stations' 10 s durable history without duplicates.\n"
+          "\n"
+          "Options:\n"
+          "  --db FILE          database file (default trackbench.db)\n"
+          "  --domain N         DDS domain id (default 0)\n"
+          "  --partition NAME   DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --commit-ms MS     commit interval, 1..10000 ms (default 100)\n"
+          "  --duration-s S     stop after S seconds (default: run until SIGINT/SIGTERM)\n"
+          "  --quiet            no progress lines\n"
+          "  --help             this text\n"
+          "\n"
+          "export: writes one table as CSV: samples, status, alarms, gaps, run_control, runs.\n"
+          "\n"
+          "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
+          "Exit status: 0 after --duration-s, 1 on errors, 2 on bad usage, 128+signal when\n"
+          "stopped by a signal (everything received is committed first).\n");
+}
+
+static int64_t realtime_ns(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static int64_t mono_ns(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static int parse_side(const char *s, int *side)
+{
+  if (strcmp(s, "left") == 0)
+    *side = tb_SIDE_LEFT;
+  else if (strcmp(s, "right") == 0)
+    *side = tb_SIDE_RIGHT;
+  else
+    return -1;
+  return 0;
+}
+
+static int cmd_export(int argc, char **argv)
+{
+  static const struct option longopts[] = {{"db", required_argument, NULL, 'd'},
+                                           {"table", required_argument, NULL, 't'},
+                                           {"run", required_argument, NULL, 'r'},
+                                           {"side", required_argument, NULL, 's'},
+                                           {"out", required_argument, NULL, 'o'},
+                                           {"help", no_argument, NULL, 'h'},
+                                           {NULL, 0, NULL, 0}};
+  const char *db = "trackbench.db", *table = NULL, *run = NULL, *out_path = NULL;
+  int side = -1, c;
+  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'd': db = optarg; break;
+    case 't': table = optarg; break;
+    case 'r': run = optarg; break;
+    case 's':
+      if (parse_side(optarg, &side) != 0) {
+        fprintf(stderr, "tb-recorder: --side: '%s' is not left or right\n", optarg);
+        return 2;
+      }
+      break;
+    case 'o': out_path = optarg; break;
+    case 'h': usage(stdout); return 0;
+    default: usage(stderr); return 2;
+    }
+  }
+  if (!table) {
+    fprintf(stderr, "tb-recorder export: --table is required\n");
+    return 2;
+  }
+  char err[512] = "";
+  tb_store *store = NULL;
+  if (tb_store_open(&store, db, err, sizeof err) != TB_OK) {
+    fprintf(stderr, "tb-recorder: %s\n", err);
+    return 1;
+  }
+  FILE *out = out_path ? fopen(out_path, "w") : stdout;
+  if (!out) {
+    fprintf(stderr, "tb-recorder: %s: %s\n", out_path, strerror(errno));
+    tb_store_close(&store);
+    return 1;
+  }
+  int ret = tb_store_export_csv(store, table, run, side, out, err, sizeof err);
+  if (ret != TB_OK)
+    fprintf(stderr, "tb-recorder: export: %s\n", err[0] ? err : tb_strerror(ret));
+  if (out != stdout && fclose(out) != 0 && ret == TB_OK) {
+    fprintf(stderr, "tb-recorder: %s: %s\n", out_path, strerror(errno));
+    ret = TB_EIO;
+  }
+  tb_store_close(&store);
+  return ret == TB_OK ? 0 : 1;
+}
+
+/* ---- signals: one thread sigwait()s and triggers the waitset's guard condition ------- */
+
+static sigset_t stop_signals;
+
+static void *signal_thread(void *arg)
+{
+  struct recorder *r = arg;
+  int signo = 0;
+  if (sigwait(&stop_signals, &signo) == 0) {
+    r->signo = signo;
+    dds_set_guardcondition(r->guard, true);
+  }
+  return NULL;
+}
+
+static int ensure_txn(struct recorder *r, bool *in_txn)
+{
+  if (*in_txn)
+    return TB_OK;
+  int ret = tb_store_begin(r->store);
+  *in_txn = ret == TB_OK;
+  return ret;
+}
+
+static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
+{
+  if ((unsigned)b->side > tb_SIDE_RIGHT)
+    return TB_OK; /* not a side we know: ignored (counted nowhere else; cannot happen in XCDR) */
+  struct side_track *t = &r->side[b->side];
+  if (strcmp(t->run_id, b->run_id) != 0) {
+    /* A new run on this side, or the recorder restarted into a run it already holds. */
+    bool found = false;
+    uint64_t next = 0;
+    int ret = tb_store_resume_point(r->store, b->run_id, b->side, &found, &next);
+    if (ret != TB_OK)
+      return ret;
+    snprintf(t->run_id, sizeof t->run_id, "%s", b->run_id);
+    tb_seq_tracker_init(&t->seq, found, next);
+    if (found && !r->opt->quiet)
+      fprintf(stderr, "tb-recorder: resuming run %s side %s at seq %" PRIu64 "\n", b->run_id,
+              b->side == tb_SIDE_LEFT ? "left" : "right", next);
+  }
+  for (uint32_t i = 0; i < b->samples._length; i++) {
+    uint64_t from = 0, to = 0;
+    if (tb_seq_tracker_update(&t->seq, b->samples._buffer[i].seq, &from, &to) == 1) {
+      fprintf(stderr, "tb-recorder: GAP run %s side %s: seq %" PRIu64 "..%" PRIu64 " missing\n",
+              b->run_id, b->side == tb_SIDE_LEFT ? "left" : "right", from, to);
+      int ret = tb_store_add_gap(r->store, b->run_id, b->side, from, to, realtime_ns());
+      if (ret != TB_OK)
+        return ret;
+    }
+  }
+  unsigned inserted = 0;
+  int ret = tb_store_add_samples(r->store, b, &inserted);
+  t->stored += inserted;
+  r->rows_since_commit += inserted;
+  return ret;
+}
+
+/* Take everything waiting on one reader and store it. */
+static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
+{
+  void *samples[TAKE_MAX] = {NULL};
+  dds_sample_info_t infos[TAKE_MAX];
+  int n;
+  while ((n = dds_take(r->readers[topic], samples, infos, TAKE_MAX, TAKE_MAX)) > 0) {
+    int ret = ensure_txn(r, in_txn);
+    int64_t now = realtime_ns();
+    for (int i = 0; i < n && ret == TB_OK; i++) {
+      if (!infos[i].valid_data)
+        continue;
+      switch (topic) {
+      case TB_TOPIC_VEHICLE_PARAMS: ret = tb_store_add_vehicle(r->store, samples[i], now); break;
+      case TB_TOPIC_SLOPE_PROFILE: ret = tb_store_add_profile(r->store, samples[i], now); break;
+      case TB_TOPIC_RUN_CONTROL: ret = tb_store_add_run_control(r->store, samples[i], now); break;
+      case TB_TOPIC_STATION_SAMPLES: ret = store_batch(r, samples[i]); break;
+      case TB_TOPIC_STATION_STATUS: ret = tb_store_add_status(r->store, samples[i], now); break;
+      case TB_TOPIC_COUNT: break;
+      }
+      r->rows_since_commit++;
+    }
+    dds_return_loan(r->readers[topic], samples, n);
+    if (ret != TB_OK)
+      return ret;
+  }
+  return n < 0 ? TB_EIO : TB_OK;
+}
+
+static int create_readers(struct recorder *r)
+{
+  dds_entity_t sub = tb_topic_subscriber(r->participant, r->opt->partition);
+  if (sub < 0)
+    return TB_EIO;
+  for (int t = 0; t < TB_TOPIC_COUNT; t++) {
+    dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
+    dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
+    if (topic < 0 || !qos)
+      return TB_EIO;
+    /* The recorder keeps everything it has not yet stored: reliable back-pressure
+     * rather than overwriting history. */
+    if (t == TB_TOPIC_STATION_SAMPLES || t == TB_TOPIC_RUN_CONTROL)
+      dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    r->readers[t] = dds_create_reader(sub, topic, qos, NULL);
+    dds_delete_qos(qos);
+    if (r->readers[t] < 0)
+      return TB_EIO;
+    dds_entity_t cond = dds_create_readcondition(r->readers[t], DDS_ANY_STATE);
+    if (cond < 0 || dds_waitset_attach(r->waitset, cond, t) < 0)
+      return TB_EIO;
+  }
+  return TB_OK;
+}
+
+static void progress(const struct recorder *r, double elapsed_s)
+{
+  fprintf(stderr,
+          "tb-recorder: %.0f s: left %" PRIu64 " samples (%" PRIu64 " gaps, %" PRIu64
+          " missing), right %" PRIu64 " samples (%" PRIu64 " gaps, %" PRIu64 " missing)\n",
+          elapsed_s, r->side[0].stored, r->side[0].seq.gaps, r->side[0].seq.missing,
+          r->side[1].stored, r->side[1].seq.gaps, r->side[1].seq.missing);
+}
+
+static int record(const struct options *opt)
+{
+  struct recorder r = {.opt = opt};
+  char err[512] = "";
+  int ret = tb_store_open(&r.store, opt->db_path, err, sizeof err);
+  if (ret != TB_OK) {
+    fprintf(stderr, "tb-recorder: %s\n", err);
+    return 1;
+  }
+  int exit_code = 1;
+  pthread_t sig_thread;
+  r.participant = dds_create_participant(opt->domain, NULL, NULL);
+  if (r.participant < 0) {
+    fprintf(stderr, "tb-recorder: cannot create DDS participant on domain %d: %s\n",
+            (int)opt->domain, dds_strretcode(r.participant));
+    goto out_store;
+  }
+  r.guard = dds_create_guardcondition(r.participant);
+  r.waitset = dds_create_waitset(r.participant);
+  if (r.guard < 0 || r.waitset < 0 || dds_waitset_attach(r.waitset, r.guard, -1) < 0 ||
+      create_readers(&r) != TB_OK) {
+    fprintf(stderr, "tb-recorder: cannot set up DDS readers\n");
+    goto out_dds;
+  }
+  int perr = pthread_create(&sig_thread, NULL, signal_thread, &r);
+  if (perr != 0) {
+    fprintf(stderr, "tb-recorder: pthread_create: %s\n", strerror(perr));
+    goto out_dds;
+  }
+  if (!opt->quiet)
+    fprintf(stderr, "tb-recorder: recording domain %d partition %s into %s\n", (int)opt->domain,
+            opt->partition, opt->db_path);
+
+  const int64_t t0 = mono_ns();
+  int64_t last_commit = t0, last_progress = t0;
+  bool in_txn = false;
+  exit_code = 0;
+  while (r.signo == 0) {
+    dds_attach_t triggered[TB_TOPIC_COUNT + 1];
+    dds_return_t n =
+        dds_waitset_wait(r.waitset, triggered, TB_TOPIC_COUNT + 1, DDS_MSECS(opt->commit_ms));
+    if (n < 0) {
+      fprintf(stderr, "tb-recorder: waitset: %s\n", dds_strretcode(n));
+      exit_code = 1;
+      break;
+    }
+    for (int t = 0; t < TB_TOPIC_COUNT && ret == TB_OK; t++)
+      ret = drain(&r, (enum tb_topic)t, &in_txn);
+    int64_t now = mono_ns();
+    if (ret == TB_OK && in_txn && now - last_commit >= (int64_t)opt->commit_ms * 1000000) {
+      ret = tb_store_commit(r.store);
+      in_txn = false;
+      last_commit = now;
+      r.rows_since_commit = 0;
+    }
+    if (ret != TB_OK) {
+      fprintf(stderr, "tb-recorder: storing failed: %s\n", tb_strerror(ret));
+      exit_code = 1;
+      break;
+    }
+    if (!opt->quiet && now - last_progress >= 1000000000) {
+      progress(&r, (double)(now - t0) * 1e-9);
+      last_progress = now;
+    }
+    if (opt->duration_s > 0 && (double)(now - t0) * 1e-9 >= opt->duration_s)
+      break;
+  }
+  if (in_txn && tb_store_commit(r.store) != TB_OK) {
+    fprintf(stderr, "tb-recorder: final commit failed\n");
+    exit_code = 1;
+  }
+  progress(&r, (double)(mono_ns() - t0) * 1e-9);
+  int stopped_by = r.signo;
+  if (stopped_by == 0)
+    pthread_kill(sig_thread, SIGTERM); /* wake sigwait so that the thread ends */
+  pthread_join(sig_thread, NULL);
+  if (stopped_by != 0 && exit_code == 0)
+    exit_code = 128 + stopped_by; /* as can-utils: stopped by a signal */
+out_dds:
+  dds_delete(r.participant);
+out_store:
+  tb_store_close(&r.store);
+  return exit_code;
+}
+
+int main(int argc, char **argv)
+{
+  if (argc > 1 && strcmp(argv[1], "export") == 0)
+    return cmd_export(argc - 1, argv + 1);
+
+  static const struct option longopts[] = {{"db", required_argument, NULL, 'd'},
+                                           {"domain", required_argument, NULL, 'D'},
+                                           {"partition", required_argument, NULL, 'p'},
+                                           {"commit-ms", required_argument, NULL, 'c'},
+                                           {"duration-s", required_argument, NULL, 't'},
+                                           {"quiet", no_argument, NULL, 'q'},
+                                           {"help", no_argument, NULL, 'h'},
+                                           {NULL, 0, NULL, 0}};
+  struct options opt = {
+      .db_path = "trackbench.db", .partition = TB_DEFAULT_PARTITION, .commit_ms = 100};
+  int c;
+  char *end;
+  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    switch (c) {
+    case 'd': opt.db_path = optarg; break;
+    case 'p': opt.partition = optarg; break;
+    case 'D': {
+      long v = strtol(optarg, &end, 10);
+      if (*end || v < 0 || v > 230) {
+        fprintf(stderr, "tb-recorder: --domain: '%s' is not in 0..230\n", optarg);
+        return 2;
+      }
+      opt.domain = (dds_domainid_t)v;
+      break;
+    }
+    case 'c': {
+      long v = strtol(optarg, &end, 10);
+      if (*end || v < 1 || v > 10000) {
+        fprintf(stderr, "tb-recorder: --commit-ms: '%s' is not in 1..10000\n", optarg);
+        return 2;
+      }
+      opt.commit_ms = (int)v;
+      break;
+    }
+    case 't': {
+      double v = strtod(optarg, &end);
+      if (*end || !(v > 0)) {
+        fprintf(stderr, "tb-recorder: --duration-s: '%s' is not a positive number\n", optarg);
+        return 2;
+      }
+      opt.duration_s = v;
+      break;
+    }
+    case 'q': opt.quiet = 1; break;
+    case 'h': usage(stdout); return 0;
+    default: usage(stderr); return 2;
+    }
+  }
+  if (optind < argc) {
+    fprintf(stderr, "tb-recorder: unexpected argument '%s'\n", argv[optind]);
+    return 2;
+  }
+  /* Block the stop signals before any thread exists, so only the sigwait thread sees them. */
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
+  return record(&opt);
+}
