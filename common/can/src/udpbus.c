@@ -1,0 +1,246 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb_can udpbus backend: a CAN bus emulated with IPv4 multicast on the loopback interface. */
+#include <errno.h>
+#include <string.h>
+#include <unistd.h>
+#include <arpa/inet.h>
+#include <sys/random.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+
+#include "can_priv.h"
+
+/*
+ * Wire format of one datagram (host byte order: the bus never leaves this host):
+ *   0  u32 magic "TBCB"     4  u16 version      6  u16 reserved (0)
+ *   8  u64 bus hash        16  u64 sender node id   24  u64 sender sequence number
+ *  32  struct can_frame (16 bytes)
+ * Every node of bus NAME binds the same group:port (derived from a hash of NAME) with
+ * SO_REUSEADDR and joins the group on lo only, so the kernel copies each datagram to every
+ * node. A node's own datagrams come back too and are dropped here by node id.
+ */
+#define UDPBUS_MAGIC    0x42434254u /* "TBCB" read as little-endian u32 */
+#define UDPBUS_VERSION  1u
+#define UDPBUS_WIRE_LEN (32u + sizeof(struct can_frame))
+/* Receive buffer bytes per queued datagram (skb truesize of a small loopback datagram). */
+#define UDPBUS_BYTES_PER_FRAME 1280u
+#define UDPBUS_PORT_BASE       10000u
+#define UDPBUS_PORT_SPAN       20000u
+
+static uint64_t fnv1a64(const char *s)
+{
+  uint64_t h = 0xcbf29ce484222325u;
+  for (; *s; s++) {
+    h ^= (unsigned char)*s;
+    h *= 0x100000001b3u;
+  }
+  return h;
+}
+
+static int set_int(int s, int level, int opt, int v)
+{
+  return setsockopt(s, level, opt, &v, sizeof v);
+}
+
+int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_frames, char *errbuf,
+                       size_t errbuf_len)
+{
+  size_t len = strlen(name);
+  memcpy(c->name, name, len + 1);
+  c->bus_hash = fnv1a64(name);
+  /* Group 239.255.a.b (administratively scoped) and port 10000..29999, below the
+   * ephemeral port range, both from the hash; the hash in each datagram separates
+   * buses whose group and port collide. 239.255.255.250 (SSDP) is avoided. */
+  uint32_t ab = (uint32_t)(c->bus_hash & 0xffffu);
+  if (ab == 0xfffau) {
+    ab = 0xfff9u;
+  }
+  uint16_t port = (uint16_t)(UDPBUS_PORT_BASE + (uint32_t)((c->bus_hash >> 16) % UDPBUS_PORT_SPAN));
+  memset(&c->group, 0, sizeof c->group);
+  c->group.sin_family = AF_INET;
+  c->group.sin_port = htons(port);
+  c->group.sin_addr.s_addr = htonl(0xefff0000u | ab);
+
+  /* The node id tells a node's own datagrams apart and keys the receivers' sequence
+   * tracking; 64 random bits make a clash between live nodes negligible. */
+  uint64_t id = 0;
+  while (id == 0) {
+    if (getrandom(&id, sizeof id, 0) != (ssize_t)sizeof id) {
+      tb_can_errf(errbuf, errbuf_len, "udpbus:%s: getrandom: %s", name, strerror(errno));
+      return TB_EIO;
+    }
+  }
+  c->node_id = id;
+
+  int s = socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (s < 0) {
+    tb_can_errf(errbuf, errbuf_len, "udpbus:%s: socket: %s", name, strerror(errno));
+    return TB_EIO;
+  }
+  const char *what = "SO_REUSEADDR";
+  if (set_int(s, SOL_SOCKET, SO_REUSEADDR, 1) < 0) {
+    goto sockopt_failed;
+  }
+  what = "bind";
+  if (bind(s, (const struct sockaddr *)&c->group, sizeof c->group) < 0) {
+    goto sockopt_failed;
+  }
+  struct ip_mreqn mreq;
+  memset(&mreq, 0, sizeof mreq);
+  mreq.imr_multiaddr = c->group.sin_addr;
+  mreq.imr_address.s_addr = htonl(INADDR_LOOPBACK);
+  what = "IP_ADD_MEMBERSHIP on lo";
+  if (setsockopt(s, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
+    goto sockopt_failed;
+  }
+  struct in_addr lo = {.s_addr = htonl(INADDR_LOOPBACK)};
+  what = "IP_MULTICAST_IF lo";
+  if (setsockopt(s, IPPROTO_IP, IP_MULTICAST_IF, &lo, sizeof lo) < 0) {
+    goto sockopt_failed;
+  }
+  /* Only groups this socket joined (not every group joined on the host); loop back to
+   * local sockets; TTL 0 so that nothing leaves the host. */
+  what = "IP_MULTICAST_ALL/LOOP/TTL";
+  if (set_int(s, IPPROTO_IP, IP_MULTICAST_ALL, 0) < 0 ||
+      set_int(s, IPPROTO_IP, IP_MULTICAST_LOOP, 1) < 0 ||
+      set_int(s, IPPROTO_IP, IP_MULTICAST_TTL, 0) < 0) {
+    goto sockopt_failed;
+  }
+  what = "SO_RXQ_OVFL/SO_TIMESTAMPNS";
+  if (set_int(s, SOL_SOCKET, SO_RXQ_OVFL, 1) < 0 || set_int(s, SOL_SOCKET, SO_TIMESTAMPNS, 1) < 0) {
+    goto sockopt_failed;
+  }
+  what = "SO_RCVBUF";
+  if (tb_can_set_rcvbuf(s, rx_queue_frames, UDPBUS_BYTES_PER_FRAME) < 0) {
+    goto sockopt_failed;
+  }
+  c->sock = s;
+  return 0;
+
+sockopt_failed:
+  tb_can_errf(errbuf, errbuf_len, "udpbus:%s: %s (group %s port %u): %s", name, what,
+              inet_ntoa(c->group.sin_addr), (unsigned)port, strerror(errno));
+  (void)close(s);
+  return TB_EIO;
+}
+
+int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f)
+{
+  unsigned char w[UDPBUS_WIRE_LEN];
+  uint32_t magic = UDPBUS_MAGIC;
+  uint16_t ver = UDPBUS_VERSION, res = 0;
+  memcpy(w + 0, &magic, 4);
+  memcpy(w + 4, &ver, 2);
+  memcpy(w + 6, &res, 2);
+  memcpy(w + 8, &c->bus_hash, 8);
+  memcpy(w + 16, &c->node_id, 8);
+  memcpy(w + 24, &c->tx_seq, 8);
+  memcpy(w + 32, f, sizeof *f);
+  ssize_t n = sendto(c->sock, w, sizeof w, MSG_DONTWAIT, (const struct sockaddr *)&c->group,
+                     sizeof c->group);
+  if (n == (ssize_t)sizeof w) {
+    c->tx_seq++;
+    return 0;
+  }
+  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+    return TB_EAGAIN;
+  }
+  return TB_EIO;
+}
+
+/* Sequence check for one sender: counts gaps as lost and late frames as reordered. */
+static void track_seq(struct tb_can *c, uint64_t node, uint64_t seq)
+{
+  c->tick++;
+  struct tb_can_peer *p = NULL, *oldest = &c->peers[0];
+  for (unsigned i = 0; i < TB_CAN_UDPBUS_PEERS; i++) {
+    struct tb_can_peer *q = &c->peers[i];
+    if (q->node_id == node) {
+      p = q;
+      break;
+    }
+    if (q->last_use < oldest->last_use) {
+      oldest = q;
+    }
+  }
+  if (p == NULL) {
+    /* A sender first seen now (or evicted earlier): start tracking from here. */
+    p = oldest;
+    p->node_id = node;
+    p->next_seq = seq;
+  }
+  p->last_use = c->tick;
+  if (seq >= p->next_seq) {
+    c->st.rx_lost += seq - p->next_seq;
+    p->next_seq = seq + 1;
+  } else {
+    c->st.rx_reordered++;
+  }
+}
+
+int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
+{
+  unsigned char w[UDPBUS_WIRE_LEN + 1];
+  union {
+    char b[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
+    struct cmsghdr align;
+  } ctl;
+  struct iovec iov = {.iov_base = w, .iov_len = sizeof w};
+  struct msghdr msg;
+  memset(&msg, 0, sizeof msg);
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = ctl.b;
+  msg.msg_controllen = sizeof ctl.b;
+  ssize_t n = recvmsg(c->sock, &msg, MSG_DONTWAIT);
+  if (n < 0) {
+    if (errno == EAGAIN || errno == EWOULDBLOCK) {
+      return TB_EAGAIN;
+    }
+    if (errno == EINTR) {
+      return TB_CAN_SKIP;
+    }
+    return TB_EIO;
+  }
+  rx->rx_time_ns = 0;
+  for (struct cmsghdr *cm = CMSG_FIRSTHDR(&msg); cm != NULL; cm = CMSG_NXTHDR(&msg, cm)) {
+    if (cm->cmsg_level != SOL_SOCKET) {
+      continue;
+    }
+    if (cm->cmsg_type == SO_TIMESTAMPNS) {
+      struct timespec ts;
+      memcpy(&ts, CMSG_DATA(cm), sizeof ts);
+      rx->rx_time_ns = tb_can_timespec_ns(&ts);
+    } else if (cm->cmsg_type == SO_RXQ_OVFL) {
+      uint32_t v;
+      memcpy(&v, CMSG_DATA(cm), sizeof v);
+      tb_can_note_ovfl(c, v);
+    }
+  }
+  uint32_t magic;
+  uint16_t ver;
+  uint64_t bus, node, seq;
+  if (n != (ssize_t)UDPBUS_WIRE_LEN || (msg.msg_flags & MSG_TRUNC)) {
+    c->st.rx_malformed++;
+    return TB_CAN_SKIP;
+  }
+  memcpy(&magic, w + 0, 4);
+  memcpy(&ver, w + 4, 2);
+  memcpy(&bus, w + 8, 8);
+  memcpy(&node, w + 16, 8);
+  memcpy(&seq, w + 24, 8);
+  if (magic != UDPBUS_MAGIC || ver != UDPBUS_VERSION) {
+    c->st.rx_malformed++;
+    return TB_CAN_SKIP;
+  }
+  if (bus != c->bus_hash || node == c->node_id) {
+    return TB_CAN_SKIP; /* another bus on the same group:port, or our own frame */
+  }
+  track_seq(c, node, seq); /* before the frame check: a bad frame is not a lost one */
+  memcpy(&rx->frame, w + 32, sizeof rx->frame);
+  if (!tb_can_frame_valid(&rx->frame)) {
+    c->st.rx_malformed++;
+    return TB_CAN_SKIP;
+  }
+  return 0;
+}
