@@ -1,0 +1,6 @@
+# SPDX-License-Identifier: Apache-2.0
+# tb_canopen: CANopen subset (CiA 301 + CiA 402) without I/O: codecs, master, drive and sensor nodes.
+tb_add_library(tb_canopen
+  SOURCES src/codec.c src/cia402.c src/slave.c src/drive.c src/sensor.c src/master.c
+  DEPS tb_error
+  PRIVATE_DEPS m)
