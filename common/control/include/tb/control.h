@@ -1,0 +1,328 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb_ctl: discrete control blocks and the 2-DOF speed loop (PI + disturbance observer) of a load
+ * station. */
+#ifndef TB_CONTROL_H
+#define TB_CONTROL_H
+
+#include <stddef.h>
+
+#include "tb/error.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/*
+ * Everything here is free of I/O and keeps its state in caller memory. Nothing allocates.
+ * *_init functions precompute (matrix inversions, exponentials) and are not meant for the
+ * control cycle; *_step and *_reset are cycle-safe (bounded time, no allocation, no I/O).
+ * Times are seconds, speeds rad/s, torques N·m, all on the sprocket side of the station.
+ */
+
+/** Largest transfer-function order (degree of the denominator) supported. */
+#define TB_CTL_MAX_ORDER 6
+
+/* ---------------------------------------------------------------------------------------
+ * Continuous transfer functions H(s) = num(s) / den(s), coefficients in ascending powers
+ * of s: num[0] + num[1] s + ... The blocks require deg num <= deg den (proper).
+ */
+struct tb_ctl_tf {
+  unsigned n_num;                   /**< number of numerator coefficients, 1..MAX_ORDER+1 */
+  unsigned n_den;                   /**< number of denominator coefficients, 1..MAX_ORDER+1 */
+  double num[TB_CTL_MAX_ORDER + 1]; /**< num[i] multiplies s^i */
+  double den[TB_CTL_MAX_ORDER + 1]; /**< den[i] multiplies s^i; den[n_den-1] != 0 */
+};
+
+/**
+ * Set *tf from coefficient arrays (ascending powers). Trailing zero coefficients are
+ * dropped. Does not allocate.
+ * @return TB_OK, or TB_EINVAL (NULL, empty, too long, non-finite, zero denominator or
+ *         improper: deg num > deg den).
+ */
+TB_MUST_CHECK int tb_ctl_tf_set(struct tb_ctl_tf *tf, const double *num, unsigned n_num,
+                                const double *den, unsigned n_den);
+
+/**
+ * *out = a · b (series connection). Does not allocate.
+ * @return TB_OK or TB_EINVAL (NULL, or the product's order exceeds TB_CTL_MAX_ORDER).
+ */
+TB_MUST_CHECK int tb_ctl_tf_series(struct tb_ctl_tf *out, const struct tb_ctl_tf *a,
+                                   const struct tb_ctl_tf *b);
+
+/**
+ * Binomial low-pass 1 / (tau_s·s + 1)^order, unity DC gain: the realisable DOB filter Q.
+ * @return TB_OK or TB_EINVAL (order 1..TB_CTL_MAX_ORDER, tau_s > 0 finite).
+ */
+TB_MUST_CHECK int tb_ctl_tf_binomial(struct tb_ctl_tf *tf, unsigned order, double tau_s);
+
+/** Frequency response H(jw) at w_rad_s: magnitude and phase (rad). Does not allocate. */
+void tb_ctl_tf_freq(const struct tb_ctl_tf *tf, double w_rad_s, double *mag, double *phase_rad);
+
+/* ---------------------------------------------------------------------------------------
+ * Discrete block x[k+1] = Φ x[k] + Γ u[k], y[k] = C x[k] + D u[k], made from a
+ * continuous tf by Tustin (optionally pre-warped) or zero-order hold.
+ */
+struct tb_ctl_dss {
+  unsigned n;
+  double phi[TB_CTL_MAX_ORDER][TB_CTL_MAX_ORDER];
+  double gam[TB_CTL_MAX_ORDER];
+  double c[TB_CTL_MAX_ORDER];
+  double d;
+  double xss[TB_CTL_MAX_ORDER]; /**< steady state per unit constant input */
+  int has_ss;                   /**< 1 if (I − Φ) is invertible (no pole at z = 1) */
+  double x[TB_CTL_MAX_ORDER];   /**< state */
+};
+
+/**
+ * Tustin (bilinear) discretisation, s = k (z − 1)/(z + 1) with k = 2/dt_s, or with
+ * pre-warping at prewarp_rad_s > 0: k = w / tan(w dt_s / 2), so that the discrete
+ * frequency response equals the continuous one exactly at that frequency. State zeroed.
+ * @return TB_OK, or TB_EINVAL (bad tf, dt_s <= 0, prewarp at or beyond Nyquist, or
+ *         1 − A/k singular).
+ */
+TB_MUST_CHECK int tb_ctl_dss_init_tustin(struct tb_ctl_dss *blk, const struct tb_ctl_tf *tf,
+                                         double dt_s, double prewarp_rad_s);
+
+/**
+ * Zero-order-hold discretisation: Φ = e^{A dt}, Γ = ∫₀^dt e^{Aτ} dτ B (exact for a
+ * piecewise-constant input). State zeroed.
+ * @return TB_OK or TB_EINVAL.
+ */
+TB_MUST_CHECK int tb_ctl_dss_init_zoh(struct tb_ctl_dss *blk, const struct tb_ctl_tf *tf,
+                                      double dt_s);
+
+/** One sample: returns y[k] = C x + D u and advances x. Cycle-safe. */
+double tb_ctl_dss_step(struct tb_ctl_dss *blk, double u);
+
+/** Put the block at its steady state for a constant input u (zero state if it has a pole
+ * at z = 1). Cycle-safe. */
+void tb_ctl_dss_reset(struct tb_ctl_dss *blk, double u);
+
+/* ---------------------------------------------------------------------------------------
+ * PI controller u = kp e + ki ∫e dt with output limits and anti-windup by conditional
+ * integration: the integrator does not move in the direction that deepens saturation.
+ * The integral is advanced by backward Euler (I += ki e dt before the output is formed).
+ */
+struct tb_ctl_pi_cfg {
+  double kp;    /**< proportional gain, >= 0, finite (output unit per error unit) */
+  double ki;    /**< integral gain, >= 0, finite (output unit per error unit per s) */
+  double u_min; /**< lower output limit, < u_max (may be -INFINITY) */
+  double u_max; /**< upper output limit (may be +INFINITY) */
+};
+
+struct tb_ctl_pi {
+  struct tb_ctl_pi_cfg cfg;
+  double integ; /**< integrator state, output units */
+};
+
+/** Validate cfg and zero the integrator. @return TB_OK or TB_EINVAL. */
+TB_MUST_CHECK int tb_ctl_pi_init(struct tb_ctl_pi *pi, const struct tb_ctl_pi_cfg *cfg);
+
+/**
+ * One step with error err over dt_s (> 0). *saturated (may be NULL) is set to -1, 0 or
+ * +1 for the lower limit, none, the upper limit. Returns the limited output. Cycle-safe.
+ */
+double tb_ctl_pi_step(struct tb_ctl_pi *pi, double err, double dt_s, int *saturated);
+
+/** Set the integrator so that the output is u with zero error (bumpless transfer). */
+void tb_ctl_pi_reset(struct tb_ctl_pi *pi, double u);
+
+/* ---------------------------------------------------------------------------------------
+ * Rate limiter: the output moves towards the input by at most rate_max · dt per step.
+ */
+struct tb_ctl_rate {
+  double rate_max; /**< > 0, output unit per second (INFINITY: no limit) */
+  double y;        /**< last output */
+};
+
+/** @return TB_OK or TB_EINVAL (rate_max not > 0). Output starts at y0. */
+TB_MUST_CHECK int tb_ctl_rate_init(struct tb_ctl_rate *r, double rate_max, double y0);
+
+/** One step; *limited (may be NULL) set to 1 when the rate limit acted. Cycle-safe. */
+double tb_ctl_rate_step(struct tb_ctl_rate *r, double u, double dt_s, int *limited);
+
+/* ---------------------------------------------------------------------------------------
+ * Nominal station model (paper eq. 39-41, torque-input form, sprocket side):
+ *   motor  T_m = gain · u / (motor_a2_s2 s² + motor_a1_s s + 1)          (eq. 39)
+ *   bench  ω   = (T_m + T_e) / (inertia_kgm2 s + damping_nms)            (eq. 40)
+ *   G_n    = ω / u = G(s) J(s)                                           (eq. 41)
+ * For the station's CiA 402 cyclic-synchronous-torque drive u is torque and gain = 1;
+ * the paper's DC-motor form has u in volts and gain = 4798 N·m/V.
+ */
+struct tb_ctl_model {
+  double motor_a2_s2;  /**< s² coefficient of the torque lag, >= 0 (paper 0.000743 s²) */
+  double motor_a1_s;   /**< s coefficient of the torque lag, >= 0 (paper 0.00726 s) */
+  double gain;         /**< command-to-torque DC gain, > 0 (1 for a torque command) */
+  double inertia_kgm2; /**< bench inertia J, > 0 (paper 507 kg·m²) */
+  double damping_nms;  /**< bench viscous friction B, >= 0, N·m·s/rad (paper 24) */
+};
+
+/** The paper's bench with a torque-commanded drive: 0.000743, 0.00726, 1, 507, 24. */
+struct tb_ctl_model tb_ctl_model_station(void);
+
+/** G_n(s) of eq. 41 for a model. @return TB_OK or TB_EINVAL. */
+TB_MUST_CHECK int tb_ctl_model_tf(struct tb_ctl_tf *tf, const struct tb_ctl_model *m);
+
+/* ---------------------------------------------------------------------------------------
+ * Disturbance observer (paper Fig. 11), sampled: with Q(s) = 1/(q_tau_s s + 1)^q_order,
+ *   d̂[k] = (Q G_n⁻¹)(z) ω[k] − Q(z) u[k − delay_samples]
+ * both discretised by Tustin. Q G_n⁻¹ is one proper block (order >= relative degree of
+ * G_n is required: 3 with a motor lag, 1 without). The applied command is
+ * u = u_c − d̂. The u fed back must be the one actually applied (after limits), so the
+ * estimate stays right while the output saturates.
+ */
+struct tb_ctl_dob_cfg {
+  struct tb_ctl_model model; /**< nominal plant */
+  unsigned q_order;          /**< Q order, relative degree of G_n .. TB_CTL_MAX_ORDER */
+  double q_tau_s;            /**< Q time constant, > 0 (bandwidth about 1/q_tau_s rad/s) */
+  double dt_s;               /**< sample period, > 0 */
+  unsigned delay_samples;    /**< command-to-plant delay modelled in the Q·u path, 1..8 */
+};
+
+#define TB_CTL_DOB_MAX_DELAY 8
+
+struct tb_ctl_dob {
+  struct tb_ctl_dob_cfg cfg;
+  struct tb_ctl_dss q_ginv;            /**< Q G_n⁻¹ on the measured speed */
+  struct tb_ctl_dss q;                 /**< Q on the delayed command */
+  double u_hist[TB_CTL_DOB_MAX_DELAY]; /**< u_hist[i] = u[k − 1 − i] */
+  double estimate;                     /**< last d̂, command units */
+};
+
+/**
+ * Validate cfg (message "field: value ..." into msg if msg_len > 0, NUL-terminated)
+ * and discretise. @return TB_OK or TB_EINVAL.
+ */
+TB_MUST_CHECK int tb_ctl_dob_init(struct tb_ctl_dob *dob, const struct tb_ctl_dob_cfg *cfg,
+                                  char *msg, size_t msg_len);
+
+/** d̂[k] from the measured speed (advances the Q G_n⁻¹ and Q states). Cycle-safe. */
+double tb_ctl_dob_estimate(struct tb_ctl_dob *dob, double speed_rad_s);
+
+/** Record the command u[k] actually applied this sample. Cycle-safe. */
+void tb_ctl_dob_commit(struct tb_ctl_dob *dob, double u);
+
+/** Steady state at constant speed and command: d̂ = (B/gain)·speed − u. Cycle-safe. */
+void tb_ctl_dob_reset(struct tb_ctl_dob *dob, double speed_rad_s, double u);
+
+/* ---------------------------------------------------------------------------------------
+ * 2-DOF speed loop of a load station (paper Fig. 11 plus an optional feedforward):
+ *   u_c = C(e) + u_ff,  e = ω_target − ω,  C = PI (eq. 43 form)
+ *   u   = limit(u_c − d̂)               with the DOB enabled, else limit(u_c)
+ * Feedforward (beyond the paper) of the target acceleration through the nominal model:
+ *   TB_CTL_FF_ACCEL:  u_ff = (J_n α_target + B_n ω_target) / gain
+ *   TB_CTL_FF_SHAPED: the same through Q_ff(s)·(motor lag)⁻¹, Q_ff = 1/(ff_tau_s s + 1)²,
+ *                     which also anticipates the motor's torque lag.
+ * The measured driving torque T_e is NOT fed forward: the DOB already removes it (it is
+ * part of the input-equivalent disturbance), and α_target contains it through the vehicle
+ * model; adding −T_e as well would compensate it twice.
+ */
+enum tb_ctl_ff { TB_CTL_FF_NONE = 0, TB_CTL_FF_ACCEL = 1, TB_CTL_FF_SHAPED = 2 };
+
+struct tb_ctl_2dof_cfg {
+  double dt_s;               /**< control period, (0, 0.1] s (1e-3 for 1 kHz) */
+  double kp;                 /**< PI proportional gain, command units per rad/s, >= 0 */
+  double ki;                 /**< PI integral gain, command units per rad, >= 0 */
+  double u_min;              /**< command lower limit (N·m for a torque drive) */
+  double u_max;              /**< command upper limit, > u_min */
+  double rate_max;           /**< command slew limit per s, > 0 (INFINITY: none) */
+  int dob_enable;            /**< 1: PI + DOB (2-DOF), 0: PI alone (1-DOF) */
+  struct tb_ctl_dob_cfg dob; /**< DOB settings; dob.dt_s must equal dt_s */
+  enum tb_ctl_ff ff;         /**< feedforward mode */
+  double ff_tau_s;           /**< Q_ff time constant for TB_CTL_FF_SHAPED, > 0 */
+};
+
+/** Defaults for the station at dt_s: PI = paper eq. 43 scaled to torque (kp 1919.2,
+ * ki 7101.04), DOB on, Q order 3 with tau 5 ms, delay 1, ff SHAPED with tau 5 ms,
+ * limits ±20000 N·m, rate 1e6 N·m/s. */
+struct tb_ctl_2dof_cfg tb_ctl_2dof_defaults(double dt_s);
+
+struct tb_ctl_2dof_in {
+  double speed_target_rad_s;  /**< ω_em from the vehicle model */
+  double accel_target_rad_s2; /**< dω_em/dt from the vehicle model */
+  double speed_rad_s;         /**< measured sprocket speed ω */
+  double torque_drive_nm;     /**< measured driving torque T_e (diagnostics only here) */
+  double dt_s;                /**< time since the last step, within ±50 % of cfg.dt_s */
+};
+
+#define TB_CTL_SAT_LOW  0x1u /**< command held at u_min */
+#define TB_CTL_SAT_HIGH 0x2u /**< command held at u_max */
+#define TB_CTL_SAT_RATE 0x4u /**< command slew-limited */
+
+struct tb_ctl_2dof_out {
+  double torque_cmd;   /**< command u to the drive (N·m for a torque drive) */
+  double dob_estimate; /**< d̂, command units (0 with the DOB off) */
+  double pi_out;       /**< PI part of u_c */
+  double ff_out;       /**< feedforward part of u_c */
+  unsigned sat_flags;  /**< TB_CTL_SAT_* bits */
+};
+
+struct tb_ctl_2dof {
+  struct tb_ctl_2dof_cfg cfg;
+  struct tb_ctl_pi pi;
+  struct tb_ctl_dob dob;
+  struct tb_ctl_rate rate;
+  struct tb_ctl_dss ff_shape; /**< Q_ff · motor-lag⁻¹ for TB_CTL_FF_SHAPED */
+};
+
+/**
+ * Validate cfg and precompute. On TB_EINVAL msg (if msg_len > 0) says
+ * "field: value is ...; allowed ...". Leaves the loop at rest (call reset before use).
+ * Not cycle-safe (discretisation). @return TB_OK or TB_EINVAL.
+ */
+TB_MUST_CHECK int tb_ctl_2dof_init(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_cfg *cfg,
+                                   char *msg, size_t msg_len);
+
+/**
+ * Bumpless (re)start at a steady operating point: speed speed_rad_s, command u_cmd
+ * applied now, zero acceleration. The next step with a steady input returns u_cmd.
+ * Cycle-safe.
+ */
+void tb_ctl_2dof_reset(struct tb_ctl_2dof *c, double speed_rad_s, double u_cmd);
+
+/**
+ * One control period. Cycle-safe.
+ * @return TB_OK, or TB_EINVAL (NULL, non-finite input, dt_s outside ±50 % of cfg.dt_s);
+ *         on error *out is untouched and the state does not advance.
+ */
+TB_MUST_CHECK int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
+                                   struct tb_ctl_2dof_out *out);
+
+/* ---------------------------------------------------------------------------------------
+ * Calibration modes.
+ * Inertia simulation (paper §4): the target follows J_sim dω/dt = T_measured − T_offset
+ * (integrated by the controller each period) and is tracked by the same 2-DOF loop.
+ */
+struct tb_ctl_inertia {
+  struct tb_ctl_2dof loop;
+  double inertia_kgm2; /**< simulated inertia J_sim, > 0 */
+  double speed_target_rad_s;
+};
+
+/** @return TB_OK or TB_EINVAL (inertia_kgm2 not > 0, or a bad loop cfg). */
+TB_MUST_CHECK int tb_ctl_inertia_init(struct tb_ctl_inertia *c, const struct tb_ctl_2dof_cfg *cfg,
+                                      double inertia_kgm2, char *msg, size_t msg_len);
+
+/** Restart at the measured speed with command u_cmd. Cycle-safe. */
+void tb_ctl_inertia_reset(struct tb_ctl_inertia *c, double speed_rad_s, double u_cmd);
+
+/**
+ * One period: α = (torque_drive_nm − torque_offset_nm)/J_sim, target += α dt (after the
+ * loop step, so the target used is the one at the start of the period). Cycle-safe.
+ * @return as tb_ctl_2dof_step.
+ */
+TB_MUST_CHECK int tb_ctl_inertia_step(struct tb_ctl_inertia *c, double speed_rad_s,
+                                      double torque_drive_nm, double torque_offset_nm, double dt_s,
+                                      struct tb_ctl_2dof_out *out);
+
+/**
+ * Torque control (calibration): the command is the request, limited to [u_min, u_max]
+ * and slew-limited by r. Cycle-safe.
+ */
+double tb_ctl_torque_step(struct tb_ctl_rate *r, double request, double u_min, double u_max,
+                          double dt_s, unsigned *sat_flags);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,318 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* Tests for tb_ctl blocks against analytic step and frequency responses, and loop plumbing. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <string.h>
+
+#include "tb/control.h"
+
+#define A2 0.000743
+#define A1 0.00726
+
+static struct tb_ctl_tf motor_lag(void)
+{
+  struct tb_ctl_tf tf;
+  const double num[1] = {1.0}, den[3] = {1.0, A1, A2};
+  assert_int_equal(tb_ctl_tf_set(&tf, num, 1, den, 3), TB_OK);
+  return tf;
+}
+
+/* Step response of 1/(a2 s² + a1 s + 1), underdamped. */
+static double lag_step(double t)
+{
+  const double wn = 1.0 / sqrt(A2), z = A1 / (2.0 * sqrt(A2)), wd = wn * sqrt(1 - z * z);
+  return 1.0 - exp(-z * wn * t) * (cos(wd * t) + z / sqrt(1 - z * z) * sin(wd * t));
+}
+
+static void test_zoh_step_is_exact(void **state)
+{
+  (void)state;
+  const struct tb_ctl_tf tf = motor_lag();
+  struct tb_ctl_dss d;
+  for (double dt = 1e-3; dt < 0.02; dt *= 4) {
+    assert_int_equal(tb_ctl_dss_init_zoh(&d, &tf, dt), TB_OK);
+    for (int k = 0; k < 400; k++) {
+      const double y = tb_ctl_dss_step(&d, 1.0);
+      /* ZOH is exact for a step input; the only error is the matrix exponential's
+       * (Taylor, ~1e-15) and rounding growing over 400 steps: 1e-10. */
+      assert_true(fabs(y - lag_step(k * dt)) < 1e-10);
+    }
+  }
+}
+
+/* Steady-state amplitude and phase of a sampled block driven by sin(w k dt), by correlation
+ * over whole periods after the transient has died out. */
+static void sine_response(struct tb_ctl_dss *d, double w, double dt, double *mag, double *ph)
+{
+  const int per = (int)lround(2 * M_PI / (w * dt));
+  const double wq = 2 * M_PI / (per * dt); /* exact period in samples */
+  (void)w;
+  double re = 0, im = 0;
+  int k = 0;
+  for (; k < 200 * per; k++)
+    (void)tb_ctl_dss_step(d, sin(wq * k * dt));
+  for (int j = 0; j < 20 * per; j++, k++) {
+    const double y = tb_ctl_dss_step(d, sin(wq * k * dt));
+    re += y * sin(wq * k * dt);
+    im += y * cos(wq * k * dt);
+  }
+  re *= 2.0 / (20 * per);
+  im *= 2.0 / (20 * per);
+  *mag = hypot(re, im);
+  *ph = atan2(im, re);
+}
+
+static void test_tustin_prewarp_matches_at_resonance(void **state)
+{
+  (void)state;
+  const struct tb_ctl_tf tf = motor_lag();
+  struct tb_ctl_dss d;
+  const double dt = 2e-3;
+  /* Choose w so that the period is a whole number of samples: 171 samples ≈ 18.37 rad/s·2. */
+  const double w = 2 * M_PI / (171 * dt);
+  assert_int_equal(tb_ctl_dss_init_tustin(&d, &tf, dt, w), TB_OK);
+  double mag, ph, cmag, cph;
+  sine_response(&d, w, dt, &mag, &ph);
+  tb_ctl_tf_freq(&tf, w, &cmag, &cph);
+  /* Pre-warped Tustin is exact at w; the correlation over 20 whole periods after 200
+   * periods of settling (decay e^{-ζωn t} < 1e-30) leaves only rounding: 1e-6. */
+  assert_true(fabs(mag / cmag - 1.0) < 1e-6);
+  assert_true(fabs(ph - cph) < 1e-6);
+
+  /* Plain Tustin (no pre-warp) at dt = 10 ms warps the frequency axis: at w the
+   * discrete response is that of the continuous one at (2/dt) tan(w dt/2). */
+  const double dt2 = 10e-3;
+  const double w2 = 2 * M_PI / (20 * dt2);
+  assert_int_equal(tb_ctl_dss_init_tustin(&d, &tf, dt2, 0.0), TB_OK);
+  sine_response(&d, w2, dt2, &mag, &ph);
+  tb_ctl_tf_freq(&tf, 2.0 / dt2 * tan(w2 * dt2 / 2.0), &cmag, &cph);
+  assert_true(fabs(mag / cmag - 1.0) < 1e-6);
+  tb_ctl_tf_freq(&tf, w2, &cmag, &cph);
+  assert_true(fabs(mag / cmag - 1.0) > 1e-2); /* and differs from the unwarped value */
+}
+
+static void test_tustin_first_order_step(void **state)
+{
+  (void)state;
+  /* 1/(tau s + 1) by Tustin is the trapezoidal rule on tau y' = u − y with u linear
+   * between samples. For u[0] = 0, u[k >= 1] = 1 the continuous input is a ramp over the
+   * first period, then 1; exact response for t >= dt:
+   *   y = 1 − (tau/dt)(e^{−(t−dt)/tau} − e^{−t/tau}).
+   * The largest error is the local error of the step across the kink, (dt/tau)²/12 = 1/1200
+   * at dt/tau = 0.1; later errors decay with e^{−t/tau}. */
+  struct tb_ctl_tf tf;
+  const double tau = 0.01;
+  assert_int_equal(tb_ctl_tf_binomial(&tf, 1, tau), TB_OK);
+  struct tb_ctl_dss d;
+  const double dt = 1e-3;
+  assert_int_equal(tb_ctl_dss_init_tustin(&d, &tf, dt, 0.0), TB_OK);
+  (void)tb_ctl_dss_step(&d, 0.0);
+  double maxerr = 0;
+  for (int k = 1; k < 200; k++) {
+    const double y = tb_ctl_dss_step(&d, 1.0);
+    const double t = k * dt;
+    const double exact = 1.0 - (tau / dt) * (exp(-(t - dt) / tau) - exp(-t / tau));
+    maxerr = fmax(maxerr, fabs(y - exact));
+  }
+  assert_true(maxerr < 1.0 / 1200.0);
+  /* DC gain: s = 0 maps to z = 1 exactly. */
+  for (int k = 0; k < 5000; k++)
+    (void)tb_ctl_dss_step(&d, 1.0);
+  assert_true(fabs(tb_ctl_dss_step(&d, 1.0) - 1.0) < 1e-12);
+  /* reset puts the block at its steady state for the given input */
+  tb_ctl_dss_reset(&d, 3.0);
+  assert_true(fabs(tb_ctl_dss_step(&d, 3.0) - 3.0) < 1e-12);
+}
+
+static void test_binomial_and_series(void **state)
+{
+  (void)state;
+  struct tb_ctl_tf q, g, p;
+  for (unsigned n = 1; n <= 4; n++) {
+    assert_int_equal(tb_ctl_tf_binomial(&q, n, 0.01), TB_OK);
+    double mag, ph;
+    tb_ctl_tf_freq(&q, 0.0, &mag, &ph);
+    assert_true(fabs(mag - 1.0) < 1e-15);
+    /* |1/(1 + j)^n| = 2^{-n/2}, phase −n π/4 (exact up to rounding). */
+    tb_ctl_tf_freq(&q, 100.0, &mag, &ph);
+    assert_true(fabs(mag - pow(2.0, -0.5 * n)) < 1e-12);
+    assert_true(fabs(remainder(ph + n * M_PI / 4, 2 * M_PI)) < 1e-12);
+  }
+  g = motor_lag();
+  assert_int_equal(tb_ctl_tf_binomial(&q, 2, 0.01), TB_OK);
+  assert_int_equal(tb_ctl_tf_series(&p, &q, &g), TB_OK);
+  assert_int_equal(p.n_den, 5);
+  double m1, m2, m3, ph;
+  tb_ctl_tf_freq(&p, 30.0, &m1, &ph);
+  tb_ctl_tf_freq(&q, 30.0, &m2, &ph);
+  tb_ctl_tf_freq(&g, 30.0, &m3, &ph);
+  assert_true(fabs(m1 - m2 * m3) < 1e-12);
+  assert_int_equal(tb_ctl_tf_binomial(&q, 6, 0.01), TB_OK);
+  assert_int_equal(tb_ctl_tf_series(&p, &q, &g), TB_EINVAL); /* order 8 > 6 */
+  assert_int_equal(tb_ctl_tf_binomial(&q, 0, 0.01), TB_EINVAL);
+  assert_int_equal(tb_ctl_tf_binomial(&q, 2, -1.0), TB_EINVAL);
+  const double num[3] = {1, 2, 3}, den[2] = {1, 1};
+  assert_int_equal(tb_ctl_tf_set(&p, num, 3, den, 2), TB_EINVAL); /* improper */
+  const double zero[2] = {0, 0};
+  assert_int_equal(tb_ctl_tf_set(&p, num, 1, zero, 2), TB_EINVAL);
+  struct tb_ctl_dss d;
+  assert_int_equal(tb_ctl_dss_init_tustin(&d, &g, 1e-3, 4000.0), TB_EINVAL); /* > Nyquist */
+  assert_int_equal(tb_ctl_dss_init_zoh(&d, &g, 0.0), TB_EINVAL);
+}
+
+static void test_pi_step_and_antiwindup(void **state)
+{
+  (void)state;
+  struct tb_ctl_pi pi;
+  const struct tb_ctl_pi_cfg cfg = {.kp = 2.0, .ki = 10.0, .u_min = -5.0, .u_max = 5.0};
+  assert_int_equal(tb_ctl_pi_init(&pi, &cfg), TB_OK);
+  const double dt = 1e-3, e = 0.1;
+  int sat;
+  /* u(t) = kp e + ki e t, backward Euler at t = (k+1) dt: exact for a constant error. */
+  for (int k = 0; k < 100; k++) {
+    const double u = tb_ctl_pi_step(&pi, e, dt, &sat);
+    assert_true(fabs(u - (cfg.kp * e + cfg.ki * e * (k + 1) * dt)) < 1e-12);
+    assert_int_equal(sat, 0);
+  }
+  /* Drive into the upper limit for a long time: the integrator stops at the point where
+   * it reached the limit instead of winding up. */
+  for (int k = 0; k < 100000; k++)
+    (void)tb_ctl_pi_step(&pi, 1.0, dt, &sat);
+  assert_int_equal(sat, 1);
+  assert_true(pi.integ < cfg.u_max); /* without anti-windup it would be ~1000 */
+  /* Reverse the error: the output leaves the limit in the very next step. */
+  const double u = tb_ctl_pi_step(&pi, -1.0, dt, &sat);
+  assert_true(u < cfg.u_max);
+  assert_int_equal(sat, 0);
+  /* Lower limit likewise. */
+  for (int k = 0; k < 100000; k++)
+    (void)tb_ctl_pi_step(&pi, -1.0, dt, &sat);
+  assert_int_equal(sat, -1);
+  assert_true(pi.integ > cfg.u_min);
+  tb_ctl_pi_reset(&pi, 1.5);
+  assert_true(fabs(tb_ctl_pi_step(&pi, 0.0, dt, &sat) - 1.5) < 1e-15);
+  struct tb_ctl_pi_cfg badc = cfg;
+  badc.u_min = 6.0;
+  assert_int_equal(tb_ctl_pi_init(&pi, &badc), TB_EINVAL);
+  badc = cfg;
+  badc.ki = -1.0;
+  assert_int_equal(tb_ctl_pi_init(&pi, &badc), TB_EINVAL);
+}
+
+static void test_rate_limiter(void **state)
+{
+  (void)state;
+  struct tb_ctl_rate r;
+  assert_int_equal(tb_ctl_rate_init(&r, 100.0, 0.0), TB_OK);
+  int lim;
+  const double dt = 1e-3;
+  for (int k = 1; k <= 50; k++) {
+    const double y = tb_ctl_rate_step(&r, 10.0, dt, &lim);
+    assert_true(fabs(y - 0.1 * k) < 1e-12); /* slope 100/s exactly */
+    assert_int_equal(lim, 1);
+  }
+  assert_true(fabs(tb_ctl_rate_step(&r, 5.05, dt, &lim) - 5.05) < 1e-12);
+  assert_int_equal(lim, 0);
+  assert_true(fabs(tb_ctl_rate_step(&r, -10.0, dt, &lim) - 4.95) < 1e-12);
+  assert_int_equal(lim, 1);
+  unsigned flags;
+  assert_true(tb_ctl_torque_step(&r, 6.0, -1.0, 4.92, dt, &flags) == 4.92);
+  assert_int_equal(flags, TB_CTL_SAT_HIGH | TB_CTL_SAT_RATE);
+  assert_true(fabs(tb_ctl_torque_step(&r, 4.9, -1.0, 4.92, dt, &flags) - 4.9) < 1e-12);
+  assert_int_equal(flags, 0);
+  assert_int_equal(tb_ctl_rate_init(&r, 0.0, 0.0), TB_EINVAL);
+}
+
+static void test_2dof_bumpless_reset_and_errors(void **state)
+{
+  (void)state;
+  for (int mode = 0; mode < 6; mode++) {
+    struct tb_ctl_2dof_cfg cfg = tb_ctl_2dof_defaults(1e-3);
+    cfg.dob_enable = mode % 2;
+    cfg.ff = (enum tb_ctl_ff)(mode / 2);
+    struct tb_ctl_2dof c;
+    char msg[160];
+    assert_int_equal(tb_ctl_2dof_init(&c, &cfg, msg, sizeof msg), TB_OK);
+    tb_ctl_2dof_reset(&c, 20.0, -2520.0);
+    const struct tb_ctl_2dof_in in = {.speed_target_rad_s = 20.0,
+                                      .accel_target_rad_s2 = 0.0,
+                                      .speed_rad_s = 20.0,
+                                      .torque_drive_nm = 3000.0,
+                                      .dt_s = 1e-3};
+    struct tb_ctl_2dof_out out;
+    for (int k = 0; k < 10; k++) {
+      assert_int_equal(tb_ctl_2dof_step(&c, &in, &out), TB_OK);
+      /* Steady inputs after a bumpless reset: the command does not move. Only rounding:
+       * Q G_n⁻¹ has a high-frequency gain of ~3e6 N·m per rad/s, so its states are ~6e7
+       * and cancel to 1e-16 relative: 1e-6 N·m. */
+      assert_true(fabs(out.torque_cmd + 2520.0) < 1e-6);
+      assert_int_equal(out.sat_flags, 0);
+    }
+    struct tb_ctl_2dof_in bad = in;
+    bad.dt_s = 3e-3;
+    assert_int_equal(tb_ctl_2dof_step(&c, &bad, &out), TB_EINVAL);
+    bad = in;
+    bad.speed_rad_s = NAN;
+    assert_int_equal(tb_ctl_2dof_step(&c, &bad, &out), TB_EINVAL);
+  }
+  struct tb_ctl_2dof_cfg cfg = tb_ctl_2dof_defaults(1e-3);
+  struct tb_ctl_2dof c;
+  char msg[160];
+  cfg.dob.q_order = 2;
+  assert_int_equal(tb_ctl_2dof_init(&c, &cfg, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "dob.q_order: 2"));
+  cfg = tb_ctl_2dof_defaults(1e-3);
+  cfg.dob.model.inertia_kgm2 = -3;
+  assert_int_equal(tb_ctl_2dof_init(&c, &cfg, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "model.inertia_kgm2: -3"));
+  cfg = tb_ctl_2dof_defaults(1e-3);
+  cfg.u_max = cfg.u_min;
+  assert_int_equal(tb_ctl_2dof_init(&c, &cfg, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "u_min"));
+  cfg = tb_ctl_2dof_defaults(1e-3);
+  cfg.dob.dt_s = 2e-3;
+  assert_int_equal(tb_ctl_2dof_init(&c, &cfg, msg, sizeof msg), TB_EINVAL);
+  cfg = tb_ctl_2dof_defaults(1e-3);
+  struct tb_ctl_inertia ci;
+  assert_int_equal(tb_ctl_inertia_init(&ci, &cfg, 0.0, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "inertia_kgm2: 0"));
+}
+
+static void test_2dof_saturation_flags(void **state)
+{
+  (void)state;
+  struct tb_ctl_2dof_cfg cfg = tb_ctl_2dof_defaults(1e-3);
+  cfg.u_max = 100.0;
+  cfg.u_min = -100.0;
+  struct tb_ctl_2dof c;
+  assert_int_equal(tb_ctl_2dof_init(&c, &cfg, NULL, 0), TB_OK);
+  tb_ctl_2dof_reset(&c, 0.0, 0.0);
+  struct tb_ctl_2dof_in in = {.speed_target_rad_s = 10.0, .speed_rad_s = 0.0, .dt_s = 1e-3};
+  struct tb_ctl_2dof_out out;
+  double integ0 = c.pi.integ;
+  for (int k = 0; k < 100; k++) {
+    assert_int_equal(tb_ctl_2dof_step(&c, &in, &out), TB_OK);
+    assert_true(out.torque_cmd <= 100.0);
+  }
+  assert_true(out.sat_flags & TB_CTL_SAT_HIGH);
+  assert_true(fabs(c.pi.integ - integ0) < 1e-12); /* no wind-up while held at the limit */
+}
+
+int main(void)
+{
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_zoh_step_is_exact),
+      cmocka_unit_test(test_tustin_prewarp_matches_at_resonance),
+      cmocka_unit_test(test_tustin_first_order_step),
+      cmocka_unit_test(test_binomial_and_series),
+      cmocka_unit_test(test_pi_step_and_antiwindup),
+      cmocka_unit_test(test_rate_limiter),
+      cmocka_unit_test(test_2dof_bumpless_reset_and_errors),
+      cmocka_unit_test(test_2dof_saturation_flags),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
