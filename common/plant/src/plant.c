@@ -1,0 +1,1158 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb_plant: bench, rig and vehicle physics integrated with tb_ode; sensors and faults. */
+#include "tb/plant.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tb/ode.h"
+#include "tb/signal.h"
+
+/* Bodies that may exist; which do depends on the rig. */
+enum body_id { B_BENCH_L, B_BENCH_R, B_LOAD_L, B_LOAD_R, B_ENGINE, N_BODIES };
+
+#define NO_STATE   ((size_t)-1)
+#define MAX_EVENTS 64
+
+struct body {
+  bool present;
+  double j_kgm2;
+  const struct tb_plant_friction *fr;
+  int station; /* whose thermal scale applies to the friction, -1 none */
+  size_t grp;  /* rigid group */
+};
+
+struct shaft {
+  bool present;
+  enum body_id a, b; /* a: bench side, b: sprocket side (torque meter, encoder) */
+  bool rigid;
+  double k, c, backlash;
+  size_t i_twist; /* state of a compliant shaft */
+};
+
+struct group {
+  double j_kgm2;
+  size_t i_w, i_th;
+};
+
+/* Derived quantities of one right-hand-side evaluation, for outputs and sensors. */
+struct diag {
+  double w[N_BODIES], th[N_BODIES];
+  double shaft_nm[TB_PLANT_SIDES];
+  double motor_nm[TB_PLANT_SIDES];
+  double temp_c[TB_PLANT_SIDES], fscale[TB_PLANT_SIDES], gscale[TB_PLANT_SIDES];
+  double engine_nm, clutch_nm, throttle;
+  double stored_j;
+};
+
+struct sensor_state {
+  uint64_t k_next; /* index of the next frame */
+  double t_next_s;
+  struct tb_plant_reading r;
+  int64_t prev_count;
+  double prev_t_s;
+  bool have_prev;
+};
+
+struct tb_plant {
+  struct tb_plant_cfg cfg;
+  struct tb_plant_faults faults;
+  tb_ode *ode;
+  size_t n;
+  double y[TB_ODE_MAX_STATES];
+  struct body body[N_BODIES];
+  struct shaft shaft[TB_PLANT_SIDES];
+  struct group grp[N_BODIES];
+  size_t n_grp;
+  size_t i_motor[TB_PLANT_SIDES], i_temp[TB_PLANT_SIDES], i_ein, i_ediss;
+  struct tb_sig_bandrand bandrand[TB_PLANT_SIDES];
+  struct tb_sig_rng rng;
+  double t_s;
+  /* Held over a step. */
+  double cmd_nm[TB_PLANT_SIDES];
+  double spike_nm[TB_PLANT_SIDES];
+  double drive_in_nm[TB_PLANT_SIDES];
+  double throttle_cmd;
+  struct tb_plant_fault_state fs;
+  /* Gearbox and driver. */
+  int gear;        /* engaged gear before/after a shift */
+  int gear_target; /* gear after the shift in progress */
+  bool shifting;
+  double shift_t0_s;
+  double last_shift_end_s;
+  double driver_integral;
+  struct sensor_state torque_sensor[TB_PLANT_SIDES], encoder_sensor[TB_PLANT_SIDES];
+  double stored0_j;
+};
+
+/* ---------------------------------------------------------------------------------------
+ * Configuration. */
+
+const char *tb_plant_rig_name(enum tb_plant_rig rig)
+{
+  switch (rig) {
+  case TB_PLANT_RIG_VEHICLE: return "vehicle";
+  case TB_PLANT_RIG_FLYWHEEL: return "flywheel";
+  case TB_PLANT_RIG_BACK_TO_BACK: return "back-to-back";
+  }
+  return "unknown";
+}
+
+static void station_default(struct tb_plant_station *s)
+{
+  *s = (struct tb_plant_station){
+      .present = true,
+      .powered = true,
+      .motor_a2_s2 = 0.000743, /* eq. 39 */
+      .motor_a1_s = 0.00726,   /* eq. 39 */
+      .motor_gain = 1.0,
+      .motor_torque_max_nm = 40000.0,
+      .reducer_ratio = 1.0,
+      .reducer_efficiency = 1.0,
+      .bench_inertia_kgm2 = 507.0,                                            /* eq. 40 */
+      .bench_friction = {.viscous_nms_rad = 24.0, .coulomb_eps_rad_s = 0.01}, /* eq. 40 */
+      .thermal = {.ambient_c = 20.0,
+                  .initial_c = 20.0,
+                  .ref_c = 20.0,
+                  .friction_per_k = -0.01,
+                  .motor_gain_per_k = 0.002},
+      .torque_meter = {.frame_period_s = 0.001, .counts_per_rev = 1},
+      .encoder = {.frame_period_s = 0.001, .counts_per_rev = 65536},
+  };
+}
+
+int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
+{
+  if (cfg == NULL)
+    return TB_EINVAL;
+  if (rig != TB_PLANT_RIG_VEHICLE && rig != TB_PLANT_RIG_FLYWHEEL &&
+      rig != TB_PLANT_RIG_BACK_TO_BACK)
+    return TB_EINVAL;
+  memset(cfg, 0, sizeof *cfg);
+  cfg->rig = rig;
+  station_default(&cfg->station[0]);
+  station_default(&cfg->station[1]);
+  if (rig == TB_PLANT_RIG_FLYWHEEL)
+    cfg->station[1].present = false;
+  if (rig == TB_PLANT_RIG_BACK_TO_BACK)
+    cfg->station[1].bench_inertia_kgm2 = 523.96; /* paper §4.2, calibrated basic inertia */
+  cfg->flywheel = (struct tb_plant_flywheel){
+      .plate_inertia_kgm2 = 400.0,
+      .gear_ratio = 2.36,
+      .friction = {.viscous_nms_rad = 0.5, .coulomb_nm = 20.0, .coulomb_eps_rad_s = 0.01},
+  };
+  struct tb_plant_vehicle *v = &cfg->vehicle;
+  v->drive = TB_PLANT_DRIVE_ENGINE;
+  v->driver = TB_PLANT_DRIVER_THROTTLE;
+  v->sprocket_inertia_kgm2 = 15.0;
+  v->sprocket_friction = (struct tb_plant_friction){
+      .viscous_nms_rad = 2.0, .coulomb_nm = 50.0, .coulomb_eps_rad_s = 0.01};
+  v->engine_inertia_kgm2 = 3.0;
+  static const double ld_w[] = {73.3, 104.7, 146.6, 188.5, 230.4, 272.3};
+  static const double ld_t[] = {1500.0, 1800.0, 2300.0, 2400.0, 2200.0, 1800.0};
+  v->full_load_nm.n = 6;
+  for (size_t i = 0; i < 6; i++) {
+    v->full_load_nm.x[i] = ld_w[i];
+    v->full_load_nm.y[i] = ld_t[i];
+  }
+  v->engine_drag_nms_rad = 0.5;
+  v->idle_speed_rad_s = 73.3;
+  v->idle_gain_per_rad_s = 0.05;
+  v->max_speed_rad_s = 272.3;
+  v->initial_engine_speed_rad_s = 73.3;
+  static const double gears[] = {3.5, 2.2, 1.5, 1.0, 0.75, 0.6};
+  v->n_gears = 6;
+  memcpy(v->gear_ratio, gears, sizeof gears);
+  v->final_drive_ratio = 8.0;
+  v->gearbox_efficiency = 0.95;
+  v->clutch_capacity_nm = 3600.0;
+  v->clutch_slip_ref_rad_s = 1.0;
+  v->shift_release_s = 0.15;
+  v->shift_pause_s = 0.2;
+  v->shift_engage_s = 0.3;
+  v->driver_kp_per_rad_s = 0.2;
+  v->driver_ki_per_rad = 0.05;
+  v->upshift_rad_s = 240.0;
+  v->downshift_rad_s = 110.0;
+  for (int s = 0; s < TB_PLANT_SIDES; s++)
+    v->source[s].kind = TB_PLANT_SOURCE_INPUT;
+  cfg->initial_speed_rad_s = 0.0;
+  cfg->seed = 1;
+  cfg->rtol = 1e-7;
+  return TB_OK;
+}
+
+__attribute__((format(printf, 3, 4))) static int bad(char *err, size_t errlen, const char *fmt, ...)
+{
+  if (err != NULL && errlen > 0) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+  }
+  return TB_EINVAL;
+}
+
+/* A value in [lo, hi] (NaN fails). */
+#define RANGE(v, lo, hi, name)                                                                     \
+  do {                                                                                             \
+    if (!((v) >= (lo) && (v) <= (hi)))                                                             \
+      return bad(err, errlen, "%s: %g: allowed %g..%g", name, (double)(v), (double)(lo),           \
+                 (double)(hi));                                                                    \
+  } while (0)
+
+static int check_curve(const struct tb_plant_curve *c, const char *name, bool nonneg, char *err,
+                       size_t errlen)
+{
+  if (c->n == 1 || c->n > TB_PLANT_CURVE_MAX)
+    return bad(err, errlen, "%s.n: %zu: allowed 0 or 2..%d", name, c->n, TB_PLANT_CURVE_MAX);
+  for (size_t i = 0; i < c->n; i++) {
+    if (!isfinite(c->x[i]) || !isfinite(c->y[i]) || (nonneg && c->y[i] < 0.0))
+      return bad(err, errlen, "%s[%zu]: (%g, %g): allowed finite%s", name, i, c->x[i], c->y[i],
+                 nonneg ? ", y >= 0" : "");
+    if (i > 0 && !(c->x[i] > c->x[i - 1]))
+      return bad(err, errlen, "%s[%zu].x: %g: must be above the previous %g", name, i, c->x[i],
+                 c->x[i - 1]);
+  }
+  if (nonneg && c->n > 0 && c->x[0] < 0.0)
+    return bad(err, errlen, "%s[0].x: %g: allowed >= 0 (speeds are |w|)", name, c->x[0]);
+  return TB_OK;
+}
+
+static int check_friction(const struct tb_plant_friction *f, const char *name, char *err,
+                          size_t errlen)
+{
+  char n[96];
+  snprintf(n, sizeof n, "%s.viscous_nms_rad", name);
+  RANGE(f->viscous_nms_rad, 0.0, 1e6, n);
+  snprintf(n, sizeof n, "%s.coulomb_nm", name);
+  RANGE(f->coulomb_nm, 0.0, 1e6, n);
+  snprintf(n, sizeof n, "%s.coulomb_eps_rad_s", name);
+  RANGE(f->coulomb_eps_rad_s, 1e-6, 10.0, n);
+  snprintf(n, sizeof n, "%s.curve", name);
+  return check_curve(&f->curve, n, true, err, errlen);
+}
+
+static int check_sensor(const struct tb_plant_sensor *s, const char *name, char *err, size_t errlen)
+{
+  char n[96];
+  snprintf(n, sizeof n, "%s.noise_sd", name);
+  RANGE(s->noise_sd, 0.0, 1e6, n);
+  snprintf(n, sizeof n, "%s.offset", name);
+  RANGE(s->offset, -1e6, 1e6, n);
+  snprintf(n, sizeof n, "%s.gain_error", name);
+  RANGE(s->gain_error, -0.5, 0.5, n);
+  snprintf(n, sizeof n, "%s.lsb", name);
+  RANGE(s->lsb, 0.0, 1e4, n);
+  snprintf(n, sizeof n, "%s.counts_per_rev", name);
+  RANGE((double)s->counts_per_rev, 1.0, 4294967295.0, n);
+  snprintf(n, sizeof n, "%s.frame_period_s", name);
+  RANGE(s->frame_period_s, 1e-5, 10.0, n);
+  snprintf(n, sizeof n, "%s.phase_s", name);
+  if (!(s->phase_s >= 0.0 && s->phase_s < s->frame_period_s))
+    return bad(err, errlen, "%s: %g: allowed 0 <= phase < frame_period_s (%g)", n, s->phase_s,
+               s->frame_period_s);
+  return TB_OK;
+}
+
+static int check_station(const struct tb_plant_station *s, const char *name, char *err,
+                         size_t errlen)
+{
+  char n[96];
+  int ret;
+#define SRANGE(field, lo, hi)                                                                      \
+  do {                                                                                             \
+    snprintf(n, sizeof n, "%s.%s", name, #field);                                                  \
+    RANGE(s->field, lo, hi, n);                                                                    \
+  } while (0)
+  SRANGE(motor_a2_s2, 0.0, 10.0);
+  SRANGE(motor_a1_s, 1e-6, 10.0);
+  SRANGE(motor_gain, 0.01, 100.0);
+  SRANGE(motor_torque_max_nm, 1e-3, 1e7);
+  SRANGE(reducer_ratio, 1e-3, 1e3);
+  SRANGE(reducer_efficiency, 0.1, 1.0);
+  SRANGE(bench_inertia_kgm2, 1e-4, 1e7);
+  SRANGE(shaft_stiffness_nm_rad, 0.0, 1e10);
+  SRANGE(shaft_damping_nms_rad, 0.0, 1e8);
+  SRANGE(shaft_backlash_rad, 0.0, 1.0);
+  SRANGE(thermal.capacity_j_k, 0.0, 1e12);
+  SRANGE(thermal.conductance_w_k, 0.0, 1e9);
+  SRANGE(thermal.ambient_c, -60.0, 200.0);
+  SRANGE(thermal.initial_c, -60.0, 200.0);
+  SRANGE(thermal.ref_c, -60.0, 200.0);
+  SRANGE(thermal.friction_per_k, -1.0, 1.0);
+  SRANGE(thermal.motor_gain_per_k, -1.0, 1.0);
+#undef SRANGE
+  snprintf(n, sizeof n, "%s.bench_friction", name);
+  if ((ret = check_friction(&s->bench_friction, n, err, errlen)) != TB_OK)
+    return ret;
+  snprintf(n, sizeof n, "%s.torque_meter", name);
+  if ((ret = check_sensor(&s->torque_meter, n, err, errlen)) != TB_OK)
+    return ret;
+  snprintf(n, sizeof n, "%s.encoder", name);
+  return check_sensor(&s->encoder, n, err, errlen);
+}
+
+static int check_source(const struct tb_plant_torque_source *src, const char *name, char *err,
+                        size_t errlen)
+{
+  char n[96], msg[160];
+  switch (src->kind) {
+  case TB_PLANT_SOURCE_INPUT: return TB_OK;
+  case TB_PLANT_SOURCE_STEP:
+    snprintf(n, sizeof n, "%s.step.before", name);
+    RANGE(src->step.before, -1e7, 1e7, n);
+    snprintf(n, sizeof n, "%s.step.after", name);
+    RANGE(src->step.after, -1e7, 1e7, n);
+    snprintf(n, sizeof n, "%s.step.t0_s", name);
+    RANGE(src->step.t0_s, 0.0, 1e9, n);
+    return TB_OK;
+  case TB_PLANT_SOURCE_RAMP:
+    snprintf(n, sizeof n, "%s.ramp.v0", name);
+    RANGE(src->ramp.v0, -1e7, 1e7, n);
+    snprintf(n, sizeof n, "%s.ramp.v1", name);
+    RANGE(src->ramp.v1, -1e7, 1e7, n);
+    snprintf(n, sizeof n, "%s.ramp.t0_s", name);
+    RANGE(src->ramp.t0_s, 0.0, 1e9, n);
+    snprintf(n, sizeof n, "%s.ramp.t1_s", name);
+    RANGE(src->ramp.t1_s, src->ramp.t0_s, 1e9, n);
+    return TB_OK;
+  case TB_PLANT_SOURCE_BANDRAND:
+    if (tb_sig_bandrand_validate(&src->bandrand, msg, sizeof msg) != TB_OK)
+      return bad(err, errlen, "%s.bandrand.%s", name, msg);
+    return TB_OK;
+  }
+  return bad(err, errlen, "%s.kind: %d: allowed input, step, ramp, bandrand", name, (int)src->kind);
+}
+
+static int check_vehicle(const struct tb_plant_vehicle *v, char *err, size_t errlen)
+{
+  int ret;
+  if (v->drive != TB_PLANT_DRIVE_ENGINE && v->drive != TB_PLANT_DRIVE_TORQUE)
+    return bad(err, errlen, "vehicle.drive: %d: allowed engine, torque", (int)v->drive);
+  if (v->driver != TB_PLANT_DRIVER_THROTTLE && v->driver != TB_PLANT_DRIVER_SPEED)
+    return bad(err, errlen, "vehicle.driver: %d: allowed throttle, speed", (int)v->driver);
+  RANGE(v->sprocket_inertia_kgm2, 1e-4, 1e6, "vehicle.sprocket_inertia_kgm2");
+  if ((ret = check_friction(&v->sprocket_friction, "vehicle.sprocket_friction", err, errlen)))
+    return ret;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    char n[48];
+    snprintf(n, sizeof n, "vehicle.source[%d]", s);
+    if (v->drive == TB_PLANT_DRIVE_TORQUE && (ret = check_source(&v->source[s], n, err, errlen)))
+      return ret;
+  }
+  if (v->drive == TB_PLANT_DRIVE_TORQUE)
+    return TB_OK;
+  RANGE(v->engine_inertia_kgm2, 1e-3, 1e4, "vehicle.engine_inertia_kgm2");
+  if ((ret = check_curve(&v->full_load_nm, "vehicle.full_load_nm", true, err, errlen)))
+    return ret;
+  if (v->full_load_nm.n < 2)
+    return bad(err, errlen, "vehicle.full_load_nm.n: %zu: allowed 2..%d", v->full_load_nm.n,
+               TB_PLANT_CURVE_MAX);
+  RANGE(v->engine_drag_nms_rad, 0.0, 1e4, "vehicle.engine_drag_nms_rad");
+  RANGE(v->idle_speed_rad_s, 0.0, 1e4, "vehicle.idle_speed_rad_s");
+  RANGE(v->idle_gain_per_rad_s, 0.0, 100.0, "vehicle.idle_gain_per_rad_s");
+  RANGE(v->max_speed_rad_s, v->idle_speed_rad_s + 1.0, 1e4, "vehicle.max_speed_rad_s");
+  RANGE(v->initial_engine_speed_rad_s, -1e4, 1e4, "vehicle.initial_engine_speed_rad_s");
+  RANGE((double)v->n_gears, 1.0, (double)TB_PLANT_GEARS_MAX, "vehicle.n_gears");
+  for (size_t g = 0; g < v->n_gears; g++) {
+    char n[48];
+    snprintf(n, sizeof n, "vehicle.gear_ratio[%zu]", g);
+    RANGE(v->gear_ratio[g], 0.01, 100.0, n);
+  }
+  RANGE(v->final_drive_ratio, 0.01, 1000.0, "vehicle.final_drive_ratio");
+  RANGE(v->gearbox_efficiency, 0.1, 1.0, "vehicle.gearbox_efficiency");
+  RANGE(v->clutch_capacity_nm, 1.0, 1e6, "vehicle.clutch_capacity_nm");
+  RANGE(v->clutch_slip_ref_rad_s, 1e-3, 100.0, "vehicle.clutch_slip_ref_rad_s");
+  RANGE(v->shift_release_s, 1e-3, 10.0, "vehicle.shift_release_s");
+  RANGE(v->shift_pause_s, 0.0, 10.0, "vehicle.shift_pause_s");
+  RANGE(v->shift_engage_s, 1e-3, 10.0, "vehicle.shift_engage_s");
+  RANGE(v->driver_kp_per_rad_s, 0.0, 100.0, "vehicle.driver_kp_per_rad_s");
+  RANGE(v->driver_ki_per_rad, 0.0, 100.0, "vehicle.driver_ki_per_rad");
+  RANGE(v->upshift_rad_s, 0.0, 1e4, "vehicle.upshift_rad_s");
+  RANGE(v->downshift_rad_s, 0.0, v->upshift_rad_s, "vehicle.downshift_rad_s");
+  return TB_OK;
+}
+
+int tb_plant_cfg_check(const struct tb_plant_cfg *cfg, char *err, size_t errlen)
+{
+  int ret;
+  if (cfg == NULL)
+    return bad(err, errlen, "cfg: NULL");
+  if (cfg->rig != TB_PLANT_RIG_VEHICLE && cfg->rig != TB_PLANT_RIG_FLYWHEEL &&
+      cfg->rig != TB_PLANT_RIG_BACK_TO_BACK)
+    return bad(err, errlen, "rig: %d: allowed vehicle, flywheel, back-to-back", (int)cfg->rig);
+  if (!cfg->station[0].present)
+    return bad(err, errlen, "station.left.present: false: the left station is required");
+  if (cfg->rig == TB_PLANT_RIG_FLYWHEEL && cfg->station[1].present)
+    return bad(err, errlen, "station.right.present: true: the flywheel rig has one station");
+  if (cfg->rig != TB_PLANT_RIG_FLYWHEEL && !cfg->station[1].present)
+    return bad(err, errlen, "station.right.present: false: the %s rig needs both stations",
+               tb_plant_rig_name(cfg->rig));
+  static const char *const names[] = {"station.left", "station.right"};
+  for (int s = 0; s < TB_PLANT_SIDES; s++)
+    if (cfg->station[s].present && (ret = check_station(&cfg->station[s], names[s], err, errlen)))
+      return ret;
+  if (cfg->rig == TB_PLANT_RIG_FLYWHEEL) {
+    RANGE(cfg->flywheel.plate_inertia_kgm2, 50.0, 1000.0, "flywheel.plate_inertia_kgm2");
+    RANGE(cfg->flywheel.gear_ratio, 1.0, 100.0, "flywheel.gear_ratio");
+    if ((ret = check_friction(&cfg->flywheel.friction, "flywheel.friction", err, errlen)))
+      return ret;
+  }
+  if (cfg->rig == TB_PLANT_RIG_VEHICLE && (ret = check_vehicle(&cfg->vehicle, err, errlen)))
+    return ret;
+  RANGE(cfg->initial_speed_rad_s, -1e4, 1e4, "initial_speed_rad_s");
+  RANGE(cfg->rtol, 1e-12, 1e-3, "rtol");
+  return TB_OK;
+}
+
+double tb_plant_load_inertia_kgm2(const struct tb_plant_cfg *cfg)
+{
+  if (cfg == NULL)
+    return 0.0;
+  switch (cfg->rig) {
+  case TB_PLANT_RIG_FLYWHEEL:
+    return cfg->flywheel.plate_inertia_kgm2 * cfg->flywheel.gear_ratio * cfg->flywheel.gear_ratio;
+  case TB_PLANT_RIG_BACK_TO_BACK: return cfg->station[1].bench_inertia_kgm2;
+  case TB_PLANT_RIG_VEHICLE: return cfg->vehicle.sprocket_inertia_kgm2;
+  }
+  return 0.0;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Model pieces. */
+
+static double clampd(double v, double lo, double hi)
+{
+  return v < lo ? lo : (v > hi ? hi : v);
+}
+
+static double curve_eval(const struct tb_plant_curve *c, double x)
+{
+  if (c->n == 0)
+    return 0.0;
+  if (x <= c->x[0])
+    return c->y[0];
+  for (size_t i = 1; i < c->n; i++)
+    if (x <= c->x[i]) {
+      double f = (x - c->x[i - 1]) / (c->x[i] - c->x[i - 1]);
+      return c->y[i - 1] + f * (c->y[i] - c->y[i - 1]);
+    }
+  return c->y[c->n - 1];
+}
+
+/* Friction torque opposing w: B w + Tc tanh(w/eps) + tanh(w/eps) curve(|w|). */
+static double friction_nm(const struct tb_plant_friction *f, double w)
+{
+  double sg = tanh(w / f->coulomb_eps_rad_s);
+  return f->viscous_nms_rad * w + f->coulomb_nm * sg + sg * curve_eval(&f->curve, fabs(w));
+}
+
+/* Clutch capacity factor 0..1 and the gear whose ratio applies at t. */
+static double shift_factor(const struct tb_plant *p, double t_s, int *gear_out)
+{
+  const struct tb_plant_vehicle *v = &p->cfg.vehicle;
+  *gear_out = p->gear;
+  if (!p->shifting)
+    return 1.0;
+  double tau = t_s - p->shift_t0_s;
+  if (tau < v->shift_release_s)
+    return 1.0 - tau / v->shift_release_s;
+  *gear_out = p->gear_target;
+  tau -= v->shift_release_s + v->shift_pause_s;
+  if (tau <= 0.0)
+    return 0.0;
+  if (tau < v->shift_engage_s)
+    return tau / v->shift_engage_s;
+  return 1.0;
+}
+
+static double shift_end_s(const struct tb_plant *p)
+{
+  const struct tb_plant_vehicle *v = &p->cfg.vehicle;
+  return p->shift_t0_s + v->shift_release_s + v->shift_pause_s + v->shift_engage_s;
+}
+
+static double source_nm(const struct tb_plant *p, int s, double t_s)
+{
+  const struct tb_plant_torque_source *src = &p->cfg.vehicle.source[s];
+  switch (src->kind) {
+  case TB_PLANT_SOURCE_INPUT: return p->drive_in_nm[s];
+  case TB_PLANT_SOURCE_STEP: return tb_sig_step_value(&src->step, t_s);
+  case TB_PLANT_SOURCE_RAMP: return tb_sig_ramp_value(&src->ramp, t_s);
+  case TB_PLANT_SOURCE_BANDRAND: return tb_sig_bandrand_value(&p->bandrand[s], t_s);
+  }
+  return 0.0;
+}
+
+/* Power-flow efficiency: torque out = torque in * ratio * eff^(+1 forward, -1 backward). */
+static double through(double torque_in_ratio, double w_out, double eff)
+{
+  return torque_in_ratio * w_out >= 0.0 ? torque_in_ratio * eff : torque_in_ratio / eff;
+}
+
+/*
+ * The model. ydot may be NULL (outputs only); d may be NULL (integration only).
+ * Equations (docs/plant.md):
+ *   motor, eq. 39:  a2 Tm'' + a1 Tm' + Tm = K g(T) u
+ *   body groups:    sum(J) w' = sum of motor, drive, shaft, spike and friction torques
+ *   friction:       f(T) (B w + Tc tanh(w/eps) + curve), eq. 40 B with a drift scale
+ *   shaft:          T_sh = k dz(phi) + c (w_b - w_a) while in contact, phi' = w_b - w_a
+ *   clutch:         T_c = cap(t) tanh((w_e - w_in) / w_ref), w_in = i (w_L + w_R) / 2
+ *   thermal:        C T' = P_friction(bench) - G (T - T_amb)
+ */
+static void model(const struct tb_plant *p, double t_s, const double *y, double *ydot,
+                  struct diag *d)
+{
+  const struct tb_plant_cfg *cfg = &p->cfg;
+  double w[N_BODIES] = {0}, th[N_BODIES] = {0}, torque[N_BODIES] = {0};
+  double p_in = 0.0, p_diss = 0.0, heat[TB_PLANT_SIDES] = {0};
+  double fscale[TB_PLANT_SIDES] = {1.0, 1.0}, gscale[TB_PLANT_SIDES] = {1.0, 1.0};
+  double temp[TB_PLANT_SIDES] = {0}, motor_nm[TB_PLANT_SIDES] = {0};
+
+  for (size_t b = 0; b < N_BODIES; b++)
+    if (p->body[b].present) {
+      w[b] = y[p->grp[p->body[b].grp].i_w];
+      th[b] = y[p->grp[p->body[b].grp].i_th];
+    }
+
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct tb_plant_station *st = &cfg->station[s];
+    if (!st->present)
+      continue;
+    temp[s] = p->i_temp[s] != NO_STATE ? y[p->i_temp[s]] : st->thermal.initial_c;
+    double dt = temp[s] - st->thermal.ref_c;
+    fscale[s] = clampd(1.0 + st->thermal.friction_per_k * dt, 0.4, 2.0);
+    gscale[s] = clampd(1.0 + st->thermal.motor_gain_per_k * dt, 0.7, 1.3);
+    /* Motor torque (eq. 39) and reducer. */
+    double tm = y[p->i_motor[s]], dtm = y[p->i_motor[s] + 1];
+    motor_nm[s] = tm;
+    if (ydot != NULL) {
+      ydot[p->i_motor[s]] = dtm;
+      ydot[p->i_motor[s] + 1] =
+          st->motor_a2_s2 > 0.0
+              ? (st->motor_gain * gscale[s] * p->cmd_nm[s] - tm - st->motor_a1_s * dtm) /
+                    st->motor_a2_s2
+              : 0.0;
+    }
+    enum body_id bb = s == 0 ? B_BENCH_L : B_BENCH_R;
+    double t_red = tm * st->reducer_ratio; /* at the sprocket side before losses */
+    double t_out = through(t_red, w[bb], st->reducer_efficiency);
+    torque[bb] += t_out;
+    p_in += t_red * w[bb];
+    p_diss += (t_red - t_out) * w[bb];
+  }
+
+  /* Friction of every body. */
+  for (size_t b = 0; b < N_BODIES; b++) {
+    const struct body *bd = &p->body[b];
+    if (!bd->present || bd->fr == NULL)
+      continue;
+    double f = friction_nm(bd->fr, w[b]);
+    if (bd->station >= 0)
+      f *= fscale[bd->station];
+    torque[b] -= f;
+    p_diss += f * w[b];
+    if (bd->station >= 0)
+      heat[bd->station] += f * w[b];
+  }
+
+  /* Torque spikes on the sprocket side of each station's shaft. */
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct shaft *sh = &p->shaft[s];
+    if (p->spike_nm[s] != 0.0) {
+      enum body_id tb = sh->present ? sh->b : (s == 0 ? B_BENCH_L : B_BENCH_R);
+      if (cfg->rig == TB_PLANT_RIG_BACK_TO_BACK && s == 1)
+        tb = B_BENCH_R;
+      torque[tb] += p->spike_nm[s];
+      p_in += p->spike_nm[s] * w[tb];
+    }
+  }
+
+  /* The vehicle. */
+  double engine_nm = 0.0, clutch_nm = 0.0, thr = 0.0;
+  if (cfg->rig == TB_PLANT_RIG_VEHICLE) {
+    const struct tb_plant_vehicle *v = &cfg->vehicle;
+    if (v->drive == TB_PLANT_DRIVE_TORQUE) {
+      for (int s = 0; s < TB_PLANT_SIDES; s++) {
+        enum body_id lb = s == 0 ? B_LOAD_L : B_LOAD_R;
+        double tq = source_nm(p, s, t_s);
+        torque[lb] += tq;
+        p_in += tq * w[lb];
+      }
+    } else {
+      int gear;
+      double cap = shift_factor(p, t_s, &gear);
+      double we = w[B_ENGINE];
+      thr = p->throttle_cmd * cap; /* the driver lifts off while the clutch is open */
+      thr = fmax(thr, v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we));
+      if (we > v->max_speed_rad_s)
+        thr *= fmax(0.0, 1.0 - (we - v->max_speed_rad_s) / (0.05 * v->max_speed_rad_s));
+      thr = clampd(thr, 0.0, 1.0);
+      double t_full = thr * curve_eval(&v->full_load_nm, we);
+      double drag = v->engine_drag_nms_rad * we;
+      engine_nm = t_full - drag;
+      p_in += t_full * we;
+      p_diss += drag * we;
+      double ratio = v->gear_ratio[gear - 1] * v->final_drive_ratio;
+      double w_out = 0.5 * (w[B_LOAD_L] + w[B_LOAD_R]);
+      double w_in = ratio * w_out;
+      clutch_nm = cap * v->clutch_capacity_nm * tanh((we - w_in) / v->clutch_slip_ref_rad_s);
+      double t_out = through(clutch_nm * ratio, w_out, v->gearbox_efficiency);
+      torque[B_ENGINE] += engine_nm - clutch_nm;
+      torque[B_LOAD_L] += 0.5 * t_out; /* equal-torque differential */
+      torque[B_LOAD_R] += 0.5 * t_out;
+      p_diss += clutch_nm * (we - w_in) + (clutch_nm * w_in - t_out * w_out);
+    }
+  }
+
+  /* Compliant shafts. */
+  double shaft_nm[TB_PLANT_SIDES] = {0}, elastic = 0.0;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct shaft *sh = &p->shaft[s];
+    if (!sh->present || sh->rigid)
+      continue;
+    double phi = y[sh->i_twist], half = 0.5 * sh->backlash, dz = 0.0;
+    bool contact = true;
+    if (phi > half)
+      dz = phi - half;
+    else if (phi < -half)
+      dz = phi + half;
+    else
+      contact = half == 0.0;
+    double dw = w[sh->b] - w[sh->a];
+    double damp = contact ? sh->c * dw : 0.0;
+    double tsh = sh->k * dz + damp;
+    torque[sh->a] += tsh;
+    torque[sh->b] -= tsh;
+    p_diss += damp * dw;
+    elastic += 0.5 * sh->k * dz * dz;
+    shaft_nm[s] = tsh;
+    if (ydot != NULL)
+      ydot[sh->i_twist] = dw;
+  }
+
+  /* Groups. */
+  double alpha[N_BODIES] = {0}, kinetic = 0.0;
+  double gsum[N_BODIES] = {0};
+  for (size_t b = 0; b < N_BODIES; b++)
+    if (p->body[b].present)
+      gsum[p->body[b].grp] += torque[b];
+  for (size_t g = 0; g < p->n_grp; g++) {
+    double wg = y[p->grp[g].i_w];
+    alpha[g] = gsum[g] / p->grp[g].j_kgm2;
+    kinetic += 0.5 * p->grp[g].j_kgm2 * wg * wg;
+    if (ydot != NULL) {
+      ydot[p->grp[g].i_w] = alpha[g];
+      ydot[p->grp[g].i_th] = wg;
+    }
+  }
+
+  /* Rigid shafts: the torque the sprocket side must give the bench for its acceleration. */
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct shaft *sh = &p->shaft[s];
+    if (sh->present && sh->rigid)
+      shaft_nm[s] = p->body[sh->a].j_kgm2 * alpha[p->body[sh->a].grp] - torque[sh->a];
+  }
+
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct tb_plant_station *st = &cfg->station[s];
+    if (p->i_temp[s] != NO_STATE && ydot != NULL)
+      ydot[p->i_temp[s]] =
+          (heat[s] - st->thermal.conductance_w_k * (temp[s] - st->thermal.ambient_c)) /
+          st->thermal.capacity_j_k;
+  }
+  if (ydot != NULL) {
+    ydot[p->i_ein] = p_in;
+    ydot[p->i_ediss] = p_diss;
+  }
+
+  if (d != NULL) {
+    memcpy(d->w, w, sizeof w);
+    memcpy(d->th, th, sizeof th);
+    memcpy(d->shaft_nm, shaft_nm, sizeof shaft_nm);
+    memcpy(d->motor_nm, motor_nm, sizeof motor_nm);
+    memcpy(d->temp_c, temp, sizeof temp);
+    memcpy(d->fscale, fscale, sizeof fscale);
+    memcpy(d->gscale, gscale, sizeof gscale);
+    d->engine_nm = engine_nm;
+    d->clutch_nm = clutch_nm;
+    d->throttle = thr;
+    d->stored_j = kinetic + elastic;
+  }
+}
+
+static int rhs(double t_s, const double *y, double *ydot, void *user)
+{
+  model(user, t_s, y, ydot, NULL);
+  return 0;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Life cycle. */
+
+static void add_body(struct tb_plant *p, enum body_id b, double j,
+                     const struct tb_plant_friction *fr, int station)
+{
+  p->body[b] = (struct body){.present = true, .j_kgm2 = j, .fr = fr, .station = station};
+}
+
+static void layout(struct tb_plant *p)
+{
+  const struct tb_plant_cfg *cfg = &p->cfg;
+  const struct tb_plant_station *L = &cfg->station[0], *R = &cfg->station[1];
+  memset(p->body, 0, sizeof p->body);
+  memset(p->shaft, 0, sizeof p->shaft);
+  add_body(p, B_BENCH_L, L->bench_inertia_kgm2, &L->bench_friction, 0);
+  switch (cfg->rig) {
+  case TB_PLANT_RIG_FLYWHEEL:
+    add_body(p, B_LOAD_L, tb_plant_load_inertia_kgm2(cfg), &cfg->flywheel.friction, -1);
+    p->shaft[0] = (struct shaft){.present = true, .a = B_BENCH_L, .b = B_LOAD_L};
+    break;
+  case TB_PLANT_RIG_BACK_TO_BACK:
+    add_body(p, B_BENCH_R, R->bench_inertia_kgm2, &R->bench_friction, 1);
+    p->shaft[0] = (struct shaft){.present = true, .a = B_BENCH_L, .b = B_BENCH_R};
+    break;
+  case TB_PLANT_RIG_VEHICLE:
+    add_body(p, B_BENCH_R, R->bench_inertia_kgm2, &R->bench_friction, 1);
+    add_body(p, B_LOAD_L, cfg->vehicle.sprocket_inertia_kgm2, &cfg->vehicle.sprocket_friction, -1);
+    add_body(p, B_LOAD_R, cfg->vehicle.sprocket_inertia_kgm2, &cfg->vehicle.sprocket_friction, -1);
+    if (cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE)
+      add_body(p, B_ENGINE, cfg->vehicle.engine_inertia_kgm2, NULL, -1);
+    p->shaft[0] = (struct shaft){.present = true, .a = B_BENCH_L, .b = B_LOAD_L};
+    p->shaft[1] = (struct shaft){.present = true, .a = B_BENCH_R, .b = B_LOAD_R};
+    break;
+  }
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    struct shaft *sh = &p->shaft[s];
+    if (!sh->present)
+      continue;
+    sh->k = cfg->station[s].shaft_stiffness_nm_rad;
+    sh->c = cfg->station[s].shaft_damping_nms_rad;
+    sh->backlash = cfg->station[s].shaft_backlash_rad;
+    sh->rigid = sh->k == 0.0;
+    sh->i_twist = NO_STATE;
+  }
+
+  /* Rigid groups: each body its own group, then rigid shafts merge pairs. */
+  size_t n = 0;
+  p->n_grp = 0;
+  for (size_t b = 0; b < N_BODIES; b++)
+    p->body[b].grp = NO_STATE;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    struct shaft *sh = &p->shaft[s];
+    if (sh->present && sh->rigid) {
+      p->body[sh->a].grp = p->body[sh->b].grp = p->n_grp;
+      p->grp[p->n_grp++].j_kgm2 = p->body[sh->a].j_kgm2 + p->body[sh->b].j_kgm2;
+    }
+  }
+  for (size_t b = 0; b < N_BODIES; b++)
+    if (p->body[b].present && p->body[b].grp == NO_STATE) {
+      p->body[b].grp = p->n_grp;
+      p->grp[p->n_grp++].j_kgm2 = p->body[b].j_kgm2;
+    }
+  for (size_t g = 0; g < p->n_grp; g++) {
+    p->grp[g].i_w = n++;
+    p->grp[g].i_th = n++;
+  }
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    if (p->shaft[s].present && !p->shaft[s].rigid)
+      p->shaft[s].i_twist = n++;
+    p->i_motor[s] = NO_STATE;
+    p->i_temp[s] = NO_STATE;
+    if (cfg->station[s].present) {
+      p->i_motor[s] = n;
+      n += 2;
+      if (cfg->station[s].thermal.capacity_j_k > 0.0)
+        p->i_temp[s] = n++;
+    }
+  }
+  p->i_ein = n++;
+  p->i_ediss = n++;
+  p->n = n;
+}
+
+static void initial_state(struct tb_plant *p)
+{
+  const struct tb_plant_cfg *cfg = &p->cfg;
+  memset(p->y, 0, sizeof p->y);
+  for (size_t g = 0; g < p->n_grp; g++)
+    p->y[p->grp[g].i_w] = cfg->initial_speed_rad_s;
+  if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE)
+    p->y[p->grp[p->body[B_ENGINE].grp].i_w] = cfg->vehicle.initial_engine_speed_rad_s;
+  for (int s = 0; s < TB_PLANT_SIDES; s++)
+    if (p->i_temp[s] != NO_STATE)
+      p->y[p->i_temp[s]] = cfg->station[s].thermal.initial_c;
+}
+
+static void sensor_start(struct sensor_state *ss, const struct tb_plant_sensor *cfg)
+{
+  memset(ss, 0, sizeof *ss);
+  ss->k_next = cfg->phase_s > 0.0 ? 0 : 1; /* the first frame after t = 0 */
+  ss->t_next_s = (double)ss->k_next * cfg->frame_period_s + cfg->phase_s;
+}
+
+int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
+                    const struct tb_plant_faults *faults, char *err, size_t errlen)
+{
+  int ret;
+  if (out == NULL)
+    return bad(err, errlen, "out: NULL");
+  *out = NULL;
+  if ((ret = tb_plant_cfg_check(cfg, err, errlen)) != TB_OK)
+    return ret;
+  if (faults != NULL && faults->n > TB_PLANT_FAULTS_MAX)
+    return bad(err, errlen, "faults.n: %zu: allowed 0..%d", faults->n, TB_PLANT_FAULTS_MAX);
+
+  struct tb_plant *p = calloc(1, sizeof *p);
+  if (p == NULL) {
+    ret = TB_ENOMEM;
+    goto fail_alloc;
+  }
+  p->cfg = *cfg;
+  if (faults != NULL)
+    p->faults = *faults;
+  for (size_t i = 0; i < p->faults.n; i++)
+    if (tb_plant_faults_add(&(struct tb_plant_faults){0}, &p->faults.item[i]) != TB_OK) {
+      ret = bad(err, errlen, "faults[%zu]: a field is out of range", i);
+      goto fail_faults;
+    }
+  if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_TORQUE)
+    for (int s = 0; s < TB_PLANT_SIDES; s++)
+      if (cfg->vehicle.source[s].kind == TB_PLANT_SOURCE_BANDRAND &&
+          (ret = tb_sig_bandrand_init(&p->bandrand[s], &cfg->vehicle.source[s].bandrand)) !=
+              TB_OK) {
+        ret = bad(err, errlen, "vehicle.source[%d].bandrand: rejected", s);
+        goto fail_faults;
+      }
+  layout(p);
+  initial_state(p);
+  tb_sig_rng_seed(&p->rng, cfg->seed);
+  p->gear = p->gear_target = 1;
+  p->last_shift_end_s = -1e9;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    sensor_start(&p->torque_sensor[s], &cfg->station[s].torque_meter);
+    sensor_start(&p->encoder_sensor[s], &cfg->station[s].encoder);
+  }
+
+  struct tb_ode_cfg oc = {
+      .n = p->n,
+      .rhs = rhs,
+      .user = p,
+      .method = TB_ODE_BDF,
+      .rtol = cfg->rtol,
+      .atol = cfg->rtol,
+      .max_step_s = 0.0,
+      .max_steps = 100000,
+  };
+  if ((ret = tb_ode_create(&p->ode, &oc, 0.0, p->y)) != TB_OK) {
+    bad(err, errlen, "integrator: %s", tb_strerror(ret));
+    goto fail_ode;
+  }
+  struct diag d;
+  model(p, 0.0, p->y, NULL, &d);
+  p->stored0_j = d.stored_j;
+  *out = p;
+  return TB_OK;
+
+fail_ode:
+fail_faults:
+  free(p);
+fail_alloc:
+  if (ret == TB_ENOMEM)
+    bad(err, errlen, "plant: out of memory");
+  return ret;
+}
+
+void tb_plant_destroy(tb_plant **pp)
+{
+  if (pp == NULL || *pp == NULL)
+    return;
+  tb_ode_destroy(&(*pp)->ode);
+  free(*pp);
+  *pp = NULL;
+}
+
+double tb_plant_time(const tb_plant *p)
+{
+  return p != NULL ? p->t_s : 0.0;
+}
+
+const struct tb_plant_cfg *tb_plant_config(const tb_plant *p)
+{
+  return p != NULL ? &p->cfg : NULL;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * Stepping. */
+
+static double quantise(double v, double lsb)
+{
+  return lsb > 0.0 ? lsb * nearbyint(v / lsb) : v;
+}
+
+/* Station s's torque meter and encoder see shaft s; the right station of the back-to-back
+ * rig sees the one shaft from the other end. */
+static void true_meter(const struct tb_plant *p, const struct diag *d, int s, double *torque_nm,
+                       double *angle_rad)
+{
+  if (p->cfg.rig == TB_PLANT_RIG_BACK_TO_BACK && s == 1) {
+    *torque_nm = -d->shaft_nm[0];
+    *angle_rad = d->th[B_BENCH_R];
+    return;
+  }
+  *torque_nm = d->shaft_nm[s];
+  *angle_rad = d->th[p->shaft[s].b];
+}
+
+static void sample(struct tb_plant *p, int s, bool torque, bool encoder, double t_s)
+{
+  struct diag d;
+  model(p, t_s, p->y, NULL, &d);
+  double tq, ang;
+  true_meter(p, &d, s, &tq, &ang);
+  const struct tb_plant_station *st = &p->cfg.station[s];
+  const struct tb_plant_fault_side *fs = &p->fs.side[s];
+  if (torque) {
+    struct sensor_state *ss = &p->torque_sensor[s];
+    const struct tb_plant_sensor *c = &st->torque_meter;
+    /* The noise is drawn whether or not the sensor is stuck, so that a stuck sensor does not
+     * shift the random sequence of the others. */
+    double noise = tb_sig_noise(&p->rng, c->noise_sd);
+    if (!fs->stuck[TB_PLANT_NODE_TORQUE])
+      ss->r.torque_nm = quantise((1.0 + c->gain_error) * tq + c->offset + noise, c->lsb);
+    ss->r.torque_time_s = t_s;
+    ss->r.torque_new = true;
+  }
+  if (encoder) {
+    struct sensor_state *ss = &p->encoder_sensor[s];
+    const struct tb_plant_sensor *c = &st->encoder;
+    double noise = tb_sig_noise(&p->rng, c->noise_sd);
+    if (!fs->stuck[TB_PLANT_NODE_ENCODER]) {
+      double meas = (1.0 + c->gain_error) * ang + c->offset + noise;
+      double cpr = (double)c->counts_per_rev;
+      int64_t count = (int64_t)floor(meas * cpr / (2.0 * M_PI));
+      ss->r.encoder_count = count;
+      ss->r.position_rad = (double)count * 2.0 * M_PI / cpr;
+      if (ss->have_prev && t_s > ss->prev_t_s)
+        ss->r.speed_rad_s =
+            (double)(count - ss->prev_count) * 2.0 * M_PI / cpr / (t_s - ss->prev_t_s);
+      ss->prev_count = count;
+      ss->prev_t_s = t_s;
+      ss->have_prev = true;
+    }
+    ss->r.encoder_time_s = t_s;
+    ss->r.encoder_new = true;
+  }
+}
+
+static int check_inputs(const struct tb_plant *p, double dt_s, const struct tb_plant_inputs *in)
+{
+  if (!(dt_s >= 1e-6 && dt_s <= 1.0))
+    return TB_EINVAL;
+  for (int s = 0; s < TB_PLANT_SIDES; s++)
+    if (!isfinite(in->motor_cmd_nm[s]) || !isfinite(in->drive_torque_nm[s]))
+      return TB_EINVAL;
+  if (!isfinite(in->target_speed_rad_s))
+    return TB_EINVAL;
+  if (p->cfg.rig == TB_PLANT_RIG_VEHICLE && p->cfg.vehicle.drive == TB_PLANT_DRIVE_ENGINE &&
+      p->cfg.vehicle.driver == TB_PLANT_DRIVER_THROTTLE) {
+    if (!(in->throttle >= 0.0 && in->throttle <= 1.0))
+      return TB_EINVAL;
+    if (in->gear < 1 || (size_t)in->gear > p->cfg.vehicle.n_gears)
+      return TB_EINVAL;
+  }
+  return TB_OK;
+}
+
+/* Gear changes and the speed driver, decided once per step at its start. */
+static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_inputs *in)
+{
+  const struct tb_plant_vehicle *v = &p->cfg.vehicle;
+  double t = p->t_s;
+  if (p->shifting && t >= shift_end_s(p)) {
+    p->shifting = false;
+    p->gear = p->gear_target;
+    p->last_shift_end_s = t;
+  }
+  int want = p->gear;
+  if (v->driver == TB_PLANT_DRIVER_THROTTLE) {
+    p->throttle_cmd = in->throttle;
+    want = in->gear;
+  } else {
+    double ws =
+        0.5 * (p->y[p->grp[p->body[B_LOAD_L].grp].i_w] + p->y[p->grp[p->body[B_LOAD_R].grp].i_w]);
+    double we = p->y[p->grp[p->body[B_ENGINE].grp].i_w];
+    double e = in->target_speed_rad_s - ws;
+    double u = v->driver_kp_per_rad_s * e + v->driver_ki_per_rad * p->driver_integral;
+    /* Anti-windup: integrate only while the throttle is not pushed further into a limit. */
+    if (!((u >= 1.0 && e > 0.0) || (u <= 0.0 && e < 0.0)))
+      p->driver_integral += e * dt_s;
+    p->throttle_cmd = clampd(u, 0.0, 1.0);
+    if (!p->shifting && t - p->last_shift_end_s > 1.0) {
+      if (we > v->upshift_rad_s && (size_t)p->gear < v->n_gears)
+        want = p->gear + 1;
+      else if (we < v->downshift_rad_s && p->gear > 1)
+        want = p->gear - 1;
+    }
+  }
+  if (!p->shifting && want != p->gear) {
+    p->shifting = true;
+    p->gear_target = want;
+    p->shift_t0_s = t;
+  }
+}
+
+static void add_event(double *ev, size_t *n, double t)
+{
+  for (size_t i = 0; i < *n; i++)
+    if (ev[i] == t)
+      return;
+  if (*n < MAX_EVENTS)
+    ev[(*n)++] = t;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
+                  struct tb_plant_outputs *out)
+{
+  if (p == NULL || in == NULL || out == NULL || check_inputs(p, dt_s, in) != TB_OK)
+    return TB_EINVAL;
+  const struct tb_plant_cfg *cfg = &p->cfg;
+  const double t0 = p->t_s, t1 = t0 + dt_s;
+
+  struct tb_plant_fault_state before = p->fs;
+  tb_plant_faults_eval(&p->faults, t0, &p->fs);
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct tb_plant_station *st = &cfg->station[s];
+    double c = clampd(in->motor_cmd_nm[s], -st->motor_torque_max_nm, st->motor_torque_max_nm);
+    if (!st->present || !st->powered || !in->drive_enabled[s] || p->fs.side[s].drive_fault)
+      c = 0.0;
+    p->cmd_nm[s] = c;
+    p->spike_nm[s] = st->present ? p->fs.side[s].spike_nm : 0.0;
+    p->drive_in_nm[s] = in->drive_torque_nm[s];
+    p->torque_sensor[s].r.torque_new = false;
+    p->encoder_sensor[s].r.encoder_new = false;
+  }
+  bool was_shifting = p->shifting;
+  if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE)
+    drive_logic(p, dt_s, in);
+
+  /* A torque spike or drive fault switching is a jump in the right-hand side: restart the
+   * integrator there rather than let it step across. */
+  bool jump = false;
+  for (int s = 0; s < TB_PLANT_SIDES; s++)
+    jump |= before.side[s].spike_nm != p->fs.side[s].spike_nm ||
+            before.side[s].drive_fault != p->fs.side[s].drive_fault;
+  jump |= was_shifting != p->shifting;
+  if (jump) {
+    int ret = tb_ode_reset(p->ode, t0, p->y);
+    if (ret != TB_OK)
+      return ret;
+  }
+
+  /* Instants in (t0, t1] where something is sampled or changes. */
+  double ev[MAX_EVENTS];
+  size_t nev = 0;
+  const double snap = 1e-9 * dt_s;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    if (!cfg->station[s].present)
+      continue;
+    struct sensor_state *ss[2] = {&p->torque_sensor[s], &p->encoder_sensor[s]};
+    for (int k = 0; k < 2; k++)
+      for (double t = ss[k]->t_next_s; t <= t1 + snap && nev < MAX_EVENTS;
+           t += k == 0 ? cfg->station[s].torque_meter.frame_period_s
+                       : cfg->station[s].encoder.frame_period_s)
+        add_event(ev, &nev, fmin(t, t1));
+  }
+  if (p->shifting) {
+    const struct tb_plant_vehicle *v = &cfg->vehicle;
+    double edges[3] = {p->shift_t0_s + v->shift_release_s,
+                       p->shift_t0_s + v->shift_release_s + v->shift_pause_s, shift_end_s(p)};
+    for (int i = 0; i < 3; i++)
+      if (edges[i] > t0 && edges[i] < t1)
+        add_event(ev, &nev, edges[i]);
+  }
+  add_event(ev, &nev, t1);
+  if (nev >= MAX_EVENTS)
+    return TB_EINVAL; /* sensor frames far shorter than the step */
+  qsort(ev, nev, sizeof ev[0], cmp_double);
+
+  for (size_t i = 0; i < nev; i++) {
+    double te = ev[i];
+    if (te > t0) {
+      int ret = tb_ode_advance(p->ode, te, p->y);
+      if (ret != TB_OK)
+        return ret;
+    }
+    for (int s = 0; s < TB_PLANT_SIDES; s++) {
+      if (!cfg->station[s].present)
+        continue;
+      struct sensor_state *ts = &p->torque_sensor[s], *es = &p->encoder_sensor[s];
+      bool do_t = ts->t_next_s <= te + snap, do_e = es->t_next_s <= te + snap;
+      if (do_t || do_e)
+        sample(p, s, do_t, do_e, te);
+      if (do_t) {
+        ts->k_next++;
+        ts->t_next_s = (double)ts->k_next * cfg->station[s].torque_meter.frame_period_s +
+                       cfg->station[s].torque_meter.phase_s;
+      }
+      if (do_e) {
+        es->k_next++;
+        es->t_next_s = (double)es->k_next * cfg->station[s].encoder.frame_period_s +
+                       cfg->station[s].encoder.phase_s;
+      }
+    }
+  }
+  p->t_s = t1;
+
+  struct diag d;
+  model(p, t1, p->y, NULL, &d);
+  memset(out, 0, sizeof *out);
+  out->t_s = t1;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    if (!cfg->station[s].present)
+      continue;
+    out->reading[s] = p->torque_sensor[s].r;
+    const struct tb_plant_reading *er = &p->encoder_sensor[s].r;
+    out->reading[s].encoder_count = er->encoder_count;
+    out->reading[s].position_rad = er->position_rad;
+    out->reading[s].speed_rad_s = er->speed_rad_s;
+    out->reading[s].encoder_time_s = er->encoder_time_s;
+    out->reading[s].encoder_new = er->encoder_new;
+    struct tb_plant_truth *tr = &out->truth[s];
+    double ang;
+    true_meter(p, &d, s, &tr->shaft_torque_nm, &ang);
+    tr->motor_torque_nm = d.motor_nm[s];
+    tr->bench_speed_rad_s = d.w[s == 0 ? B_BENCH_L : B_BENCH_R];
+    tr->load_speed_rad_s =
+        cfg->rig == TB_PLANT_RIG_BACK_TO_BACK ? d.w[B_BENCH_R] : d.w[p->shaft[s].b];
+    tr->load_position_rad = ang;
+    tr->temperature_c = d.temp_c[s];
+    tr->friction_scale = d.fscale[s];
+    tr->motor_gain_scale = d.gscale[s];
+  }
+  if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE) {
+    out->engine_speed_rad_s = d.w[B_ENGINE];
+    out->engine_torque_nm = d.engine_nm;
+    out->clutch_torque_nm = d.clutch_nm;
+    out->throttle = d.throttle;
+    out->shifting = p->shifting;
+    int g;
+    double cap = shift_factor(p, t1, &g);
+    out->gear = p->shifting && cap == 0.0 ? 0 : g;
+  }
+  out->energy_in_j = p->y[p->i_ein];
+  out->energy_dissipated_j = p->y[p->i_ediss];
+  out->energy_stored_j = d.stored_j - p->stored0_j;
+  out->faults = p->fs;
+  return TB_OK;
+}
