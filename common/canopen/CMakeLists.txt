@@ -6,3 +6,4 @@ tb_add_library(tb_canopen
   PRIVATE_DEPS m)
 tb_add_test(test_canopen_codec SOURCES tests/test_canopen_codec.c DEPS tb_canopen LABELS unit TIMEOUT 60)
 tb_add_test(test_canopen_cia402 SOURCES tests/test_canopen_cia402.c DEPS tb_canopen LABELS unit TIMEOUT 60)
+tb_add_test(test_canopen_system SOURCES tests/test_canopen_system.c DEPS tb_canopen LABELS unit TIMEOUT 60)
