@@ -25,6 +25,10 @@ wait_listeners() {
   done
 }
 
+# A deep default receive queue for candump (this is the guest's own kernel), so that a
+# loaded host cannot make the independent logger drop frames.
+echo 4194304 >/proc/sys/net/core/rmem_max
+echo 4194304 >/proc/sys/net/core/rmem_default
 base=$(listeners)
 candump -L vcan0 >candump.log &
 cpid=$!

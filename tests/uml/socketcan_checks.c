@@ -95,7 +95,7 @@ int main(int argc, char **argv)
 
   tb_can *a = open_or_die("socketcan:vcan0", 0);
   tb_can *b = open_or_die("socketcan:vcan0", 0);
-  tb_can *small = open_or_die("socketcan:vcan0", 4);
+  tb_can *small = open_or_die("socketcan:vcan0", 64);
   if (a == NULL || b == NULL || small == NULL) {
     return 1;
   }
@@ -149,8 +149,10 @@ int main(int argc, char **argv)
   struct tb_can_stats st;
   check(tb_can_stats(small, &st) == 0, "stats");
   uint64_t drops = st.rx_overflow_drops - st0.rx_overflow_drops;
-  check(got < (uint64_t)sent, "small queue overflowed: %llu of %d received",
-        (unsigned long long)got, sent);
+  /* rx_queue_frames becomes SO_RCVBUF through an estimate of the kernel's per-frame
+   * cost, so the depth is approximate: within a factor of two of the 64 asked for. */
+  check(got >= 32 && got <= 128, "queue of 64 frames held %llu of %d", (unsigned long long)got,
+        sent);
   check(got + drops == (uint64_t)sent, "received %llu + dropped %llu (SO_RXQ_OVFL) == sent %d",
         (unsigned long long)got, (unsigned long long)drops, sent);
   check(tb_can_recv(b, &rx) == TB_EAGAIN, "zero filters receive nothing");

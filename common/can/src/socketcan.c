@@ -13,9 +13,9 @@
 
 #include "can_priv.h"
 
-/* Receive buffer bytes per queued frame: struct sk_buff overhead dominates (measured
- * truesize of a CAN skb is below 1 KiB on 6.1 kernels). */
-#define SOCKETCAN_BYTES_PER_FRAME 1024u
+/* Receive buffer bytes per queued frame: the sk_buff overhead dominates; measured on a
+ * 6.1 kernel with vcan (tests/uml: 64 frames asked for, 64 queued). */
+#define SOCKETCAN_BYTES_PER_FRAME 768u
 
 int tb_can_socketcan_open(struct tb_can *c, const char *ifname, uint32_t rx_queue_frames,
                           char *errbuf, size_t errbuf_len)

@@ -22,8 +22,9 @@
 #define UDPBUS_MAGIC    0x42434254u /* "TBCB" read as little-endian u32 */
 #define UDPBUS_VERSION  1u
 #define UDPBUS_WIRE_LEN (32u + sizeof(struct can_frame))
-/* Receive buffer bytes per queued datagram (skb truesize of a small loopback datagram). */
-#define UDPBUS_BYTES_PER_FRAME 1280u
+/* Receive buffer bytes per queued datagram: the truesize of a 48-byte loopback multicast
+ * datagram, measured on a 6.18 kernel (1024 requested frames queue exactly 1024). */
+#define UDPBUS_BYTES_PER_FRAME 832u
 #define UDPBUS_PORT_BASE       10000u
 #define UDPBUS_PORT_SPAN       20000u
 

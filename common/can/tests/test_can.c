@@ -341,8 +341,9 @@ static void test_drops_counted(void **state)
   while (tb_can_recv(b, &rx) == 0) {
     got++;
   }
-  assert_true(got > 0);
-  assert_true(got < N); /* the queue holds far fewer than 2000 frames */
+  /* rx_queue_frames becomes SO_RCVBUF through a measured per-datagram cost (truesize),
+   * which differs a little between kernels: allow a factor of two around 16. */
+  assert_true(got >= 8 && got <= 32);
   /* One more frame reveals the gap in a's sequence numbers. */
   struct can_frame last = mkframe(0x181, 1, 0xee);
   assert_int_equal(tb_can_send(a, &last), 0);
