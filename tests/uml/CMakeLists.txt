@@ -13,6 +13,11 @@ add_test(NAME uml_socketcan
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test-socketcan.sh ${CMAKE_BINARY_DIR}/bin
           ${CMAKE_CURRENT_BINARY_DIR}/uml_socketcan)
 set_tests_properties(uml_socketcan PROPERTIES TIMEOUT 150 LABELS uml)
+if(TB_SANITIZE)
+  # ASan cannot map its shadow memory inside the UML guest (tried: the guest's programs
+  # abort at start); the sanitizer build runs the unit tests, the normal build this one.
+  set_tests_properties(uml_socketcan PROPERTIES DISABLED TRUE)
+endif()
 
 # The comparison itself must be able to fail: it checks that it catches each kind of
 # difference on made-up logs.

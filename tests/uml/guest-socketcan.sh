@@ -30,7 +30,8 @@ wait_listeners() {
 echo 4194304 >/proc/sys/net/core/rmem_max
 echo 4194304 >/proc/sys/net/core/rmem_default
 base=$(listeners)
-candump -L vcan0 >candump.log &
+# Line-buffered, so that the log can be watched for completeness below.
+stdbuf -oL candump -L vcan0 >candump.log &
 cpid=$!
 wait_listeners $((base + 1))
 
@@ -48,8 +49,16 @@ done
 mst=$?
 wait $dpid
 dst=$?
-# candump writes each frame as it reads it; give it a moment to drain, then stop it.
-sleep 0.2
+# Both peers have exited, so every frame is on vcan0; candump may still be reading
+# (a loaded host slows the guest). Stop it once it logged as many frames as both sides
+# sent, or after 30 s; the comparison on the host then reports anything missing.
+want=$(cat master-sent.log device-sent.log | wc -l)
+i=0
+while [ "$(wc -l <candump.log)" -lt "$want" ] && [ $i -lt 600 ]; do
+  i=$((i + 1))
+  sleep 0.05
+done
+sleep 0.1 # and anything extra that may follow
 kill -TERM $cpid
 wait $cpid
 echo "guest: master exit $mst, device exit $dst"
