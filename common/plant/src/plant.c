@@ -57,6 +57,13 @@ struct sensor_state {
   bool have_prev;
 };
 
+/* Everything the right-hand side holds over a step; a change is a jump. */
+struct held {
+  double cmd_nm[TB_PLANT_SIDES], spike_nm[TB_PLANT_SIDES], drive_in_nm[TB_PLANT_SIDES];
+  double throttle, step_source_nm[TB_PLANT_SIDES];
+  double shifting, gear;
+};
+
 struct tb_plant {
   struct tb_plant_cfg cfg;
   struct tb_plant_faults faults;
@@ -70,6 +77,7 @@ struct tb_plant {
   size_t i_motor[TB_PLANT_SIDES], i_temp[TB_PLANT_SIDES], i_ein, i_ediss;
   struct tb_sig_bandrand bandrand[TB_PLANT_SIDES];
   struct tb_sig_rng rng;
+  int64_t t_ns; /* simulated time, whole nanoseconds: steps add up exactly */
   double t_s;
   /* Held over a step. */
   double cmd_nm[TB_PLANT_SIDES];
@@ -86,6 +94,7 @@ struct tb_plant {
   double driver_integral;
   struct sensor_state torque_sensor[TB_PLANT_SIDES], encoder_sensor[TB_PLANT_SIDES];
   double stored0_j;
+  struct held last_held;
 };
 
 /* ---------------------------------------------------------------------------------------
@@ -165,6 +174,7 @@ int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
   v->initial_engine_speed_rad_s = 73.3;
   static const double gears[] = {3.5, 2.2, 1.5, 1.0, 0.75, 0.6};
   v->n_gears = 6;
+  v->initial_gear = 1;
   memcpy(v->gear_ratio, gears, sizeof gears);
   v->final_drive_ratio = 8.0;
   v->gearbox_efficiency = 0.95;
@@ -358,6 +368,7 @@ static int check_vehicle(const struct tb_plant_vehicle *v, char *err, size_t err
   RANGE(v->max_speed_rad_s, v->idle_speed_rad_s + 1.0, 1e4, "vehicle.max_speed_rad_s");
   RANGE(v->initial_engine_speed_rad_s, -1e4, 1e4, "vehicle.initial_engine_speed_rad_s");
   RANGE((double)v->n_gears, 1.0, (double)TB_PLANT_GEARS_MAX, "vehicle.n_gears");
+  RANGE((double)v->initial_gear, 1.0, (double)v->n_gears, "vehicle.initial_gear");
   for (size_t g = 0; g < v->n_gears; g++) {
     char n[48];
     snprintf(n, sizeof n, "vehicle.gear_ratio[%zu]", g);
@@ -481,7 +492,8 @@ static double source_nm(const struct tb_plant *p, int s, double t_s)
   const struct tb_plant_torque_source *src = &p->cfg.vehicle.source[s];
   switch (src->kind) {
   case TB_PLANT_SOURCE_INPUT: return p->drive_in_nm[s];
-  case TB_PLANT_SOURCE_STEP: return tb_sig_step_value(&src->step, t_s);
+  case TB_PLANT_SOURCE_STEP: /* a jump: held over the step, like the inputs */
+    return tb_sig_step_value(&src->step, p->t_s);
   case TB_PLANT_SOURCE_RAMP: return tb_sig_ramp_value(&src->ramp, t_s);
   case TB_PLANT_SOURCE_BANDRAND: return tb_sig_bandrand_value(&p->bandrand[s], t_s);
   }
@@ -831,7 +843,7 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
   layout(p);
   initial_state(p);
   tb_sig_rng_seed(&p->rng, cfg->seed);
-  p->gear = p->gear_target = 1;
+  p->gear = p->gear_target = (int)cfg->vehicle.initial_gear;
   p->last_shift_end_s = -1e9;
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     sensor_start(&p->torque_sensor[s], &cfg->station[s].torque_meter);
@@ -1006,6 +1018,22 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
   }
 }
 
+static void held_get(const struct tb_plant *p, struct held *h)
+{
+  memset(h, 0, sizeof *h);
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    h->cmd_nm[s] = p->cmd_nm[s];
+    h->spike_nm[s] = p->spike_nm[s];
+    h->drive_in_nm[s] = p->drive_in_nm[s];
+    const struct tb_plant_torque_source *src = &p->cfg.vehicle.source[s];
+    if (src->kind == TB_PLANT_SOURCE_STEP)
+      h->step_source_nm[s] = tb_sig_step_value(&src->step, p->t_s);
+  }
+  h->throttle = p->throttle_cmd;
+  h->shifting = p->shifting;
+  h->gear = p->gear;
+}
+
 static void add_event(double *ev, size_t *n, double t)
 {
   for (size_t i = 0; i < *n; i++)
@@ -1027,9 +1055,9 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
   if (p == NULL || in == NULL || out == NULL || check_inputs(p, dt_s, in) != TB_OK)
     return TB_EINVAL;
   const struct tb_plant_cfg *cfg = &p->cfg;
-  const double t0 = p->t_s, t1 = t0 + dt_s;
+  const int64_t t1_ns = p->t_ns + (int64_t)llround(dt_s * 1e9);
+  const double t0 = p->t_s, t1 = (double)t1_ns * 1e-9;
 
-  struct tb_plant_fault_state before = p->fs;
   tb_plant_faults_eval(&p->faults, t0, &p->fs);
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     const struct tb_plant_station *st = &cfg->station[s];
@@ -1042,22 +1070,20 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
     p->torque_sensor[s].r.torque_new = false;
     p->encoder_sensor[s].r.encoder_new = false;
   }
-  bool was_shifting = p->shifting;
   if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE)
     drive_logic(p, dt_s, in);
 
-  /* A torque spike or drive fault switching is a jump in the right-hand side: restart the
-   * integrator there rather than let it step across. */
-  bool jump = false;
-  for (int s = 0; s < TB_PLANT_SIDES; s++)
-    jump |= before.side[s].spike_nm != p->fs.side[s].spike_nm ||
-            before.side[s].drive_fault != p->fs.side[s].drive_fault;
-  jump |= was_shifting != p->shifting;
-  if (jump) {
-    int ret = tb_ode_reset(p->ode, t0, p->y);
-    if (ret != TB_OK)
-      return ret;
-  }
+  /* The inputs are held over the step and may jump at its start (zero-order hold), as may a
+   * fault or a shift: when anything held has changed, restart the integrator there rather
+   * than let its history step across the jump (SUNDIALS advises a reinit at each
+   * discontinuity); unchanged inputs keep the solver's order and step size. */
+  struct held now;
+  held_get(p, &now);
+  int ret = TB_OK;
+  if (memcmp(&p->last_held, &now, sizeof now) != 0 &&
+      (ret = tb_ode_reset(p->ode, t0, p->y)) != TB_OK)
+    return ret;
+  p->last_held = now;
 
   /* Instants in (t0, t1] where something is sampled or changes. */
   double ev[MAX_EVENTS];
@@ -1088,11 +1114,8 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
 
   for (size_t i = 0; i < nev; i++) {
     double te = ev[i];
-    if (te > t0) {
-      int ret = tb_ode_advance(p->ode, te, p->y);
-      if (ret != TB_OK)
-        return ret;
-    }
+    if (te > t0 && (ret = tb_ode_advance(p->ode, te, p->y)) != TB_OK)
+      return ret;
     for (int s = 0; s < TB_PLANT_SIDES; s++) {
       if (!cfg->station[s].present)
         continue;
@@ -1112,6 +1135,7 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
       }
     }
   }
+  p->t_ns = t1_ns;
   p->t_s = t1;
 
   struct diag d;

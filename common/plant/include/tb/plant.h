@@ -155,6 +155,7 @@ struct tb_plant_vehicle {
   /* Gearbox and final drive: sprocket speed = engine-side speed / (gear * final). */
   size_t n_gears;                        /**< 1..TB_PLANT_GEARS_MAX */
   double gear_ratio[TB_PLANT_GEARS_MAX]; /**< gear 1..n_gears, each > 0 */
+  size_t initial_gear;                   /**< gear engaged at t = 0, 1..n_gears */
   double final_drive_ratio;              /**< > 0 */
   double gearbox_efficiency;             /**< 0 < eff <= 1 */
   /* Friction clutch: T = capacity * tanh(slip / slip_ref). */
@@ -266,8 +267,10 @@ TB_MUST_CHECK int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg
 
 /**
  * Advance by dt_s with the inputs held, sampling sensors at their frame instants in the
- * step, and fill out. Faults take effect at step boundaries. Does not allocate; cycle-safe.
- * @param dt_s control period, 1e-6..1 s
+ * step, and fill out. Faults, gear changes and step sources take effect at step
+ * boundaries; time is kept in whole nanoseconds, so 1000 steps of 1 ms end at exactly 1 s.
+ * Does not allocate; cycle-safe.
+ * @param dt_s control period, 1e-6..1 s, rounded to whole nanoseconds
  * @return TB_OK, TB_EINVAL (bad argument or input out of range), TB_ESOLVER.
  */
 TB_MUST_CHECK int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
