@@ -41,3 +41,5 @@ if(TB_CLANG)
     COMMAND ${fuzz_bin} -runs=3000 -timeout=5 ${fuzz_seeds})
   set_tests_properties(fuzz_canopen_smoke PROPERTIES TIMEOUT 60 LABELS unit)
 endif()
+
+tb_add_test(bench_canopen SOURCES tests/bench_canopen.c DEPS tb_canopen LABELS bench TIMEOUT 120)

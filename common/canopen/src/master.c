@@ -451,9 +451,45 @@ int tb_co_master_tick(struct tb_co_master *m, int64_t t_ns, struct can_frame *ou
         m->next_sync_ns = t_ns + m->cfg.sync_period_ns;
     }
     break;
-  case TB_CO_MASTER_FAILED: break;
+  case TB_CO_MASTER_FAILED:
+  case TB_CO_MASTER_STOPPED: break;
   }
   tb_co_txq_drain(&m->txq, out, max, n);
+  return 0;
+}
+
+int tb_co_master_stop(struct tb_co_master *m)
+{
+  if (!m)
+    return TB_EINVAL;
+  struct can_frame f;
+  m->req = TB_CO_REQ_QUICK_STOP;
+  if (tb_co_nmt_encode(&f, TB_CO_NMT_STOP, 0) == 0)
+    push(m, &f);
+  m->st.phase = TB_CO_MASTER_STOPPED;
+  m->sdo_in_flight = false;
+  return 0;
+}
+
+int tb_co_master_restart(struct tb_co_master *m)
+{
+  if (!m)
+    return TB_EINVAL;
+  m->started = false; /* the next tick sends NMT reset communication */
+  m->st.phase = TB_CO_MASTER_RESET;
+  m->st.faults = 0;
+  m->st.startup_error = 0;
+  m->st.startup_abort_code = 0;
+  m->st.startup_index = 0;
+  m->st.startup_sub = 0;
+  m->st.drive_state = TB_CO402_UNKNOWN;
+  m->step = 0;
+  m->sdo_in_flight = false;
+  m->sdo_tries = 0;
+  m->drive_booted = m->sensor_booted = false;
+  m->drive_hb_lost = m->sensor_hb_lost = false;
+  m->req = TB_CO_REQ_DISABLE;
+  m->fault_reset_req = false;
   return 0;
 }
 

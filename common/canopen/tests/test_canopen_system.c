@@ -493,6 +493,35 @@ static void test_nmt_stop_while_enabled(void **state)
   assert_int_equal(tb_co_drive_state(&b.d), TB_CO402_SWITCH_ON_DISABLED);
 }
 
+static void test_stop_and_restart(void **state)
+{
+  (void)state;
+  static struct bench b;
+  struct tb_co_master_cfg mc = master_cfg();
+  bench_init(&b, &mc);
+  b.cut[N_SENSOR][N_MASTER] = true; /* start-up fails: no boot-up from the sensor */
+  run_ms(&b, 120);
+  assert_int_equal(status(&b).phase, TB_CO_MASTER_FAILED);
+  b.cut[N_SENSOR][N_MASTER] = false;
+  assert_int_equal(tb_co_master_restart(&b.m), 0);
+  (void)start(&b);
+  assert_int_equal(status(&b).faults, 0);
+  (void)enable(&b);
+  uint64_t syncs = status(&b).syncs;
+  assert_int_equal(tb_co_master_stop(&b.m), 0);
+  run_ms(&b, 30);
+  struct tb_co_master_status st = status(&b);
+  assert_int_equal(st.phase, TB_CO_MASTER_STOPPED);
+  assert_int_equal(st.syncs, syncs); /* no SYNC after the stop */
+  assert_int_equal(st.faults, 0);    /* a stop we asked for is no fault */
+  assert_int_equal(b.d.s.nmt, TB_CO_NMT_STOPPED);
+  assert_int_equal(b.s.s.nmt, TB_CO_NMT_STOPPED);
+  assert_int_equal(tb_co_drive_state(&b.d), TB_CO402_SWITCH_ON_DISABLED);
+  assert_int_equal(tb_co_master_restart(&b.m), 0);
+  (void)start(&b);
+  (void)enable(&b);
+}
+
 /* A frame sent to everyone (as from a rogue node); returns nothing, checks no crash. */
 static void inject(struct bench *b, uint32_t id, uint8_t dlc, const uint8_t *data)
 {
@@ -839,6 +868,7 @@ int main(void)
       cmocka_unit_test(test_quick_stop_and_disable),
       cmocka_unit_test(test_csv_mode),
       cmocka_unit_test(test_nmt_stop_while_enabled),
+      cmocka_unit_test(test_stop_and_restart),
       cmocka_unit_test(test_malformed_frames),
       cmocka_unit_test(test_sdo_server_aborts),
       cmocka_unit_test(test_sdo_abort_fails_startup),

@@ -496,6 +496,7 @@ enum tb_co_master_phase {
   TB_CO_MASTER_CONFIG,    /**< SDO configuration of the nodes */
   TB_CO_MASTER_RUNNING,   /**< NMT start sent; SYNC and PDOs */
   TB_CO_MASTER_FAILED,    /**< start-up failed (SDO abort/timeout, boot timeout) */
+  TB_CO_MASTER_STOPPED,   /**< tb_co_master_stop: NMT stop sent, no SYNC, heartbeat goes on */
 };
 
 /** What the station asks of the drive. */
@@ -609,6 +610,13 @@ TB_MUST_CHECK int tb_co_master_fault_reset(struct tb_co_master *m);
  *  TB_EINVAL for non-finite values. */
 TB_MUST_CHECK int tb_co_master_set_command(struct tb_co_master *m, double torque_nm,
                                            double velocity_rad_s);
+/** Stop the bus: quick stop request, then NMT stop to all nodes with the next tick; no
+ *  more SYNC or PDOs. The drive, losing its PDOs, quick-stops by itself. 0 or TB_EINVAL. */
+TB_MUST_CHECK int tb_co_master_stop(struct tb_co_master *m);
+/** Run the start-up again (NMT reset communication, SDO configuration, NMT start), e.g.
+ *  after FAILED or STOPPED. Counters are kept, fault flags and the request are cleared.
+ *  0 or TB_EINVAL. */
+TB_MUST_CHECK int tb_co_master_restart(struct tb_co_master *m);
 /** Copy the current status. */
 void tb_co_master_status(const struct tb_co_master *m, struct tb_co_master_status *st);
 
