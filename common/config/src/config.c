@@ -150,8 +150,10 @@ static int parse_children(struct parse *ps, tb_cfg_node *node, int depth)
     }
     char *key = NULL;
     char *path;
+    unsigned long key_line = 0;
     if (node->kind == TB_CFG_MAP) {
       unsigned long line = (unsigned long)ev.start_mark.line + 1;
+      key_line = line;
       if (ev.type != YAML_SCALAR_EVENT) {
         yaml_event_delete(&ev);
         doc_err(ps->doc, line, "%s: mapping keys must be plain scalars",
@@ -190,6 +192,10 @@ static int parse_children(struct parse *ps, tb_cfg_node *node, int depth)
     tb_cfg_node *child = NULL;
     ret = parse_node(ps, &ev, path, depth + 1, &child);
     free(path);
+    /* A nested block mapping or sequence starts on the line after its key; messages about
+     * it as a whole (a missing field) read better at the key's line. */
+    if (ret == TB_OK && key && child->kind != TB_CFG_SCALAR)
+      child->line = key_line;
     if (ret == TB_OK)
       ret = node_push(node, key, child);
     if (ret < 0) {

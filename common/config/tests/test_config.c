@@ -179,13 +179,13 @@ static void test_error_messages(void **state)
   expect_msg(above, "v.yaml:2: mass_kg: 30000 is above 20000 (allowed 1..20000)");
   expect_msg(not_number,
              "v.yaml:8: segments[1].length_m: 'abc' is not a number (allowed 0.001..100000)");
-  expect_msg(missing_key, "v.yaml:4: track.lower_mass_kg: missing (required, allowed 0..20000)");
+  expect_msg(missing_key, "v.yaml:3: track.lower_mass_kg: missing (required, allowed 0..20000)");
   expect_msg(unknown_key,
              "v.yaml:7: segments[0].grade: unknown key (allowed: length_m, grade_deg)");
   expect_msg(bad_enum, "v.yaml:9: model: 'physical' is not one of a, b");
   expect_msg(not_map, "v.yaml:2: mass_kg: expected a mapping");
   expect_msg(long_range, "v.yaml:10: count: 6 is below 8 (allowed 8..16)");
-  expect_msg(seq_too_long, "v.yaml:7: segments: 2 entries, more than 1 (allowed 1..1)");
+  expect_msg(seq_too_long, "v.yaml:6: segments: 2 entries, more than 1 (allowed 1..1)");
   expect_msg(string_long, "v.yaml:1: name: string of 11 bytes is longer than 4");
   expect_msg(first_error_kept, "v.yaml:2: mass_kg: 30000 is above 20000 (allowed 1..20000)");
 }
@@ -243,7 +243,7 @@ static void test_load_file(void **state)
   assert_int_equal(tb_cfg_line(tb_cfg_find(x, "y")), 3);
   assert_int_equal(tb_cfg_check_range(doc, x, 4.0, 0, 3), TB_ERANGE);
   char want[128];
-  snprintf(want, sizeof(want), "%s:3: x: 4 is above 3 (allowed 0..3)", path);
+  snprintf(want, sizeof(want), "%s:2: x: 4 is above 3 (allowed 0..3)", path);
   assert_string_equal(tb_cfg_error(doc), want);
   tb_cfg_free(&doc);
   remove(path);
