@@ -444,11 +444,15 @@ int tb_co_master_tick(struct tb_co_master *m, int64_t t_ns, struct can_frame *ou
     break;
   case TB_CO_MASTER_RUNNING:
     check_heartbeats(m, t_ns);
-    if (t_ns >= m->next_sync_ns) {
+    /* A tick up to half a period early still sends this SYNC: a periodic caller whose
+     * wake-up jitters around the period boundary gets exactly one SYNC per tick. */
+    if (t_ns >= m->next_sync_ns - m->cfg.sync_period_ns / 2) {
       send_cycle(m);
       m->next_sync_ns += m->cfg.sync_period_ns;
-      if (m->next_sync_ns <= t_ns) /* the caller was late: skip, do not burst */
+      if (m->next_sync_ns - m->cfg.sync_period_ns / 2 <= t_ns) { /* caller late: no burst */
         m->next_sync_ns = t_ns + m->cfg.sync_period_ns;
+        m->st.sync_late++;
+      }
     }
     break;
   case TB_CO_MASTER_FAILED:

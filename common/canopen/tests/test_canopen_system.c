@@ -247,6 +247,35 @@ static void test_wire_order_and_counts(void **state)
   assert_int_equal(other, 0);
 }
 
+static void test_one_sync_per_jittery_tick(void **state)
+{
+  (void)state;
+  static struct bench b;
+  struct tb_co_master_cfg mc = master_cfg();
+  bench_init(&b, &mc);
+  (void)start(&b);
+  (void)enable(&b);
+  int64_t grid = b.t_ns;
+  uint64_t syncs0 = status(&b).syncs;
+  uint32_t x = 12345;
+  for (int i = 0; i < 1000; i++) {
+    x = x * 1103515245u + 12345u;
+    /* Wake-up at the period boundary with jitter in [-0.4, +0.4] ms. */
+    b.t_ns = grid + (int64_t)i * STEP_NS + ((int64_t)(x >> 8) % 800001) - 400000;
+    step(&b);
+  }
+  struct tb_co_master_status st = status(&b);
+  assert_int_equal(st.syncs - syncs0, 1000);
+  assert_int_equal(st.sync_late, 0);
+  assert_int_equal(st.drive_pdo_missed, 0);
+  /* A caller that sleeps 5 periods gets one SYNC, no burst of the missed ones. */
+  b.t_ns += 5 * STEP_NS;
+  step(&b);
+  st = status(&b);
+  assert_int_equal(st.syncs - syncs0, 1001);
+  assert_int_equal(st.sync_late, 1);
+}
+
 static void test_master_detects_silent_drive(void **state)
 {
   (void)state;
@@ -860,6 +889,7 @@ int main(void)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_startup_and_enable),
       cmocka_unit_test(test_wire_order_and_counts),
+      cmocka_unit_test(test_one_sync_per_jittery_tick),
       cmocka_unit_test(test_master_detects_silent_drive),
       cmocka_unit_test(test_master_detects_silent_sensor),
       cmocka_unit_test(test_drive_safe_state_without_master),

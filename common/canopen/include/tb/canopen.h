@@ -535,6 +535,7 @@ struct tb_co_master_status {
   int64_t drive_pdo_t_ns;      /**< receive time of the last drive TPDO (-1 none) */
   int64_t sensor_pdo_t_ns;
   uint64_t syncs;            /**< SYNC frames produced */
+  uint64_t sync_late;        /**< ticks more than half a period late (a SYNC was skipped) */
   uint64_t drive_pdo_missed; /**< SYNCs after which no drive TPDO came before the next */
   uint64_t sensor_pdo_missed;
   uint64_t sdo_aborts, sdo_timeouts, sdo_unexpected;
@@ -595,8 +596,9 @@ TB_MUST_CHECK int tb_co_master_process_rx(struct tb_co_master *m, const struct c
  * Advance to t_ns: start-up (NMT reset, SDO configuration, NMT start), heartbeat
  * production and timeout detection, and when running and t_ns has reached the next
  * SYNC time, the drive RPDO1 with the current command followed by the SYNC. Up to max
- * frames go into out (*n set); the rest stays queued. Call it at least once per SYNC
- * period. 0 or TB_EINVAL.
+ * frames go into out (*n set); the rest stays queued. Call it once per SYNC period; a
+ * call up to half a period before the SYNC time sends that SYNC, so wake-up jitter below
+ * half a period gives exactly one SYNC per call. 0 or TB_EINVAL.
  */
 TB_MUST_CHECK int tb_co_master_tick(struct tb_co_master *m, int64_t t_ns, struct can_frame *out,
                                     size_t max, size_t *n);
