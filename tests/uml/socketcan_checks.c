@@ -137,6 +137,9 @@ int main(int argc, char **argv)
       usleep(100);
     }
   }
+  /* Let the kernel finish delivering: on a loaded (guest) kernel the frames can wait in
+   * the per-CPU backlog for ksoftirqd and would else trickle in while we drain. */
+  usleep(100000);
   uint64_t got = 0;
   while (recv_wait(small, &rx) == 0) {
     got++;

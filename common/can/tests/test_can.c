@@ -336,6 +336,10 @@ static void test_drops_counted(void **state)
     struct can_frame f = mkframe(0x181, 8, (uint8_t)k);
     assert_int_equal(tb_can_send(a, &f), 0);
   }
+  /* Let the kernel finish delivering: under load, datagrams can wait in the per-CPU
+   * backlog for ksoftirqd and would else trickle in while we drain. */
+  struct timespec settle = {0, 50000000};
+  nanosleep(&settle, NULL);
   struct tb_can_rx rx;
   uint64_t got = 0;
   while (tb_can_recv(b, &rx) == 0) {
@@ -689,7 +693,10 @@ static void test_killed_node(void **state)
   int status;
   assert_int_equal(waitpid(pid, &status, 0), pid);
   assert_true(WIFSIGNALED(status));
-  /* Drain what it sent before dying, then the bus carries on between a and b. */
+  /* Drain what it sent before dying (after letting the kernel deliver what may still
+   * wait in its backlog under load), then the bus carries on between a and b. */
+  struct timespec settle = {0, 100000000};
+  nanosleep(&settle, NULL);
   while (tb_can_recv(a, &rx) == 0) {
   }
   while (tb_can_recv(b, &rx) == 0) {
