@@ -37,6 +37,19 @@ static int run(const char *fmt, ...)
   return WEXITSTATUS(st);
 }
 
+/* A fresh file name /tmp/test_tb_vehicle_XXXXXX.yaml (unique, so that several builds can
+ * run this test at once) with text written to it. */
+static void temp_yaml(char path[64], const char *text)
+{
+  snprintf(path, 64, "/tmp/test_tb_vehicle_XXXXXX.yaml");
+  int fd = mkstemps(path, 5);
+  assert_true(fd >= 0);
+  FILE *f = fdopen(fd, "w");
+  assert_non_null(f);
+  fputs(text, f);
+  fclose(f);
+}
+
 /* The number after "key": in a JSON text (our own flat output). */
 static double json_number(const char *key)
 {
@@ -130,16 +143,12 @@ static void test_simulate_constant_torque(void **state)
   /* §5.2 on the flat: T_e = 5928.03 Nm from 5 rad/s for 10 s gives α = (5928.03 -
    * 4204.08)/2723.59 = 0.63297 rad/s², so ω = 11.3297 rad/s (1e-4: J_e of the file is
    * 2723.59, not 2723.6). */
-  static const char flat[] = "/tmp/test_tb_vehicle_flat.yaml";
-  static const char nodrag[] = "/tmp/test_tb_vehicle_nodrag.yaml";
-  FILE *f = fopen(flat, "w");
-  assert_non_null(f);
-  fputs("name: flat\nsegments:\n  - {length_m: 1000, grade_deg: 0}\n", f);
-  fclose(f);
+  char flat[64], nodrag[64];
+  temp_yaml(flat, "name: flat\nsegments:\n  - {length_m: 1000, grade_deg: 0}\n");
   /* The deploy vehicle without air drag (the analytic case has none). */
   char path[4096], text[8192];
   snprintf(path, sizeof(path), "%s/deploy/vehicles/tracked-30t.yaml", src);
-  f = fopen(path, "r");
+  FILE *f = fopen(path, "r");
   assert_non_null(f);
   size_t n = fread(text, 1, sizeof(text) - 1, f);
   text[n] = '\0';
@@ -147,10 +156,7 @@ static void test_simulate_constant_torque(void **state)
   char *drag = strstr(text, "drag_coefficient: 1.0");
   assert_non_null(drag);
   memcpy(drag, "drag_coefficient: 0.0", 21);
-  f = fopen(nodrag, "w");
-  assert_non_null(f);
-  fputs(text, f);
-  fclose(f);
+  temp_yaml(nodrag, text);
   assert_int_equal(run("simulate --json --vehicle %s --profile %s "
                        "--torque-nm 5928.03 --duration-s 10 --speed0-kmh %.17g",
                        nodrag, flat, 5.0 * 0.2857 * 3.6),
@@ -165,39 +171,30 @@ static void test_simulate_constant_torque(void **state)
 static void test_bad_files(void **state)
 {
   (void)state;
-  static const char bad[] = "/tmp/test_tb_vehicle_bad.yaml";
-  FILE *f = fopen(bad, "w");
-  assert_non_null(f);
-  fputs("name: bad\nsegments:\n  - {length_m: 10, grade_deg: 0}\n"
-        "  - {length_m: -5, grade_deg: 3}\n",
-        f);
-  fclose(f);
+  char bad[64], want[256];
+  temp_yaml(bad, "name: bad\nsegments:\n  - {length_m: 10, grade_deg: 0}\n"
+                 "  - {length_m: -5, grade_deg: 3}\n");
   assert_int_equal(run("simulate --vehicle deploy/vehicles/tracked-30t.yaml --profile %s "
                        "--torque-nm 1000",
                        bad),
                    2);
-  assert_non_null(strstr(out,
-                         "/tmp/test_tb_vehicle_bad.yaml:4: segments[1].length_m: -5 is below 0.01 "
-                         "(allowed 0.01..1e+06)"));
+  snprintf(want, sizeof(want), "%s:4: segments[1].length_m: -5 is below 0.01 (allowed 0.01..1e+06)",
+           bad);
+  assert_non_null(strstr(out, want));
+  remove(bad);
   /* A profile whose inner segment is shorter than the 4 m track contact. */
-  f = fopen(bad, "w");
-  assert_non_null(f);
-  fputs("name: short\nsegments:\n  - {length_m: 10, grade_deg: 0}\n"
-        "  - {length_m: 2, grade_deg: 3}\n  - {length_m: 10, grade_deg: 0}\n",
-        f);
-  fclose(f);
+  temp_yaml(bad, "name: short\nsegments:\n  - {length_m: 10, grade_deg: 0}\n"
+                 "  - {length_m: 2, grade_deg: 3}\n  - {length_m: 10, grade_deg: 0}\n");
   assert_int_equal(run("simulate --vehicle deploy/vehicles/tracked-30t.yaml --profile %s "
                        "--torque-nm 1000",
                        bad),
                    2);
   assert_non_null(strstr(out, "segments[1].length_m: 2 is below 4"));
-  f = fopen(bad, "w");
-  assert_non_null(f);
-  fputs("name: v\nmass_kg: 30000\nsprocket_radius_m: 9\n", f);
-  fclose(f);
+  remove(bad);
+  temp_yaml(bad, "name: v\nmass_kg: 30000\nsprocket_radius_m: 9\n");
   assert_int_equal(run("inertia %s", bad), 2);
-  assert_non_null(strstr(out, "/tmp/test_tb_vehicle_bad.yaml:3: sprocket_radius_m: 9 is above 3 "
-                              "(allowed 0.05..3)"));
+  snprintf(want, sizeof(want), "%s:3: sprocket_radius_m: 9 is above 3 (allowed 0.05..3)", bad);
+  assert_non_null(strstr(out, want));
   remove(bad);
   assert_int_equal(run("inertia /nonexistent/v.yaml"), 2);
   assert_non_null(strstr(out, "/nonexistent/v.yaml: cannot open"));
