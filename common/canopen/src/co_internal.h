@@ -12,6 +12,10 @@ uint32_t tb_co_get_u32(const uint8_t *p);
 int16_t tb_co_i16(uint16_t v);
 int32_t tb_co_i32(uint32_t v);
 
+/* Count f as malformed and remember it with the reason (a static string). */
+void tb_co_rx_bad(struct tb_co_rx_stats *s, const struct can_frame *f, int64_t t_ns,
+                  const char *why);
+
 void tb_co_txq_init(struct tb_co_txq *q);
 /* Queue a copy of f; false (and dropped counted) when full. */
 bool tb_co_txq_push(struct tb_co_txq *q, const struct can_frame *f);

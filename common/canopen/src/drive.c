@@ -239,7 +239,7 @@ int tb_co_drive_process_rx(struct tb_co_drive *d, const struct can_frame *f, int
     }
     struct tb_co_drive_rpdo p;
     if (tb_co_drive_rpdo_decode(f, d->s.node_id, &p) != 0) {
-      d->s.rx.malformed++;
+      tb_co_rx_bad(&d->s.rx, f, t_ns, "RPDO1: DLC is not 8");
       tb_co_slave_emcy(&d->s, TB_CO_EMCY_RPDO_LEN, d->s.err_reg); /* CiA 301 PDO length */
       return 0;
     }

@@ -149,14 +149,18 @@ static void send_sdo_request(struct tb_co_master *m, int64_t t_ns)
   m->sdo_deadline_ns = t_ns + m->cfg.sdo_timeout_ns;
 }
 
-static void handle_sdo(struct tb_co_master *m, const struct can_frame *f)
+static void handle_sdo(struct tb_co_master *m, const struct can_frame *f, int64_t t_ns)
 {
   uint8_t node;
   bool from_server;
   struct tb_co_sdo rsp;
   int ret = tb_co_sdo_decode(f, &node, &from_server, &rsp);
   if (ret != 0 || !from_server) {
-    m->st.rx.malformed++; /* segments, toggles, block transfers: not ours, ignored */
+    tb_co_rx_bad(
+        &m->st.rx, f, t_ns,
+        "SDO response: DLC is not 8 or not an expedited response or abort"); /* segments, toggles,
+                                                                                block transfers: not
+                                                                                ours, ignored */
     return;
   }
   const struct tb_co_sdo_step *s = m->step < m->n_steps ? &m->steps[m->step] : NULL;
@@ -192,7 +196,8 @@ static void handle_hb(struct tb_co_master *m, const struct can_frame *f, int64_t
   uint8_t node;
   enum tb_co_nmt_state st;
   if (tb_co_hb_decode(f, &node, &st) != 0) {
-    m->st.rx.malformed++;
+    tb_co_rx_bad(&m->st.rx, f, t_ns,
+                 "heartbeat: DLC is not 1 or the state is not 0x00/0x04/0x05/0x7F");
     return;
   }
   bool drive = node == m->cfg.drive_node_id;
@@ -225,12 +230,12 @@ static void handle_hb(struct tb_co_master *m, const struct can_frame *f, int64_t
   }
 }
 
-static void handle_emcy(struct tb_co_master *m, const struct can_frame *f)
+static void handle_emcy(struct tb_co_master *m, const struct can_frame *f, int64_t t_ns)
 {
   uint8_t node;
   struct tb_co_emcy e;
   if (tb_co_emcy_decode(f, &node, &e) != 0) {
-    m->st.rx.malformed++;
+    tb_co_rx_bad(&m->st.rx, f, t_ns, "EMCY: DLC is not 8");
     return;
   }
   if (node == m->cfg.drive_node_id) {
@@ -258,7 +263,7 @@ int tb_co_master_process_rx(struct tb_co_master *m, const struct can_frame *f, i
     return 0;
   }
   if (f->can_dlc > CAN_MAX_DLEN) {
-    m->st.rx.malformed++;
+    tb_co_rx_bad(&m->st.rx, f, t_ns, "DLC is above 8");
     return 0;
   }
   uint32_t id = f->can_id & CAN_SFF_MASK;
@@ -266,13 +271,13 @@ int tb_co_master_process_rx(struct tb_co_master *m, const struct can_frame *f, i
   if (fn == TB_CO_COB_HB && node != 0) {
     handle_hb(m, f, t_ns);
   } else if (fn == TB_CO_COB_EMCY && node != 0) {
-    handle_emcy(m, f);
+    handle_emcy(m, f, t_ns);
   } else if (fn == TB_CO_COB_SDO_TX && node != 0) {
-    handle_sdo(m, f);
+    handle_sdo(m, f, t_ns);
   } else if (id == TB_CO_COB_TPDO1 + m->cfg.drive_node_id) {
     struct tb_co_drive_tpdo p;
     if (tb_co_drive_tpdo_decode(f, m->cfg.drive_node_id, &p) != 0) {
-      m->st.rx.malformed++;
+      tb_co_rx_bad(&m->st.rx, f, t_ns, "drive TPDO1: DLC is not 8");
       return 0;
     }
     m->st.rx.handled++;
@@ -288,7 +293,7 @@ int tb_co_master_process_rx(struct tb_co_master *m, const struct can_frame *f, i
   } else if (id == TB_CO_COB_TPDO1 + m->cfg.sensor_node_id) {
     struct tb_co_sensor_tpdo p;
     if (tb_co_sensor_tpdo_decode(f, m->cfg.sensor_node_id, &p) != 0) {
-      m->st.rx.malformed++;
+      tb_co_rx_bad(&m->st.rx, f, t_ns, "sensor TPDO1: DLC is not 8");
       return 0;
     }
     m->st.rx.handled++;

@@ -1,8 +1,33 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* CiA 301 slave part shared by the drive and sensor nodes: NMT, heartbeat, SDO server, EMCY. */
+#include <stdio.h>
 #include <string.h>
 
 #include "co_internal.h"
+
+void tb_co_rx_bad(struct tb_co_rx_stats *s, const struct can_frame *f, int64_t t_ns,
+                  const char *why)
+{
+  s->malformed++;
+  s->last_bad_why = why;
+  s->last_bad_id = f->can_id;
+  s->last_bad_dlc = f->can_dlc;
+  s->last_bad_t_ns = t_ns;
+}
+
+int tb_co_rx_describe(const struct tb_co_rx_stats *s, char *buf, size_t len)
+{
+  if (!s || !buf || len == 0)
+    return 0;
+  buf[0] = '\0';
+  if (!s->last_bad_why)
+    return 0;
+  int64_t t = s->last_bad_t_ns;
+  return snprintf(buf, len, "COB-ID 0x%03x DLC %u at t=%s%lld.%09lld s: %s",
+                  (unsigned)(s->last_bad_id & CAN_SFF_MASK), (unsigned)s->last_bad_dlc,
+                  t < 0 ? "-" : "", (long long)((t < 0 ? -t : t) / 1000000000),
+                  (long long)((t < 0 ? -t : t) % 1000000000), s->last_bad_why);
+}
 
 void tb_co_txq_init(struct tb_co_txq *q)
 {
@@ -94,7 +119,7 @@ static void sdo_abort(struct tb_co_slave *s, uint16_t index, uint8_t sub, uint32
   sdo_reply(s, &a);
 }
 
-static void sdo_server(struct tb_co_slave *s, const struct can_frame *f,
+static void sdo_server(struct tb_co_slave *s, const struct can_frame *f, int64_t t_ns,
                        const struct tb_co_od_ops *ops, void *obj)
 {
   uint8_t node;
@@ -102,14 +127,16 @@ static void sdo_server(struct tb_co_slave *s, const struct can_frame *f,
   struct tb_co_sdo req;
   int ret = tb_co_sdo_decode(f, &node, &from_server, &req);
   if (ret == TB_EPARSE) {
-    s->rx.malformed++;
+    tb_co_rx_bad(
+        &s->rx, f, t_ns,
+        "SDO: DLC is not 8 or the command specifier is not an expedited initiate or abort");
     /* A request we cannot serve (segment, block, wrong DLC) gets an abort, as CiA 301
      * asks of a server receiving an unknown command specifier. */
     sdo_abort(s, req.index, req.sub, TB_CO_SDO_ABORT_CS);
     return;
   }
   if (ret != 0) {
-    s->rx.malformed++;
+    tb_co_rx_bad(&s->rx, f, t_ns, "SDO: not a request");
     return;
   }
   s->rx.handled++;
@@ -159,14 +186,14 @@ enum tb_co_slave_rx tb_co_slave_rx(struct tb_co_slave *s, const struct can_frame
     return TB_CO_SLAVE_RX_DONE;
   }
   if (f->can_dlc > CAN_MAX_DLEN) {
-    s->rx.malformed++;
+    tb_co_rx_bad(&s->rx, f, t_ns, "DLC is above 8");
     return TB_CO_SLAVE_RX_DONE;
   }
   uint32_t id = f->can_id & CAN_SFF_MASK;
   if (id == TB_CO_COB_NMT) {
     uint8_t node;
     if (tb_co_nmt_decode(f, cmd, &node) != 0) {
-      s->rx.malformed++;
+      tb_co_rx_bad(&s->rx, f, t_ns, "NMT: DLC is not 2, unknown command or node id above 127");
       return TB_CO_SLAVE_RX_DONE;
     }
     if (node != 0 && node != s->node_id) {
@@ -179,7 +206,7 @@ enum tb_co_slave_rx tb_co_slave_rx(struct tb_co_slave *s, const struct can_frame
   }
   if (id == TB_CO_COB_SYNC) {
     if (tb_co_sync_decode(f) != 0) {
-      s->rx.malformed++;
+      tb_co_rx_bad(&s->rx, f, t_ns, "SYNC: DLC is not 0, or its counter is outside 1..240");
       return TB_CO_SLAVE_RX_DONE;
     }
     s->rx.handled++;
@@ -190,7 +217,8 @@ enum tb_co_slave_rx tb_co_slave_rx(struct tb_co_slave *s, const struct can_frame
     uint8_t node;
     enum tb_co_nmt_state st;
     if (tb_co_hb_decode(f, &node, &st) != 0) {
-      s->rx.malformed++;
+      tb_co_rx_bad(&s->rx, f, t_ns,
+                   "heartbeat: DLC is not 1 or the state is not 0x00/0x04/0x05/0x7F");
       return TB_CO_SLAVE_RX_DONE;
     }
     s->rx.handled++;
@@ -206,7 +234,7 @@ enum tb_co_slave_rx tb_co_slave_rx(struct tb_co_slave *s, const struct can_frame
   }
   if (id == TB_CO_COB_SDO_RX + s->node_id) {
     if (s->nmt == TB_CO_NMT_PREOP || s->nmt == TB_CO_NMT_OPERATIONAL)
-      sdo_server(s, f, ops, obj);
+      sdo_server(s, f, t_ns, ops, obj);
     else
       s->rx.unknown++; /* SDO is not available in stopped / before boot-up */
     return TB_CO_SLAVE_RX_DONE;

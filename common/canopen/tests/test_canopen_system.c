@@ -621,6 +621,19 @@ static void test_malformed_frames(void **state)
   assert_int_equal(st.drive_emcy_code, TB_CO_EMCY_RPDO_LEN);
   assert_int_equal(st.faults & ~(uint32_t)TB_CO_FAULT_DRIVE_EMCY, 0);
   assert_int_equal(st.phase, TB_CO_MASTER_RUNNING);
+  /* The last bad frame is described for the log: where (COB-ID, time) and what. */
+  char msg[160], want[160];
+  b.t_ns = 12345678901LL;
+  inject(&b, 0x180 + DRIVE_ID, 7, junk);
+  st = status(&b);
+  assert_true(tb_co_rx_describe(&st.rx, msg, sizeof msg) > 0);
+  assert_string_equal(msg, "COB-ID 0x182 DLC 7 at t=12.345678901 s: drive TPDO1: DLC is not 8");
+  assert_true(tb_co_rx_describe(&b.d.s.rx, msg, sizeof msg) > 0);
+  snprintf(want, sizeof want, "COB-ID 0x%03x DLC 15", 0x080);
+  assert_non_null(strstr(msg, want)); /* the drive's last one was the DLC-15 SYNC */
+  struct tb_co_rx_stats none = {0};
+  assert_int_equal(tb_co_rx_describe(&none, msg, sizeof msg), 0);
+  assert_string_equal(msg, "");
 }
 
 static void test_sdo_server_aborts(void **state)

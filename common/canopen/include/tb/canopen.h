@@ -342,7 +342,20 @@ struct tb_co_rx_stats {
   uint64_t malformed; /**< known COB-ID but wrong DLC / contents (ignored) */
   uint64_t unknown;   /**< COB-ID not for this node (ignored) */
   uint64_t rtr_err;   /**< RTR, error or extended-identifier frames (ignored) */
+  /* The last malformed frame, for the log (tb_co_rx_describe). */
+  const char *last_bad_why; /**< static text, NULL if none yet */
+  uint32_t last_bad_id;
+  uint8_t last_bad_dlc;
+  int64_t last_bad_t_ns;
 };
+
+/**
+ * Describe the last malformed frame of s into buf, e.g.
+ * "COB-ID 0x182 DLC 7 at t=1.234567890 s: PDO DLC is not 8". Returns the length as
+ * snprintf does, or 0 with buf = "" if there was none. Does not allocate; cycle-safe, but
+ * meant for the logging thread (copy the stats out first).
+ */
+int tb_co_rx_describe(const struct tb_co_rx_stats *s, char *buf, size_t len);
 
 /** CiA 301 slave part shared by the drive and the sensor node (internal). */
 struct tb_co_slave {
@@ -408,8 +421,9 @@ struct tb_co_drive {
 };
 
 /** Initialise a drive in NMT boot-up / CiA 402 switch on disabled (after transitions 0,
- *  1). Boot-up is sent by the first tick. 0 or TB_EINVAL (with a message to nothing:
- *  the caller validates its config). Does not allocate. */
+ *  1). Boot-up is sent by the first tick. 0 or TB_EINVAL (NULL, node id outside 1..127,
+ *  rated torque outside (0, 4e6] N*m, negative ramp, bad consumer entry); the caller
+ *  validates and reports its own config. Does not allocate. */
 TB_MUST_CHECK int tb_co_drive_init(struct tb_co_drive *d, const struct tb_co_drive_cfg *cfg);
 void tb_co_drive_fini(struct tb_co_drive *d);
 /** Hand one received frame (time t_ns) to the drive. Frames that are not for it, or
@@ -451,17 +465,26 @@ struct tb_co_sensor {
   int32_t shaft_speed;  /**< 0x2011, 1e-4 rad/s */
 };
 
+/** Initialise a sensor node (NMT boot-up; the boot-up frame goes out with the first tick;
+ *  no heartbeat consumer). 0 or TB_EINVAL (NULL, node id outside 1..127). Does not
+ *  allocate. */
 TB_MUST_CHECK int tb_co_sensor_init(struct tb_co_sensor *s, const struct tb_co_sensor_cfg *cfg);
 void tb_co_sensor_fini(struct tb_co_sensor *s);
+/** Hand one received frame (time t_ns) to the sensor: NMT, SYNC (queues TPDO1 while
+ *  operational), SDO requests. Other frames are counted in s.rx and ignored. 0 or
+ *  TB_EINVAL. Cycle-safe. */
 TB_MUST_CHECK int tb_co_sensor_process_rx(struct tb_co_sensor *s, const struct can_frame *f,
                                           int64_t t_ns);
+/** Advance to t_ns (boot-up, heartbeat producer) and take up to max queued frames into
+ *  out (*n set); the rest stays queued. 0 or TB_EINVAL. Cycle-safe. */
 TB_MUST_CHECK int tb_co_sensor_tick(struct tb_co_sensor *s, int64_t t_ns, struct can_frame *out,
                                     size_t max, size_t *n);
 /** Shaft torque [N*m] and speed [rad/s] (sprocket side) from the simulator. 0, TB_ERANGE
  *  (clamped), TB_EINVAL. */
 TB_MUST_CHECK int tb_co_sensor_set_actual(struct tb_co_sensor *s, double torque_nm,
                                           double speed_rad_s);
-/** Report a sensor fault (EMCY code != 0) or its end (code 0: EMCY "no error"). */
+/** Report a sensor fault (EMCY code != 0) or its end (code 0: EMCY "no error"); the
+ *  EMCY is queued and 0x1001 updated. 0 or TB_EINVAL. Cycle-safe. */
 TB_MUST_CHECK int tb_co_sensor_report(struct tb_co_sensor *s, uint16_t emcy_code);
 
 /* ---------------------------------------------------------------------------------
