@@ -8,3 +8,4 @@ tb_add_test(test_plant SOURCES tests/test_plant.c DEPS tb_plant LABELS unit TIME
 tb_add_test(test_plant_fault SOURCES tests/test_plant_fault.c DEPS tb_plant LABELS unit TIMEOUT 60)
 tb_add_test(test_plant_clock SOURCES tests/test_plant_clock.c DEPS tb_plant LABELS unit TIMEOUT 60)
 tb_add_test(test_plant_bench SOURCES tests/test_plant_bench.c DEPS tb_plant LABELS unit TIMEOUT 60)
+tb_add_test(bench_plant SOURCES tests/bench_plant.c DEPS tb_plant LABELS bench TIMEOUT 300)

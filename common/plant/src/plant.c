@@ -14,8 +14,10 @@
 /* Bodies that may exist; which do depends on the rig. */
 enum body_id { B_BENCH_L, B_BENCH_R, B_LOAD_L, B_LOAD_R, B_ENGINE, N_BODIES };
 
-#define NO_STATE   ((size_t)-1)
-#define MAX_EVENTS 64
+#define NO_STATE            ((size_t)-1)
+#define MAX_EVENTS          64
+#define BACKLASH_RAMP_RAD   1e-4
+#define GEAR_LOSS_EPS_RAD_S 0.05
 
 struct body {
   bool present;
@@ -95,6 +97,7 @@ struct tb_plant {
   struct sensor_state torque_sensor[TB_PLANT_SIDES], encoder_sensor[TB_PLANT_SIDES];
   double stored0_j;
   struct held last_held;
+  long solver_steps; /* CVODE steps before the last restart */
 };
 
 /* ---------------------------------------------------------------------------------------
@@ -500,10 +503,17 @@ static double source_nm(const struct tb_plant *p, int s, double t_s)
   return 0.0;
 }
 
-/* Power-flow efficiency: torque out = torque in * ratio * eff^(+1 forward, -1 backward). */
+/*
+ * Gear mesh loss: the output torque is the input torque times the ratio less a loss torque
+ * (1 - eff) |T_in ratio| that opposes the output speed, smoothed near standstill as the
+ * Coulomb friction is. Forward power flow gives eff * T_in ratio; the loss never feeds
+ * energy in (loss * w_out >= 0). A plain switch between eff and 1/eff on the sign of the
+ * power makes the right-hand side jump where the power crosses zero, and the solver then
+ * crawls (sliding on the switch); this form is continuous.
+ */
 static double through(double torque_in_ratio, double w_out, double eff)
 {
-  return torque_in_ratio * w_out >= 0.0 ? torque_in_ratio * eff : torque_in_ratio / eff;
+  return torque_in_ratio - (1.0 - eff) * fabs(torque_in_ratio) * tanh(w_out / GEAR_LOSS_EPS_RAD_S);
 }
 
 /*
@@ -636,7 +646,10 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
     else
       contact = half == 0.0;
     double dw = w[sh->b] - w[sh->a];
-    double damp = contact ? sh->c * dw : 0.0;
+    /* The damping builds up over the first BACKLASH_RAMP_RAD of contact so that the torque
+     * is continuous when the play closes (a jump there makes the solver crawl). */
+    double engage = half > 0.0 ? fmin(1.0, fabs(dz) / BACKLASH_RAMP_RAD) : 1.0;
+    double damp = contact ? engage * sh->c * dw : 0.0;
     double tsh = sh->k * dz + damp;
     torque[sh->a] += tsh;
     torque[sh->b] -= tsh;
@@ -844,6 +857,10 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
   initial_state(p);
   tb_sig_rng_seed(&p->rng, cfg->seed);
   p->gear = p->gear_target = (int)cfg->vehicle.initial_gear;
+  /* The run starts with the clutch engaging, as a driver lets it out: no full-capacity
+   * lurch when the engine idles and the vehicle stands. */
+  p->shifting = cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE;
+  p->shift_t0_s = -(cfg->vehicle.shift_release_s + cfg->vehicle.shift_pause_s);
   p->last_shift_end_s = -1e9;
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     sensor_start(&p->torque_sensor[s], &cfg->station[s].torque_meter);
@@ -891,6 +908,11 @@ void tb_plant_destroy(tb_plant **pp)
 double tb_plant_time(const tb_plant *p)
 {
   return p != NULL ? p->t_s : 0.0;
+}
+
+long tb_plant_solver_steps(const tb_plant *p)
+{
+  return p != NULL ? p->solver_steps + tb_ode_steps(p->ode) : 0;
 }
 
 const struct tb_plant_cfg *tb_plant_config(const tb_plant *p)
@@ -1080,9 +1102,11 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
   struct held now;
   held_get(p, &now);
   int ret = TB_OK;
-  if (memcmp(&p->last_held, &now, sizeof now) != 0 &&
-      (ret = tb_ode_reset(p->ode, t0, p->y)) != TB_OK)
-    return ret;
+  if (memcmp(&p->last_held, &now, sizeof now) != 0) {
+    p->solver_steps += tb_ode_steps(p->ode);
+    if ((ret = tb_ode_reset(p->ode, t0, p->y)) != TB_OK)
+      return ret;
+  }
   p->last_held = now;
 
   /* Instants in (t0, t1] where something is sampled or changes. */

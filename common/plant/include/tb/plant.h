@@ -116,9 +116,9 @@ struct tb_plant_station {
   double motor_a1_s;          /**< 0.00726 */
   double motor_gain;          /**< K, nominal 1 (drift scales it) */
   double motor_torque_max_nm; /**< command clamp at the motor shaft, > 0 */
-  /* Reducer between motor and bench: sprocket-side torque = ratio * eff * Tm. */
+  /* Reducer between motor and bench: sprocket-side torque = ratio Tm less the mesh loss. */
   double reducer_ratio;      /**< motor speed / sprocket-side speed, > 0 */
-  double reducer_efficiency; /**< 0 < eff <= 1 (1/eff when power flows backwards) */
+  double reducer_efficiency; /**< 0 < eff <= 1: loss (1 - eff) |T| against the motion */
   /* Bench body, eq. 40: J = 507, B = 24 (sprocket side). */
   double bench_inertia_kgm2; /**< true inertia of motor + reducer + bench, > 0 */
   struct tb_plant_friction bench_friction;
@@ -278,6 +278,9 @@ TB_MUST_CHECK int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_
 
 /** Current simulated time in seconds. Cycle-safe. */
 double tb_plant_time(const tb_plant *p);
+
+/** Internal CVODE steps taken since creation (for benchmarks and diagnostics). Cycle-safe. */
+long tb_plant_solver_steps(const tb_plant *p);
 
 /** The configuration in force (read only). Cycle-safe. */
 const struct tb_plant_cfg *tb_plant_config(const tb_plant *p);
