@@ -36,9 +36,10 @@ if(TB_CLANG)
   add_test(NAME fuzz_canopen
     COMMAND sh -c "mkdir -p '${fuzz_work}' && exec '${fuzz_bin}' -max_total_time=20 -timeout=5 -print_final_stats=1 '${fuzz_work}' '${fuzz_seeds}'")
   set_tests_properties(fuzz_canopen PROPERTIES TIMEOUT 120 LABELS fuzz)
-  # A short run in the unit label: the seeds plus a few thousand mutations.
+  # A short run in the unit label: the seeds plus a few thousand mutations. libFuzzer
+  # writes new inputs into its first corpus folder, so that is always in the build tree.
   add_test(NAME fuzz_canopen_smoke
-    COMMAND ${fuzz_bin} -runs=3000 -timeout=5 ${fuzz_seeds})
+    COMMAND sh -c "mkdir -p '${fuzz_work}-smoke' && exec '${fuzz_bin}' -runs=3000 -timeout=5 '${fuzz_work}-smoke' '${fuzz_seeds}'")
   set_tests_properties(fuzz_canopen_smoke PROPERTIES TIMEOUT 60 LABELS unit)
 endif()
 
