@@ -71,6 +71,11 @@ int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_fra
                        size_t errbuf_len);
 int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f);
 int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx);
+/* Checks one received datagram of n bytes (truncated: it was longer than the buffer) and
+ * stores its frame in rx: 0, or TB_CAN_SKIP after counting what was wrong. No I/O; the
+ * fuzz target calls it directly. */
+int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, bool truncated,
+                         struct tb_can_rx *rx);
 
 /* Shared helpers (can.c). */
 void tb_can_errf(char *errbuf, size_t errbuf_len, const char *fmt, ...)

@@ -172,11 +172,47 @@ static void track_seq(struct tb_can *c, uint64_t node, uint64_t seq)
   }
   p->last_use = c->tick;
   if (seq >= p->next_seq) {
-    c->st.rx_lost += seq - p->next_seq;
+    /* A gap of more than 2^20 frames is no queue overflow (the queue is far smaller):
+     * take it as a restarted sequence and count nothing (found by fuzzing). */
+    uint64_t gap = seq - p->next_seq;
+    if (gap <= (1u << 20)) {
+      c->st.rx_lost += gap;
+    }
     p->next_seq = seq + 1;
   } else {
     c->st.rx_reordered++;
   }
+}
+
+int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, bool truncated,
+                         struct tb_can_rx *rx)
+{
+  uint32_t magic;
+  uint16_t ver;
+  uint64_t bus, node, seq;
+  if (n != UDPBUS_WIRE_LEN || truncated) {
+    c->st.rx_malformed++;
+    return TB_CAN_SKIP;
+  }
+  memcpy(&magic, w + 0, 4);
+  memcpy(&ver, w + 4, 2);
+  memcpy(&bus, w + 8, 8);
+  memcpy(&node, w + 16, 8);
+  memcpy(&seq, w + 24, 8);
+  if (magic != UDPBUS_MAGIC || ver != UDPBUS_VERSION) {
+    c->st.rx_malformed++;
+    return TB_CAN_SKIP;
+  }
+  if (bus != c->bus_hash || node == c->node_id) {
+    return TB_CAN_SKIP; /* another bus on the same group:port, or our own frame */
+  }
+  track_seq(c, node, seq); /* before the frame check: a bad frame is not a lost one */
+  memcpy(&rx->frame, w + 32, sizeof rx->frame);
+  if (!tb_can_frame_valid(&rx->frame)) {
+    c->st.rx_malformed++;
+    return TB_CAN_SKIP;
+  }
+  return 0;
 }
 
 int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
@@ -218,30 +254,5 @@ int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
       tb_can_note_ovfl(c, v);
     }
   }
-  uint32_t magic;
-  uint16_t ver;
-  uint64_t bus, node, seq;
-  if (n != (ssize_t)UDPBUS_WIRE_LEN || (msg.msg_flags & MSG_TRUNC)) {
-    c->st.rx_malformed++;
-    return TB_CAN_SKIP;
-  }
-  memcpy(&magic, w + 0, 4);
-  memcpy(&ver, w + 4, 2);
-  memcpy(&bus, w + 8, 8);
-  memcpy(&node, w + 16, 8);
-  memcpy(&seq, w + 24, 8);
-  if (magic != UDPBUS_MAGIC || ver != UDPBUS_VERSION) {
-    c->st.rx_malformed++;
-    return TB_CAN_SKIP;
-  }
-  if (bus != c->bus_hash || node == c->node_id) {
-    return TB_CAN_SKIP; /* another bus on the same group:port, or our own frame */
-  }
-  track_seq(c, node, seq); /* before the frame check: a bad frame is not a lost one */
-  memcpy(&rx->frame, w + 32, sizeof rx->frame);
-  if (!tb_can_frame_valid(&rx->frame)) {
-    c->st.rx_malformed++;
-    return TB_CAN_SKIP;
-  }
-  return 0;
+  return tb_can_udpbus_decode(c, w, (size_t)n, (msg.msg_flags & MSG_TRUNC) != 0, rx);
 }
