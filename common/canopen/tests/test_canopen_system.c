@@ -853,6 +853,151 @@ static void test_txq_full(void **state)
   assert_int_equal(total, TB_CO_TXQ_LEN);
 }
 
+/* Drive alone, frame by frame: what it sends, when, and what it applies when. */
+static size_t drive_tick(struct tb_co_drive *d, int64_t t, struct can_frame *out)
+{
+  size_t n;
+  assert_int_equal(tb_co_drive_tick(d, t, out, 8, &n), 0);
+  return n;
+}
+
+static void drive_rx(struct tb_co_drive *d, uint32_t id, uint8_t dlc, const uint8_t *data,
+                     int64_t t)
+{
+  struct can_frame f;
+  memset(&f, 0, sizeof f);
+  f.can_id = id;
+  f.can_dlc = dlc;
+  if (data)
+    memcpy(f.data, data, dlc);
+  assert_int_equal(tb_co_drive_process_rx(d, &f, t), 0);
+}
+
+static void test_drive_node_frame_by_frame(void **state)
+{
+  (void)state;
+  static struct tb_co_drive d;
+  struct tb_co_drive_cfg dc = {
+      .node_id = DRIVE_ID, .rated_torque_nm = 50.0, .hb_producer_ms = 20, .quick_stop_ramp_ns = 0};
+  assert_int_equal(tb_co_drive_init(&d, &dc), 0);
+  struct can_frame out[8];
+  int64_t t = 0;
+  /* First tick: boot-up (0x702: 00), then pre-operational. */
+  assert_int_equal(drive_tick(&d, t, out), 1);
+  assert_int_equal(out[0].can_id, 0x702);
+  assert_int_equal(out[0].can_dlc, 1);
+  assert_int_equal(out[0].data[0], 0x00);
+  assert_int_equal(d.s.nmt, TB_CO_NMT_PREOP);
+  /* Heartbeats every 20 ms exactly, with the state. */
+  assert_int_equal(drive_tick(&d, t + 19 * MS, out), 0);
+  assert_int_equal(drive_tick(&d, t + 20 * MS, out), 1);
+  assert_int_equal(out[0].can_id, 0x702);
+  assert_int_equal(out[0].data[0], 0x7F);
+  assert_int_equal(drive_tick(&d, t + 39 * MS, out), 0);
+  assert_int_equal(drive_tick(&d, t + 40 * MS, out), 1);
+  t = 41 * MS;
+  /* SYNC in pre-operational: no TPDO; RPDO in pre-operational: ignored. */
+  drive_rx(&d, 0x080, 0, NULL, t);
+  drive_rx(&d, 0x202, 8, (const uint8_t[]){0x06, 0, 0, 0, 0, 0, 0, 0}, t);
+  assert_int_equal(drive_tick(&d, t, out), 0);
+  assert_int_equal(tb_co_drive_state(&d), TB_CO402_SWITCH_ON_DISABLED);
+  /* Acyclic path: SDO write of the controlword acts at once (transition 2). */
+  drive_rx(&d, 0x602, 8, (const uint8_t[]){0x2B, 0x40, 0x60, 0x00, 0x06, 0x00, 0, 0}, t);
+  assert_int_equal(drive_tick(&d, t, out), 1);
+  assert_int_equal(out[0].can_id, 0x582);
+  assert_int_equal(out[0].data[0], 0x60); /* download response */
+  assert_int_equal(tb_co_drive_state(&d), TB_CO402_READY_TO_SWITCH_ON);
+  /* Mode CST by SDO, then NMT start (to this node only). */
+  drive_rx(&d, 0x602, 8, (const uint8_t[]){0x2F, 0x60, 0x60, 0x00, 10, 0, 0, 0}, t);
+  assert_int_equal(drive_tick(&d, t, out), 1);
+  assert_int_equal(out[0].data[0], 0x60);
+  drive_rx(&d, 0x000, 2, (const uint8_t[]){0x01, DRIVE_ID + 1}, t); /* another node */
+  assert_int_equal(d.s.nmt, TB_CO_NMT_PREOP);
+  drive_rx(&d, 0x000, 2, (const uint8_t[]){0x01, DRIVE_ID}, t);
+  assert_int_equal(d.s.nmt, TB_CO_NMT_OPERATIONAL);
+  /* RPDO (enable operation, 200 per mille) is held until the SYNC. */
+  drive_rx(&d, 0x202, 8, (const uint8_t[]){0x0F, 0x00, 200, 0, 0, 0, 0, 0}, t);
+  assert_int_equal(tb_co_drive_state(&d), TB_CO402_READY_TO_SWITCH_ON);
+  assert_int_equal(d.target_torque_pm, 0);
+  assert_int_equal(tb_co_drive_set_actual(&d, 10.0, -2.5), 0);
+  drive_rx(&d, 0x080, 0, NULL, t);
+  assert_int_equal(tb_co_drive_state(&d), TB_CO402_OPERATION_ENABLED);
+  assert_int_equal(d.last_transition, 34);
+  assert_int_equal(drive_tick(&d, t, out), 1);
+  struct tb_co_drive_tpdo p;
+  assert_int_equal(tb_co_drive_tpdo_decode(&out[0], DRIVE_ID, &p), 0);
+  /* Statusword: operation enabled 0x27 | voltage 0x10 | remote 0x200 | following 0x1000. */
+  assert_int_equal(p.statusword, 0x1237);
+  assert_int_equal(p.torque_actual_pm, 200); /* 10 N*m of 50 N*m rated */
+  assert_int_equal(p.velocity_actual, -25000);
+  struct tb_co_drive_output o;
+  tb_co_drive_output(&d, t, &o);
+  assert_true(fabs(o.torque_nm - 10.0) < 1e-12); /* 200 per mille of 50 N*m */
+  /* 0x6076 cannot change while torque is on. */
+  drive_rx(&d, 0x602, 8, (const uint8_t[]){0x23, 0x76, 0x60, 0x00, 1, 0, 0, 0}, t);
+  assert_int_equal(drive_tick(&d, t, out), 1);
+  assert_int_equal(out[0].data[0], 0x80);
+  /* A set_actual beyond the object range is clamped and says so. */
+  assert_int_equal(tb_co_drive_set_actual(&d, 1e9, 0.0), TB_ERANGE);
+  assert_int_equal(d.torque_actual_pm, 32767);
+  /* Reset node: boot-up again, dictionary back to its defaults, power stage off. */
+  drive_rx(&d, 0x000, 2, (const uint8_t[]){0x81, 0}, t);
+  assert_int_equal(tb_co_drive_state(&d), TB_CO402_SWITCH_ON_DISABLED);
+  assert_int_equal(d.mode, 0);
+  assert_int_equal(d.rated_torque_mnm, 50000u);
+  assert_int_equal(drive_tick(&d, t, out), 1);
+  assert_int_equal(out[0].can_id, 0x702);
+  assert_int_equal(out[0].data[0], 0x00);
+  tb_co_drive_output(&d, t, &o);
+  assert_false(o.torque_on);
+  tb_co_drive_fini(&d);
+}
+
+static void test_null_arguments(void **state)
+{
+  (void)state;
+  static struct tb_co_drive d;
+  static struct tb_co_sensor s;
+  static struct tb_co_master m;
+  struct can_frame f = {0};
+  size_t n;
+  struct tb_co_drive_cfg dc = {.node_id = 2, .rated_torque_nm = 1.0};
+  assert_int_equal(tb_co_drive_init(&d, &dc), 0);
+  assert_int_equal(tb_co_drive_init(&d, NULL), TB_EINVAL);
+  assert_int_equal(tb_co_drive_process_rx(NULL, &f, 0), TB_EINVAL);
+  assert_int_equal(tb_co_drive_process_rx(&d, NULL, 0), TB_EINVAL);
+  assert_int_equal(tb_co_drive_tick(&d, 0, NULL, 1, &n), TB_EINVAL);
+  assert_int_equal(tb_co_drive_tick(&d, 0, NULL, 0, NULL), TB_EINVAL);
+  assert_int_equal(tb_co_drive_set_actual(&d, NAN, 0.0), TB_EINVAL);
+  assert_int_equal(tb_co_drive_raise_fault(&d, 0, 0, 0), TB_EINVAL);
+  struct tb_co_sensor_cfg sc = {.node_id = 3};
+  assert_int_equal(tb_co_sensor_init(&s, &sc), 0);
+  assert_int_equal(tb_co_sensor_process_rx(&s, NULL, 0), TB_EINVAL);
+  assert_int_equal(tb_co_sensor_tick(&s, 0, NULL, 1, &n), TB_EINVAL);
+  assert_int_equal(tb_co_sensor_set_actual(&s, NAN, 0.0), TB_EINVAL);
+  assert_int_equal(tb_co_sensor_report(NULL, 0), TB_EINVAL);
+  assert_int_equal(tb_co_sensor_set_actual(&s, 1e12, 0.0), TB_ERANGE); /* clamped */
+  assert_int_equal(s.shaft_torque, INT32_MAX);
+  struct tb_co_master_cfg mc = master_cfg();
+  assert_int_equal(tb_co_master_init(&m, &mc, NULL, 0), 0);
+  assert_int_equal(tb_co_master_process_rx(&m, NULL, 0), TB_EINVAL);
+  assert_int_equal(tb_co_master_tick(&m, 0, NULL, 1, &n), TB_EINVAL);
+  assert_int_equal(tb_co_master_fault_reset(NULL), TB_EINVAL);
+  assert_int_equal(tb_co_master_stop(NULL), TB_EINVAL);
+  assert_int_equal(tb_co_master_restart(NULL), TB_EINVAL);
+  /* A tick with no room keeps its frames queued for the next call. */
+  assert_int_equal(tb_co_master_tick(&m, 0, NULL, 0, &n), 0);
+  assert_int_equal(n, 0);
+  struct can_frame out[4];
+  assert_int_equal(tb_co_master_tick(&m, 0, out, 4, &n), 0);
+  assert_int_equal(n, 2); /* NMT reset communication and the master's heartbeat */
+  assert_int_equal(out[0].can_id, 0x000);
+  assert_int_equal(out[1].can_id, 0x700 + MASTER_ID);
+  tb_co_master_fini(&m);
+  tb_co_sensor_fini(&s);
+  tb_co_drive_fini(&d);
+}
+
 /* Deterministic garbage (xorshift): every frame counted exactly once, nothing crashes. */
 static void test_random_garbage(void **state)
 {
@@ -920,6 +1065,8 @@ int main(void)
       cmocka_unit_test(test_boot_timeout),
       cmocka_unit_test(test_master_cfg_errors),
       cmocka_unit_test(test_txq_full),
+      cmocka_unit_test(test_drive_node_frame_by_frame),
+      cmocka_unit_test(test_null_arguments),
       cmocka_unit_test(test_random_garbage),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
