@@ -67,6 +67,8 @@ int tb_can_socketcan_send(struct tb_can *c, const struct can_frame *f);
 int tb_can_socketcan_recv(struct tb_can *c, struct tb_can_rx *rx);
 int tb_can_socketcan_set_filters(struct tb_can *c, const struct can_filter *f, size_t n);
 
+/* The multicast group and port of bus NAME; returns the bus hash. */
+uint64_t tb_can_udpbus_addr(const char *name, struct sockaddr_in *group);
 int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_frames, char *errbuf,
                        size_t errbuf_len);
 int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f);

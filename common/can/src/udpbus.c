@@ -43,24 +43,31 @@ static int set_int(int s, int level, int opt, int v)
   return setsockopt(s, level, opt, &v, sizeof v);
 }
 
+uint64_t tb_can_udpbus_addr(const char *name, struct sockaddr_in *group)
+{
+  uint64_t h = fnv1a64(name);
+  /* Group 239.255.a.b (administratively scoped) and port 10000..29999, below the
+   * ephemeral port range, both from the hash; the hash in each datagram separates
+   * buses whose group and port collide. 239.255.255.250 (SSDP) is avoided. */
+  uint32_t ab = (uint32_t)(h & 0xffffu);
+  if (ab == 0xfffau) {
+    ab = 0xfff9u;
+  }
+  uint16_t port = (uint16_t)(UDPBUS_PORT_BASE + (uint32_t)((h >> 16) % UDPBUS_PORT_SPAN));
+  memset(group, 0, sizeof *group);
+  group->sin_family = AF_INET;
+  group->sin_port = htons(port);
+  group->sin_addr.s_addr = htonl(0xefff0000u | ab);
+  return h;
+}
+
 int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_frames, char *errbuf,
                        size_t errbuf_len)
 {
   size_t len = strlen(name);
   memcpy(c->name, name, len + 1);
-  c->bus_hash = fnv1a64(name);
-  /* Group 239.255.a.b (administratively scoped) and port 10000..29999, below the
-   * ephemeral port range, both from the hash; the hash in each datagram separates
-   * buses whose group and port collide. 239.255.255.250 (SSDP) is avoided. */
-  uint32_t ab = (uint32_t)(c->bus_hash & 0xffffu);
-  if (ab == 0xfffau) {
-    ab = 0xfff9u;
-  }
-  uint16_t port = (uint16_t)(UDPBUS_PORT_BASE + (uint32_t)((c->bus_hash >> 16) % UDPBUS_PORT_SPAN));
-  memset(&c->group, 0, sizeof c->group);
-  c->group.sin_family = AF_INET;
-  c->group.sin_port = htons(port);
-  c->group.sin_addr.s_addr = htonl(0xefff0000u | ab);
+  c->bus_hash = tb_can_udpbus_addr(name, &c->group);
+  uint16_t port = ntohs(c->group.sin_port);
 
   /* The node id tells a node's own datagrams apart and keys the receivers' sequence
    * tracking; 64 random bits make a clash between live nodes negligible. */

@@ -133,6 +133,37 @@ static void test_spec_errors(void **state)
   tb_can_close(&c); /* c is NULL: a no-op */
 }
 
+static void test_udpbus_port_taken(void **state)
+{
+  (void)state;
+  /* Another program holds the bus's port without SO_REUSEADDR: open fails and says so. */
+  char spec[96];
+  bus_spec(spec, sizeof spec, "taken");
+  struct sockaddr_in group;
+  (void)tb_can_udpbus_addr(spec + strlen("udpbus:"), &group);
+  struct sockaddr_in any = {.sin_family = AF_INET, .sin_port = group.sin_port};
+  int s = socket(AF_INET, SOCK_DGRAM, 0);
+  assert_true(s >= 0);
+  if (bind(s, (const struct sockaddr *)&any, sizeof any) != 0) {
+    close(s);
+    skip(); /* the port is in use by something else already */
+  }
+  char err[200] = "";
+  struct tb_can_opts o = {.errbuf = err, .errbuf_len = sizeof err};
+  tb_can *c = NULL;
+  assert_int_equal(tb_can_open(&c, spec, &o), TB_EIO);
+  assert_null(c);
+  char want[32];
+  snprintf(want, sizeof want, "port %u", (unsigned)ntohs(group.sin_port));
+  if (strstr(err, "bind") == NULL || strstr(err, want) == NULL) {
+    print_error("message '%s' lacks 'bind' or '%s'\n", err, want);
+    fail();
+  }
+  close(s);
+  c = open_node(spec, NULL); /* free again: opens */
+  tb_can_close(&c);
+}
+
 static void test_socketcan_unavailable(void **state)
 {
   (void)state;
@@ -443,6 +474,18 @@ static void test_malformed_input(void **state)
   assert_int_equal(st.rx_malformed, nbad);
   assert_int_equal(st.rx_frames, 2);
   assert_int_equal(st.rx_lost, 0); /* bad frames had their own sequence numbers */
+  /* A sequence number 2^40 ahead is no overflow (queues are far smaller): taken as a
+   * restarted sequence, nothing counted as lost. */
+  s = socket(AF_INET, SOCK_DGRAM, 0);
+  assert_true(s >= 0);
+  assert_int_equal(setsockopt(s, IPPROTO_IP, IP_MULTICAST_IF, &lo, sizeof lo), 0);
+  seq += (uint64_t)1 << 40;
+  memcpy(good + 24, &seq, 8);
+  assert_int_equal(sendto(s, good, sizeof good, 0, to, tolen), 48);
+  close(s);
+  assert_int_equal(recv_wait(b, &rx), 0);
+  assert_int_equal(tb_can_stats(b, &st), 0);
+  assert_int_equal(st.rx_lost, 0);
   /* and the bus still works */
   struct can_frame g = mkframe(0x201, 4, 9);
   assert_int_equal(tb_can_send(a, &g), 0);
@@ -733,12 +776,19 @@ static void test_killed_node(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_spec_errors),    cmocka_unit_test(test_socketcan_unavailable),
-      cmocka_unit_test(test_frame_bits),     cmocka_unit_test(test_send_validation),
-      cmocka_unit_test(test_three_nodes),    cmocka_unit_test(test_filters),
-      cmocka_unit_test(test_drops_counted),  cmocka_unit_test(test_malformed_input),
-      cmocka_unit_test(test_inject_bus_off), cmocka_unit_test(test_stats_rates),
-      cmocka_unit_test(test_wait_timeout),   cmocka_unit_test(test_two_processes),
+      cmocka_unit_test(test_spec_errors),
+      cmocka_unit_test(test_udpbus_port_taken),
+      cmocka_unit_test(test_socketcan_unavailable),
+      cmocka_unit_test(test_frame_bits),
+      cmocka_unit_test(test_send_validation),
+      cmocka_unit_test(test_three_nodes),
+      cmocka_unit_test(test_filters),
+      cmocka_unit_test(test_drops_counted),
+      cmocka_unit_test(test_malformed_input),
+      cmocka_unit_test(test_inject_bus_off),
+      cmocka_unit_test(test_stats_rates),
+      cmocka_unit_test(test_wait_timeout),
+      cmocka_unit_test(test_two_processes),
       cmocka_unit_test(test_killed_node),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
