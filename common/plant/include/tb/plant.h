@@ -157,7 +157,7 @@ struct tb_plant_vehicle {
   double gear_ratio[TB_PLANT_GEARS_MAX]; /**< gear 1..n_gears, each > 0 */
   size_t initial_gear;                   /**< gear engaged at t = 0, 1..n_gears */
   double final_drive_ratio;              /**< > 0 */
-  double gearbox_efficiency;             /**< 0 < eff <= 1 */
+  double gearbox_efficiency;             /**< 0 < eff <= 1: loss (1 - eff) |T| against the motion */
   /* Friction clutch: T = capacity * tanh(slip / slip_ref). */
   double clutch_capacity_nm;    /**< engaged capacity, > 0 */
   double clutch_slip_ref_rad_s; /**< > 0; small values make a stiff locked clutch */
