@@ -100,6 +100,16 @@ def compare(bus, master_sent, device_sent, node, min_cycles=0, min_span_s=0.0,
         if d:
             errors.append(f"device received vs master sent: {d}")
     cycles = master_sent.count("080#")
+    # The device answers every SYNC with one TPDO1 that carries its SYNC count 0, 1, ...
+    tpdo = f"{0x180 + node:03X}#"
+    answers = [f for f in device_sent if f.startswith(tpdo)]
+    if len(answers) != cycles:
+        errors.append(f"device sent {len(answers)} TPDO1 for {cycles} SYNCs")
+    for k, f in enumerate(answers):
+        data = f.split("#")[1]
+        if len(data) != 16 or int.from_bytes(bytes.fromhex(data[:8]), "little") != k:
+            errors.append(f"device TPDO1 {k + 1} ({f}) does not carry SYNC count {k}")
+            break
     span = sync_t[-1] - sync_t[0] if len(sync_t) > 1 else 0.0
     if cycles < min_cycles:
         errors.append(f"only {cycles} SYNCs sent, below --min-cycles {min_cycles}")
@@ -135,9 +145,11 @@ def self_test():
     assert r["errors"], "self-test: min-cycles not enforced"
     r = compare(bus, m, d, n, min_span_s=1.0)
     assert r["errors"], "self-test: min-span not enforced"
+    r = compare(bus[:-2] + bus[-1:], m, d[:1], n)
+    assert r["errors"], "self-test: a SYNC without its TPDO1 not detected"
     r = compare(bus, m, d, n, master_recv=d[:1])
     assert r["errors"], "self-test: master receive loss not detected"
-    print("compare-candump.py: self-test passed (7 kinds of difference detected)")
+    print("compare-candump.py: self-test passed (8 kinds of difference detected)")
     return 0
 
 
