@@ -281,8 +281,16 @@ int tb_co_master_process_rx(struct tb_co_master *m, const struct can_frame *f, i
       return 0;
     }
     m->st.rx.handled++;
+    enum tb_co402_state was = m->st.drive_state;
     m->st.statusword = p.statusword;
     m->st.drive_state = tb_co402_state_decode(p.statusword);
+    if (was == TB_CO402_OPERATION_ENABLED && m->st.drive_state != TB_CO402_OPERATION_ENABLED &&
+        m->req == TB_CO_REQ_ENABLE && m->last_cw == TB_CO402_CW_ENABLE_OP) {
+      /* The drive left operation enabled by itself (fault, lost master, NMT): never
+       * re-enable it behind the station's back; the station must ask again. */
+      m->req = TB_CO_REQ_DISABLE;
+      m->st.drive_dropouts++;
+    }
     if (m->st.drive_state == TB_CO402_FAULT || m->st.drive_state == TB_CO402_FAULT_REACTION_ACTIVE)
       m->st.faults |= TB_CO_FAULT_DRIVE_STATE;
     m->st.drive_torque_nm =

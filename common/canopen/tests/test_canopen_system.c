@@ -386,7 +386,11 @@ static void test_drive_safe_state_without_master(void **state)
   /* Master back: the drive clears the error (EMCY 0000) and can be enabled again. */
   b.cut[N_MASTER][N_DRIVE] = false;
   run_ms(&b, 25);
-  assert_int_equal(status(&b).drive_emcy_code, TB_CO_EMCY_NO_ERROR);
+  st = status(&b);
+  assert_int_equal(st.drive_emcy_code, TB_CO_EMCY_NO_ERROR);
+  /* The master did not re-enable the drive by itself: the request fell to DISABLE. */
+  assert_int_equal(st.drive_dropouts, 1);
+  assert_int_equal(tb_co_drive_state(&b.d), TB_CO402_READY_TO_SWITCH_ON);
   assert_int_equal(tb_co_master_fault_reset(&b.m), 0);
   (void)enable(&b);
 }

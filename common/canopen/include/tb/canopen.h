@@ -563,7 +563,9 @@ struct tb_co_master_status {
   uint64_t sensor_pdo_missed;
   uint64_t sdo_aborts, sdo_timeouts, sdo_unexpected;
   uint64_t hb_timeouts;
-  uint64_t cmd_clamped; /**< RPDOs whose command was clamped to the object range */
+  uint64_t drive_dropouts; /**< the drive left operation enabled by itself; the request
+                              was set to DISABLE (the station must enable again) */
+  uint64_t cmd_clamped;    /**< RPDOs whose command was clamped to the object range */
   uint64_t txq_dropped;
   struct tb_co_rx_stats rx;
 };
@@ -625,7 +627,10 @@ TB_MUST_CHECK int tb_co_master_process_rx(struct tb_co_master *m, const struct c
  */
 TB_MUST_CHECK int tb_co_master_tick(struct tb_co_master *m, int64_t t_ns, struct can_frame *out,
                                     size_t max, size_t *n);
-/** Set the drive request (enable / disable / quick stop). */
+/** Set the drive request (enable / disable / quick stop). When the drive leaves operation
+ *  enabled by itself (fault reaction, lost master heartbeat, NMT), the master turns an
+ *  enable request into DISABLE and counts drive_dropouts: it never re-enables a drive
+ *  without a new request. 0 or TB_EINVAL. */
 TB_MUST_CHECK int tb_co_master_request(struct tb_co_master *m, enum tb_co_master_request req);
 /** Ask for a fault reset: the master sends the bit-7 edge while the drive is in fault and
  *  clears its sticky fault flags; the request becomes DISABLE. */
