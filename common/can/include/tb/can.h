@@ -89,8 +89,10 @@ struct tb_can_stats {
   uint64_t tx_frames;         /**< frames accepted by tb_can_send */
   uint64_t error_frames;      /**< error frames seen (received or injected) */
   uint64_t tx_dropped;        /**< sends refused because the transmit queue was full */
-  uint64_t rx_overflow_drops; /**< frames the kernel dropped, receive queue full (SO_RXQ_OVFL) */
-  uint64_t rx_lost;           /**< udpbus: frames missing from a sender's sequence */
+  uint64_t rx_overflow_drops; /**< frames the kernel dropped, receive queue full (SO_RXQ_OVFL);
+                                   known when the next frame after them is received */
+  uint64_t rx_lost;           /**< udpbus: frames missing from other senders' sequence numbers
+                                   (seen at their next frame; a gap > 2^20 is a restart) */
   uint64_t rx_reordered;      /**< udpbus: frames that arrived after a later one */
   uint64_t rx_malformed;      /**< received datagrams or frames that were not valid, ignored */
   uint64_t rx_filtered;       /**< udpbus: frames discarded by the receive filters */
@@ -101,7 +103,8 @@ struct tb_can_stats {
   double interval_s; /**< length of that interval in seconds */
   double rx_fps;     /**< received frames per second */
   double tx_fps;     /**< sent frames per second */
-  double bus_load;   /**< fraction 0..1 of the bit rate used by frames seen (worst case) */
+  double bus_load;   /**< fraction of the bit rate used by frames seen (worst case); can
+                          exceed 1 on the udpbus, which has no bit timing */
 };
 
 /**
@@ -145,7 +148,9 @@ TB_MUST_CHECK int tb_can_recv(tb_can *c, struct tb_can_rx *rx);
 
 /**
  * File descriptor that polls readable (POLLIN) when tb_can_recv may have a frame,
- * for poll/epoll loops. Owned by the handle; do not close or read it.
+ * for poll/epoll loops: an epoll descriptor over the socket and the injected-error
+ * queue. Level-triggered: drain tb_can_recv until TB_EAGAIN. Owned by the handle; do not
+ * close or read it.
  * Does not allocate. Cycle-safe.
  */
 int tb_can_fd(const tb_can *c);
