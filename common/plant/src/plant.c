@@ -553,12 +553,14 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
     double tm = y[p->i_motor[s]], dtm = y[p->i_motor[s] + 1];
     motor_nm[s] = tm;
     if (ydot != NULL) {
-      ydot[p->i_motor[s]] = dtm;
-      ydot[p->i_motor[s] + 1] =
-          st->motor_a2_s2 > 0.0
-              ? (st->motor_gain * gscale[s] * p->cmd_nm[s] - tm - st->motor_a1_s * dtm) /
-                    st->motor_a2_s2
-              : 0.0;
+      double u = st->motor_gain * gscale[s] * p->cmd_nm[s];
+      if (st->motor_a2_s2 > 0.0) {
+        ydot[p->i_motor[s]] = dtm;
+        ydot[p->i_motor[s] + 1] = (u - tm - st->motor_a1_s * dtm) / st->motor_a2_s2;
+      } else { /* a2 = 0: first order, a1 Tm' + Tm = K g u */
+        ydot[p->i_motor[s]] = (u - tm) / st->motor_a1_s;
+        ydot[p->i_motor[s] + 1] = 0.0;
+      }
     }
     enum body_id bb = s == 0 ? B_BENCH_L : B_BENCH_R;
     double t_red = tm * st->reducer_ratio; /* at the sprocket side before losses */
@@ -834,16 +836,17 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
 
   struct tb_plant *p = calloc(1, sizeof *p);
   if (p == NULL) {
-    ret = TB_ENOMEM;
-    goto fail_alloc;
+    bad(err, errlen, "plant: out of memory");
+    return TB_ENOMEM;
   }
   p->cfg = *cfg;
   if (faults != NULL)
     p->faults = *faults;
+  struct tb_plant_faults checked = {0}; /* tb_plant_faults_add checks each entry */
   for (size_t i = 0; i < p->faults.n; i++)
-    if (tb_plant_faults_add(&(struct tb_plant_faults){0}, &p->faults.item[i]) != TB_OK) {
+    if (tb_plant_faults_add(&checked, &p->faults.item[i]) != TB_OK) {
       ret = bad(err, errlen, "faults[%zu]: a field is out of range", i);
-      goto fail_faults;
+      goto free_plant;
     }
   if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_TORQUE)
     for (int s = 0; s < TB_PLANT_SIDES; s++)
@@ -851,7 +854,7 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
           (ret = tb_sig_bandrand_init(&p->bandrand[s], &cfg->vehicle.source[s].bandrand)) !=
               TB_OK) {
         ret = bad(err, errlen, "vehicle.source[%d].bandrand: rejected", s);
-        goto fail_faults;
+        goto free_plant;
       }
   layout(p);
   initial_state(p);
@@ -879,7 +882,7 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
   };
   if ((ret = tb_ode_create(&p->ode, &oc, 0.0, p->y)) != TB_OK) {
     bad(err, errlen, "integrator: %s", tb_strerror(ret));
-    goto fail_ode;
+    goto free_plant;
   }
   struct diag d;
   model(p, 0.0, p->y, NULL, &d);
@@ -887,12 +890,8 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
   *out = p;
   return TB_OK;
 
-fail_ode:
-fail_faults:
+free_plant:
   free(p);
-fail_alloc:
-  if (ret == TB_ENOMEM)
-    bad(err, errlen, "plant: out of memory");
   return ret;
 }
 

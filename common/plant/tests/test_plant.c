@@ -114,6 +114,17 @@ static void test_cfg_errors(void **state)
   cfg.vehicle.source[1].bandrand.n_sines = 8;
   expect_cfg_error(&cfg, "vehicle.source[1].bandrand.");
 
+  /* A schedule built by hand with a field out of range is refused at create. */
+  assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_FLYWHEEL), 0);
+  struct tb_plant_faults bad_faults = {.n = 1};
+  bad_faults.item[0] = (struct tb_plant_fault){.t_s = 1.0, .side = 5};
+  char err[200] = "";
+  tb_plant *q = NULL;
+  assert_int_equal(tb_plant_create(&q, &cfg, &bad_faults, err, sizeof err), TB_EINVAL);
+  assert_null(q);
+  assert_non_null(strstr(err, "faults[0]"));
+  assert_int_equal(tb_plant_create(NULL, &cfg, NULL, err, sizeof err), TB_EINVAL);
+
   /* Step arguments. */
   assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_VEHICLE), 0);
   tb_plant *p = make(&cfg, NULL);
@@ -184,6 +195,18 @@ static void test_motor_step_eq39(void **state)
   assert_true(worst < 1e-3);
   /* zeta = 0.133: the analytic overshoot is exp(-pi zeta / sqrt(1 - zeta^2)) = 65.6 %. */
   assert_true(fabs(peak / 1000.0 - 1.656) < 0.01);
+  tb_plant_destroy(&p);
+
+  /* a2 = 0 leaves a first-order lag: Tm = u (1 - exp(-t / a1)). */
+  cfg.station[0].motor_a2_s2 = 0.0;
+  cfg.station[0].motor_a1_s = 0.01;
+  p = make(&cfg, NULL);
+  worst = 0.0;
+  for (int k = 1; k <= 100; k++) {
+    assert_int_equal(tb_plant_step(p, DT, &in, &out), 0);
+    worst = fmax(worst, fabs(out.truth[0].motor_torque_nm - 1000.0 * (1.0 - exp(-out.t_s / 0.01))));
+  }
+  assert_true(worst < 1e-3);
   tb_plant_destroy(&p);
 }
 
