@@ -1180,6 +1180,7 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
     true_meter(p, &d, s, &tr->shaft_torque_nm, &ang);
     tr->motor_torque_nm = d.motor_nm[s];
     tr->bench_speed_rad_s = d.w[s == 0 ? B_BENCH_L : B_BENCH_R];
+    tr->bench_position_rad = d.th[s == 0 ? B_BENCH_L : B_BENCH_R];
     tr->load_speed_rad_s =
         cfg->rig == TB_PLANT_RIG_BACK_TO_BACK ? d.w[B_BENCH_R] : d.w[p->shaft[s].b];
     tr->load_position_rad = ang;

@@ -231,6 +231,12 @@ static void test_flywheel_constant_torque(void **state)
   /* CVODE at rtol 1e-7: 1e-6 relative. */
   assert_true(fabs(out.truth[0].load_speed_rad_s - want) / want < 1e-6);
   assert_true(fabs(out.truth[0].bench_speed_rad_s - want) / want < 1e-6);
+  /* Angle: alpha ((t - a1)^2 / 2 + a1^2 / 2 - a2) from the double integral of the step
+   * response (its Laplace transform is 1 / s^3 (a2 s^2 + a1 s + 1)). */
+  double angle =
+      alpha * (0.5 * (5.0 - 0.00726) * (5.0 - 0.00726) + 0.5 * 0.00726 * 0.00726 - 0.000743);
+  assert_true(fabs(out.truth[0].bench_position_rad - angle) / angle < 1e-6);
+  assert_true(out.truth[0].load_position_rad == out.truth[0].bench_position_rad);
   /* The shaft torque is what the flywheel's reaction gives the bench: -J_fw alpha. */
   assert_true(fabs(out.truth[0].shaft_torque_nm + jfw * alpha) < 1e-3 * jfw * alpha);
   tb_plant_destroy(&p);

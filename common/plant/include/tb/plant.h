@@ -212,7 +212,8 @@ struct tb_plant_truth {
   double motor_torque_nm; /**< at the motor shaft */
   double shaft_torque_nm; /**< torque the sprocket side applies to the bench */
   double bench_speed_rad_s;
-  double load_speed_rad_s; /**< sprocket side of the shaft */
+  double bench_position_rad; /**< bench side of the shaft (the drive's own encoder / ratio) */
+  double load_speed_rad_s;   /**< sprocket side of the shaft */
   double load_position_rad;
   double temperature_c;
   double friction_scale;
