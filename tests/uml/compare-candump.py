@@ -5,12 +5,13 @@
        compare-candump.py --self-test
 
 Reads OUTDIR/candump.log (candump -L), OUTDIR/master-sent.log and OUTDIR/device-sent.log
-(one ID#DATA line per frame, in send order). Frames are attributed to their sender by
+(one ID#DATA line per frame, in send order), the received logs and OUTDIR/master.json. Frames are attributed to their sender by
 COB-ID: master NMT 0x000, SYNC 0x080, RPDO1 0x200+N; device TPDO1 0x180+N. Fails (exit 1)
 on any difference per sender: missing, extra, reordered or changed frames, or a frame on
 the bus that neither side sent; also when fewer than --min-cycles SYNCs were sent or the
 SYNCs span less than --min-span-s seconds on candump's clock. Also checks that each
-side received exactly what the other sent. Exit 2 for bad usage or unreadable files."""
+side received exactly what the other sent, that every SYNC got its TPDO1, and that
+the master's tb_can statistics count exactly the bus bits of candump's frames. Exit 2 for bad usage or unreadable files."""
 import json
 import os
 import re
@@ -73,9 +74,23 @@ def first_difference(want, got):
     return None
 
 
+def frame_bits(frame):
+    """Worst-case bits on the wire, as tb_can_frame_bits (Davis et al. 2007, eq. 1)."""
+    ident, _, data = frame.partition("#")
+    n = 0 if data == "R" else len(data) // 2
+    g = 54 if len(ident) == 8 else 34
+    return 8 * n + g + 13 + (g + 8 * n - 1) // 4
+
+
 def compare(bus, master_sent, device_sent, node, min_cycles=0, min_span_s=0.0,
-            master_recv=None, device_recv=None):
+            master_recv=None, device_recv=None, master_bus_bits=None):
     errors = []
+    # The master sees every frame on this bus (its own and the device's): its bus-load
+    # statistics must count exactly the bits of what candump logged.
+    bits = sum(frame_bits(f) for _, f in bus)
+    if master_bus_bits is not None and master_bus_bits != bits:
+        errors.append(f"master's tb_can stats count {master_bus_bits} bus bits, "
+                      f"candump's frames make {bits}")
     per = {"master": [], "device": []}
     sync_t = []
     for t, f in bus:
@@ -115,7 +130,7 @@ def compare(bus, master_sent, device_sent, node, min_cycles=0, min_span_s=0.0,
         errors.append(f"only {cycles} SYNCs sent, below --min-cycles {min_cycles}")
     if span < min_span_s:
         errors.append(f"SYNCs span {span:.3f} s on the bus, below --min-span-s {min_span_s}")
-    summary = {"bus_frames": len(bus), "master_sent": len(master_sent),
+    summary = {"bus_frames": len(bus), "bus_bits": bits, "master_sent": len(master_sent),
                "device_sent": len(device_sent), "syncs": cycles, "span_s": round(span, 6),
                "rate_hz": round((len(sync_t) - 1) / span, 1) if span > 0 else 0.0,
                "errors": errors}
@@ -145,11 +160,15 @@ def self_test():
     assert r["errors"], "self-test: min-cycles not enforced"
     r = compare(bus, m, d, n, min_span_s=1.0)
     assert r["errors"], "self-test: min-span not enforced"
+    assert frame_bits("080#") == 55 and frame_bits("205#0000000000000F00") == 135
+    assert frame_bits("000#0205") == 75 and frame_bits("1ABCDEF0#0011223344556677") == 160
+    r = compare(bus, m, d, n, master_bus_bits=sum(frame_bits(f) for f in order) + 1)
+    assert r["errors"], "self-test: wrong bus bits not detected"
     r = compare(bus[:-2] + bus[-1:], m, d[:1], n)
     assert r["errors"], "self-test: a SYNC without its TPDO1 not detected"
     r = compare(bus, m, d, n, master_recv=d[:1])
     assert r["errors"], "self-test: master receive loss not detected"
-    print("compare-candump.py: self-test passed (8 kinds of difference detected)")
+    print("compare-candump.py: self-test passed (9 kinds of difference detected)")
     return 0
 
 
@@ -197,14 +216,18 @@ def main(argv):
         ds = parse_log(read("device-sent.log"), "device-sent.log")
         mr = parse_log(read("master-received.log"), "master-received.log")
         dr = parse_log(read("device-received.log"), "device-received.log")
-    except (OSError, ValueError) as e:
+        mj = {}
+        if os.path.exists(os.path.join(d, "master.json")):
+            mj = json.loads(read("master.json"))
+        master_bits = mj.get("bus_bits")
+    except (OSError, ValueError) as e:  # json.JSONDecodeError is a ValueError
         print(f"compare-candump.py: {e}", file=sys.stderr)
         return 2
-    r = compare(bus, ms, ds, node, min_cycles, min_span, mr, dr)
+    r = compare(bus, ms, ds, node, min_cycles, min_span, mr, dr, master_bits)
     if as_json:
         print(json.dumps(r))
     else:
-        print(f"bus {r['bus_frames']} frames, master sent {r['master_sent']}, device sent "
+        print(f"bus {r['bus_frames']} frames ({r['bus_bits']} bits), master sent {r['master_sent']}, device sent "
               f"{r['device_sent']}, {r['syncs']} SYNCs over {r['span_s']} s "
               f"({r['rate_hz']} Hz)")
         for e in r["errors"]:

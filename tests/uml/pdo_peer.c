@@ -348,9 +348,10 @@ int main(int argc, char **argv)
     printf("{\"role\":\"%s\",\"status\":%d,\"sent\":%" PRIu64 ",\"received\":%" PRIu64
            ",\"cycles\":%" PRIu64 ",\"overruns\":%" PRIu64 ",\"tpdo_missing\":%" PRIu64
            ",\"send_retries\":%" PRIu64 ",\"rx_overflow_drops\":%" PRIu64
-           ",\"error_frames\":%" PRIu64 ",\"rx_malformed\":%" PRIu64 "}\n",
+           ",\"error_frames\":%" PRIu64 ",\"rx_malformed\":%" PRIu64 ",\"bus_bits\":%" PRIu64
+           ",\"bus_load\":%.4f}\n",
            role, status, n.sent, n.received, n.cycles, n.overruns, n.tpdo_missing, n.send_retries,
-           st.rx_overflow_drops, st.error_frames, st.rx_malformed);
+           st.rx_overflow_drops, st.error_frames, st.rx_malformed, st.bus_bits, st.bus_load);
   } else {
     printf("%s: status %d, sent %" PRIu64 ", received %" PRIu64 ", cycles %" PRIu64
            ", overruns %" PRIu64 ", tpdo missing %" PRIu64 ", send retries %" PRIu64
