@@ -85,6 +85,33 @@ static int opt_curve(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key, d
   return TB_OK;
 }
 
+/* A script: [[t_s, value], ...] with 1..TB_PLANT_SCRIPT_MAX points and increasing times. */
+static int opt_script(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key, double lo,
+                      double hi, bool whole, struct tb_plant_script *sc)
+{
+  if (tb_cfg_find(map, key) == NULL)
+    return TB_OK;
+  const tb_cfg_node *seq;
+  int ret = tb_cfg_get_seq(doc, map, key, 1, TB_PLANT_SCRIPT_MAX, &seq);
+  if (ret < 0)
+    return ret;
+  sc->n = tb_cfg_len(seq);
+  for (size_t i = 0; i < sc->n; i++) {
+    const tb_cfg_node *pt = tb_cfg_at(seq, i);
+    if (tb_cfg_kind(pt) != TB_CFG_SEQ || tb_cfg_len(pt) != 2)
+      return tb_cfg_fail(doc, pt, "expected a pair [t_s, value]");
+    if ((ret = scalar_double(doc, tb_cfg_at(pt, 0), 0.0, 1e9, &sc->t_s[i])) < 0 ||
+        (ret = scalar_double(doc, tb_cfg_at(pt, 1), lo, hi, &sc->value[i])) < 0)
+      return ret;
+    if (i > 0 && !(sc->t_s[i] > sc->t_s[i - 1]))
+      return tb_cfg_fail(doc, tb_cfg_at(pt, 0), "%g is not after the previous time %g", sc->t_s[i],
+                         sc->t_s[i - 1]);
+    if (whole && sc->value[i] != floor(sc->value[i]))
+      return tb_cfg_fail(doc, tb_cfg_at(pt, 1), "%g is not a whole number", sc->value[i]);
+  }
+  return TB_OK;
+}
+
 static int friction(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key,
                     struct tb_plant_friction *f)
 {
@@ -241,7 +268,8 @@ static int vehicle(tb_cfg_doc *doc, const tb_cfg_node *m, struct tb_plant_vehicl
   static const char *const drivers[] = {"throttle", "speed", NULL};
   int ret, e;
   const tb_cfg_node *x;
-  KEYS(m, "drive", "driver", "sprocket", "engine", "gearbox", "clutch", "speed_driver", "sources");
+  KEYS(m, "drive", "driver", "sprocket", "engine", "gearbox", "clutch", "speed_driver", "sources",
+       "throttle_script", "gear_script", "speed_trace");
   if ((ret = tb_cfg_opt_enum(doc, m, "drive", drives, (int)v->drive, &e)) < 0)
     return ret;
   v->drive = (enum tb_plant_drive)e;
@@ -310,6 +338,11 @@ static int vehicle(tb_cfg_doc *doc, const tb_cfg_node *m, struct tb_plant_vehicl
     OPT_D(x, "upshift_rad_s", 0.0, 1e4, v->upshift_rad_s);
     OPT_D(x, "downshift_rad_s", 0.0, v->upshift_rad_s, v->downshift_rad_s);
   }
+  if ((ret = opt_script(doc, m, "throttle_script", 0.0, 1.0, false, &v->throttle_script)) < 0 ||
+      (ret = opt_script(doc, m, "gear_script", 1.0, (double)v->n_gears, true, &v->gear_script)) <
+          0 ||
+      (ret = opt_script(doc, m, "speed_trace", -1e4, 1e4, false, &v->speed_trace)) < 0)
+    return ret;
   x = NULL;
   SUB(m, "sources", x);
   if (x != NULL) {

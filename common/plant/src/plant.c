@@ -341,6 +341,21 @@ static int check_source(const struct tb_plant_torque_source *src, const char *na
   return bad(err, errlen, "%s.kind: %d: allowed input, step, ramp, bandrand", name, (int)src->kind);
 }
 
+static int check_script(const struct tb_plant_script *sc, const char *name, double lo, double hi,
+                        char *err, size_t errlen)
+{
+  if (sc->n > TB_PLANT_SCRIPT_MAX)
+    return bad(err, errlen, "%s.n: %zu: allowed 0..%d", name, sc->n, TB_PLANT_SCRIPT_MAX);
+  for (size_t i = 0; i < sc->n; i++) {
+    if (!(sc->t_s[i] >= 0.0 && sc->t_s[i] <= 1e9) || (i > 0 && !(sc->t_s[i] > sc->t_s[i - 1])))
+      return bad(err, errlen, "%s[%zu].t_s: %g: allowed 0..1e9, above the previous time", name, i,
+                 sc->t_s[i]);
+    if (!(sc->value[i] >= lo && sc->value[i] <= hi))
+      return bad(err, errlen, "%s[%zu]: %g: allowed %g..%g", name, i, sc->value[i], lo, hi);
+  }
+  return TB_OK;
+}
+
 static int check_vehicle(const struct tb_plant_vehicle *v, char *err, size_t errlen)
 {
   int ret;
@@ -388,7 +403,16 @@ static int check_vehicle(const struct tb_plant_vehicle *v, char *err, size_t err
   RANGE(v->driver_ki_per_rad, 0.0, 100.0, "vehicle.driver_ki_per_rad");
   RANGE(v->upshift_rad_s, 0.0, 1e4, "vehicle.upshift_rad_s");
   RANGE(v->downshift_rad_s, 0.0, v->upshift_rad_s, "vehicle.downshift_rad_s");
-  return TB_OK;
+  if ((ret = check_script(&v->throttle_script, "vehicle.throttle_script", 0.0, 1.0, err, errlen)))
+    return ret;
+  if ((ret = check_script(&v->gear_script, "vehicle.gear_script", 1.0, (double)v->n_gears, err,
+                          errlen)))
+    return ret;
+  for (size_t i = 0; i < v->gear_script.n; i++)
+    if (v->gear_script.value[i] != floor(v->gear_script.value[i]))
+      return bad(err, errlen, "vehicle.gear_script[%zu]: %g: a gear is a whole number", i,
+                 v->gear_script.value[i]);
+  return check_script(&v->speed_trace, "vehicle.speed_trace", -1e4, 1e4, err, errlen);
 }
 
 int tb_plant_cfg_check(const struct tb_plant_cfg *cfg, char *err, size_t errlen)
@@ -456,6 +480,25 @@ static double curve_eval(const struct tb_plant_curve *c, double x)
       return c->y[i - 1] + f * (c->y[i] - c->y[i - 1]);
     }
   return c->y[c->n - 1];
+}
+
+static double script_linear(const struct tb_plant_script *sc, double t)
+{
+  if (t <= sc->t_s[0])
+    return sc->value[0];
+  for (size_t i = 1; i < sc->n; i++)
+    if (t <= sc->t_s[i])
+      return sc->value[i - 1] + (t - sc->t_s[i - 1]) / (sc->t_s[i] - sc->t_s[i - 1]) *
+                                    (sc->value[i] - sc->value[i - 1]);
+  return sc->value[sc->n - 1];
+}
+
+static double script_held(const struct tb_plant_script *sc, double t)
+{
+  double v = sc->value[0];
+  for (size_t i = 0; i < sc->n && sc->t_s[i] <= t; i++)
+    v = sc->value[i];
+  return v;
 }
 
 /* Friction torque opposing w: B w + Tc tanh(w/eps) + tanh(w/eps) curve(|w|). */
@@ -991,11 +1034,12 @@ static int check_inputs(const struct tb_plant *p, double dt_s, const struct tb_p
       return TB_EINVAL;
   if (!isfinite(in->target_speed_rad_s))
     return TB_EINVAL;
-  if (p->cfg.rig == TB_PLANT_RIG_VEHICLE && p->cfg.vehicle.drive == TB_PLANT_DRIVE_ENGINE &&
-      p->cfg.vehicle.driver == TB_PLANT_DRIVER_THROTTLE) {
-    if (!(in->throttle >= 0.0 && in->throttle <= 1.0))
+  const struct tb_plant_vehicle *v = &p->cfg.vehicle;
+  if (p->cfg.rig == TB_PLANT_RIG_VEHICLE && v->drive == TB_PLANT_DRIVE_ENGINE &&
+      v->driver == TB_PLANT_DRIVER_THROTTLE) {
+    if (v->throttle_script.n == 0 && !(in->throttle >= 0.0 && in->throttle <= 1.0))
       return TB_EINVAL;
-    if (in->gear < 1 || (size_t)in->gear > p->cfg.vehicle.n_gears)
+    if (v->gear_script.n == 0 && (in->gear < 1 || (size_t)in->gear > v->n_gears))
       return TB_EINVAL;
   }
   return TB_OK;
@@ -1013,13 +1057,16 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
   }
   int want = p->gear;
   if (v->driver == TB_PLANT_DRIVER_THROTTLE) {
-    p->throttle_cmd = in->throttle;
-    want = in->gear;
+    p->throttle_cmd =
+        v->throttle_script.n > 0 ? script_linear(&v->throttle_script, t) : in->throttle;
+    want = v->gear_script.n > 0 ? (int)script_held(&v->gear_script, t) : in->gear;
   } else {
     double ws =
         0.5 * (p->y[p->grp[p->body[B_LOAD_L].grp].i_w] + p->y[p->grp[p->body[B_LOAD_R].grp].i_w]);
     double we = p->y[p->grp[p->body[B_ENGINE].grp].i_w];
-    double e = in->target_speed_rad_s - ws;
+    double target =
+        v->speed_trace.n > 0 ? script_linear(&v->speed_trace, t) : in->target_speed_rad_s;
+    double e = target - ws;
     double u = v->driver_kp_per_rad_s * e + v->driver_ki_per_rad * p->driver_integral;
     /* Anti-windup: integrate only while the throttle is not pushed further into a limit. */
     if (!((u >= 1.0 && e > 0.0) || (u <= 0.0 && e < 0.0)))

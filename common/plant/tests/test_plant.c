@@ -651,7 +651,11 @@ static void test_speed_driver(void **state)
   cfg.vehicle.initial_engine_speed_rad_s = 80.0;
   tb_plant *p = make(&cfg, NULL);
   struct tb_plant_inputs in = idle_inputs();
-  in.target_speed_rad_s = 12.0;
+  in.target_speed_rad_s = 100.0; /* ignored: the trace below drives */
+  cfg.vehicle.speed_trace =
+      (struct tb_plant_script){.n = 3, .t_s = {0.0, 10.0, 30.0}, .value = {0.0, 12.0, 12.0}};
+  tb_plant_destroy(&p);
+  p = make(&cfg, NULL);
   struct tb_plant_outputs out = {0};
   int max_gear = 0;
   for (int k = 0; k < 30000; k++) {
@@ -665,6 +669,44 @@ static void test_speed_driver(void **state)
   /* Within 2 % of the target (paper §5.2 holds the bench within 2 km/h). */
   assert_true(fabs(out.truth[0].load_speed_rad_s - 12.0) < 0.24);
   tb_plant_destroy(&p);
+}
+
+/* A throttle and a gear script replace the inputs. */
+static void test_scripts(void **state)
+{
+  (void)state;
+  struct tb_plant_cfg cfg;
+  assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_VEHICLE), 0);
+  cfg.initial_speed_rad_s = 5.0;
+  cfg.vehicle.initial_engine_speed_rad_s = 5.0 * 3.5 * 8.0; /* matched: no governor, no slip */
+  cfg.vehicle.throttle_script =
+      (struct tb_plant_script){.n = 2, .t_s = {0.0, 1.0}, .value = {0.2, 0.8}};
+  cfg.vehicle.gear_script = (struct tb_plant_script){.n = 2, .t_s = {0.0, 0.5}, .value = {1, 2}};
+  tb_plant *p = make(&cfg, NULL);
+  struct tb_plant_inputs in = idle_inputs();
+  in.throttle = 7.0; /* out of range but unused: the scripts drive */
+  in.gear = 99;
+  struct tb_plant_outputs out;
+  for (int k = 0; k < 2000; k++) {
+    in.motor_cmd_nm[0] = in.motor_cmd_nm[1] = -6000.0;
+    assert_int_equal(tb_plant_step(p, DT, &in, &out), 0);
+    if (k == 299) {
+      /* Throttle read at the step start, 0.299 s: 0.2 + 0.6 * 0.299 (rounding only). */
+      assert_true(fabs(out.throttle - (0.2 + 0.6 * 0.299)) < 1e-12);
+      assert_int_equal(out.gear, 1);
+    }
+    if (k == 700) /* the shift began at 0.5 s: released by 0.65 s, in neutral until 0.85 s */
+      assert_true(out.shifting && out.gear == 0);
+  }
+  assert_int_equal(out.gear, 2);
+  assert_false(out.shifting);
+  tb_plant_destroy(&p);
+
+  cfg.vehicle.gear_script.value[1] = 2.5;
+  expect_cfg_error(&cfg, "vehicle.gear_script[1]: 2.5: a gear is a whole number");
+  cfg.vehicle.gear_script.value[1] = 2.0;
+  cfg.vehicle.throttle_script.t_s[1] = 0.0;
+  expect_cfg_error(&cfg, "vehicle.throttle_script[1].t_s: 0");
 }
 
 /* Lock-step determinism: same seed and inputs give bit-identical outputs. */
@@ -725,6 +767,7 @@ int main(void)
       cmocka_unit_test(test_faults_physical),
       cmocka_unit_test(test_torque_sources),
       cmocka_unit_test(test_speed_driver),
+      cmocka_unit_test(test_scripts),
       cmocka_unit_test(test_determinism),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

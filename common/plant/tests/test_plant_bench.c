@@ -137,6 +137,12 @@ static void test_bench_errors(void **state)
   expect_bad("rig: vehicle\nvehicle:\n  sources:\n    left: {kind: bandrand, rms_nm: 1}\n",
              "vehicle.sources.left:");
   expect_bad("rig: [1, 2]\n", "rig: expected a scalar");
+  expect_bad("rig: vehicle\nvehicle:\n  gear_script: [[0, 1], [2, 1.5]]\n",
+             "bad.yaml:3: vehicle.gear_script[1][1]: 1.5 is not a whole number");
+  expect_bad("rig: vehicle\nvehicle:\n  throttle_script: [[0, 0.1], [0, 0.5]]\n",
+             "vehicle.throttle_script[1][0]: 0 is not after the previous time 0");
+  expect_bad("rig: vehicle\nvehicle:\n  speed_trace: [[0, 1, 2]]\n",
+             "vehicle.speed_trace[0]: expected a pair");
   expect_bad("rig: vehicle\nstations:\n  left:\n    encoder: {phase_s: 0.5}\n",
              "stations.left.encoder.phase_s: 0.5 is above 0.001");
 

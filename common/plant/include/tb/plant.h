@@ -67,6 +67,16 @@ struct tb_plant_torque_source {
   struct tb_sig_bandrand_cfg bandrand; /**< N*m */
 };
 
+#define TB_PLANT_SCRIPT_MAX 64
+
+/** Values against time: linear between points (throttle, speed) or held from each (gear).
+ * Before the first point the first value holds, after the last the last. */
+struct tb_plant_script {
+  size_t n;                          /**< 0: absent (the inputs are used), 1..MAX */
+  double t_s[TB_PLANT_SCRIPT_MAX];   /**< increasing, >= 0 */
+  double value[TB_PLANT_SCRIPT_MAX]; /**< throttle 0..1, gear 1..n_gears, or speed rad/s */
+};
+
 #define TB_PLANT_CURVE_MAX 16
 #define TB_PLANT_GEARS_MAX 8
 
@@ -169,6 +179,11 @@ struct tb_plant_vehicle {
   double driver_ki_per_rad;   /**< throttle per rad of integrated error */
   double upshift_rad_s;       /**< engine speed for an upshift */
   double downshift_rad_s;     /**< engine speed for a downshift, < upshift */
+  /* Scripts: when present they replace the matching inputs, so that a bench file alone can
+   * drive a run. Read at each step start. */
+  struct tb_plant_script throttle_script; /**< throttle, linear (DRIVER_THROTTLE) */
+  struct tb_plant_script gear_script;     /**< gear, held from each time (DRIVER_THROTTLE) */
+  struct tb_plant_script speed_trace;     /**< target sprocket speed, linear (DRIVER_SPEED) */
   /* Plain torque sources on the sprockets (TB_PLANT_DRIVE_TORQUE), evaluated in continuous
    * time inside the integration. */
   struct tb_plant_torque_source source[TB_PLANT_SIDES];
@@ -182,7 +197,7 @@ struct tb_plant_cfg {
   struct tb_plant_vehicle vehicle;
   double initial_speed_rad_s; /**< every body at t = 0, sprocket side */
   uint64_t seed;              /**< sensor noise seed: same seed and inputs, same outputs */
-  double rtol;                /**< CVODE relative tolerance, > 0 (default 1e-8) */
+  double rtol;                /**< CVODE relative and absolute tolerance (default 1e-7) */
 };
 
 /** Inputs held constant over one tb_plant_step (zero-order hold of the control period). */
