@@ -19,6 +19,12 @@ if(TB_SANITIZE)
   set_tests_properties(uml_socketcan PROPERTIES DISABLED TRUE)
 endif()
 
+# The same master and device as two processes on the udpbus, on the host.
+add_test(NAME udpbus_pdo_exchange
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test-udpbus.sh ${CMAKE_BINARY_DIR}/bin
+          ${CMAKE_CURRENT_BINARY_DIR}/udpbus_pdo_exchange)
+set_tests_properties(udpbus_pdo_exchange PROPERTIES TIMEOUT 60 LABELS integration)
+
 # The comparison itself must be able to fail: it checks that it catches each kind of
 # difference on made-up logs.
 add_test(NAME uml_compare_selftest

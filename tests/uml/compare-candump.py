@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Compares candump -L's log of vcan0 with what the master and the device say they sent.
 """usage: compare-candump.py OUTDIR [--node N] [--min-cycles N] [--min-span-s S] [--json]
+                           [--no-candump]
        compare-candump.py --self-test
 
 Reads OUTDIR/candump.log (candump -L), OUTDIR/master-sent.log and OUTDIR/device-sent.log
@@ -11,7 +12,8 @@ on any difference per sender: missing, extra, reordered or changed frames, or a 
 the bus that neither side sent; also when fewer than --min-cycles SYNCs were sent or the
 SYNCs span less than --min-span-s seconds on candump's clock. Also checks that each
 side received exactly what the other sent, that every SYNC got its TPDO1, and that
-the master's tb_can statistics count exactly the bus bits of candump's frames. Exit 2 for bad usage or unreadable files."""
+the master's tb_can statistics count exactly the bus bits of candump's frames. --no-candump: there is no logger (the udpbus run); only the sides' logs are checked
+against each other. Exit 2 for bad usage or unreadable files."""
 import json
 import os
 import re
@@ -86,14 +88,18 @@ def compare(bus, master_sent, device_sent, node, min_cycles=0, min_span_s=0.0,
             master_recv=None, device_recv=None, master_bus_bits=None):
     errors = []
     # The master sees every frame on this bus (its own and the device's): its bus-load
-    # statistics must count exactly the bits of what candump logged.
-    bits = sum(frame_bits(f) for _, f in bus)
+    # statistics must count exactly the bits of what candump logged (without a logger:
+    # of what both sides sent).
+    if bus is None:
+        bits = sum(frame_bits(f) for f in master_sent + device_sent)
+    else:
+        bits = sum(frame_bits(f) for _, f in bus)
     if master_bus_bits is not None and master_bus_bits != bits:
         errors.append(f"master's tb_can stats count {master_bus_bits} bus bits, "
-                      f"candump's frames make {bits}")
+                      f"the frames make {bits}")
     per = {"master": [], "device": []}
     sync_t = []
-    for t, f in bus:
+    for t, f in bus or []:
         who = owner(f, node)
         if who is None:
             errors.append(f"bus frame {f} was sent by neither side")
@@ -102,6 +108,8 @@ def compare(bus, master_sent, device_sent, node, min_cycles=0, min_span_s=0.0,
         if f == "080#":
             sync_t.append(t)
     for who, sent in (("master", master_sent), ("device", device_sent)):
+        if bus is None:
+            break
         d = first_difference(sent, per[who])
         if d:
             errors.append(f"{who}: {d}")
@@ -128,9 +136,9 @@ def compare(bus, master_sent, device_sent, node, min_cycles=0, min_span_s=0.0,
     span = sync_t[-1] - sync_t[0] if len(sync_t) > 1 else 0.0
     if cycles < min_cycles:
         errors.append(f"only {cycles} SYNCs sent, below --min-cycles {min_cycles}")
-    if span < min_span_s:
+    if bus is not None and span < min_span_s:
         errors.append(f"SYNCs span {span:.3f} s on the bus, below --min-span-s {min_span_s}")
-    summary = {"bus_frames": len(bus), "bus_bits": bits, "master_sent": len(master_sent),
+    summary = {"bus_frames": len(bus) if bus is not None else None, "bus_bits": bits, "master_sent": len(master_sent),
                "device_sent": len(device_sent), "syncs": cycles, "span_s": round(span, 6),
                "rate_hz": round((len(sync_t) - 1) / span, 1) if span > 0 else 0.0,
                "errors": errors}
@@ -164,11 +172,16 @@ def self_test():
     assert frame_bits("000#0205") == 75 and frame_bits("1ABCDEF0#0011223344556677") == 160
     r = compare(bus, m, d, n, master_bus_bits=sum(frame_bits(f) for f in order) + 1)
     assert r["errors"], "self-test: wrong bus bits not detected"
+    r = compare(None, m, d, n, master_recv=d, device_recv=m,
+                master_bus_bits=sum(frame_bits(f) for f in order))
+    assert r["errors"] == [], r
+    r = compare(None, m, d, n, master_recv=d[:1], device_recv=m)
+    assert r["errors"], "self-test: loss without a logger not detected"
     r = compare(bus[:-2] + bus[-1:], m, d[:1], n)
     assert r["errors"], "self-test: a SYNC without its TPDO1 not detected"
     r = compare(bus, m, d, n, master_recv=d[:1])
     assert r["errors"], "self-test: master receive loss not detected"
-    print("compare-candump.py: self-test passed (9 kinds of difference detected)")
+    print("compare-candump.py: self-test passed (10 kinds of difference detected)")
     return 0
 
 
@@ -181,6 +194,7 @@ def main(argv):
     args = argv[1:]
     opts = {"--node": "5", "--min-cycles": "0", "--min-span-s": "0"}
     as_json = False
+    no_candump = False
     pos = []
     i = 0
     while i < len(args):
@@ -190,6 +204,9 @@ def main(argv):
             i += 2
         elif a == "--json":
             as_json = True
+            i += 1
+        elif a == "--no-candump":
+            no_candump = True
             i += 1
         elif a.startswith("-"):
             print(f"compare-candump.py: unknown option {a!r} (see --help)", file=sys.stderr)
@@ -211,7 +228,9 @@ def main(argv):
         def read(name):
             with open(os.path.join(d, name)) as f:
                 return f.read()
-        bus = parse_candump(read("candump.log"), os.path.join(d, "candump.log"))
+        bus = None
+        if not no_candump:
+            bus = parse_candump(read("candump.log"), os.path.join(d, "candump.log"))
         ms = parse_log(read("master-sent.log"), "master-sent.log")
         ds = parse_log(read("device-sent.log"), "device-sent.log")
         mr = parse_log(read("master-received.log"), "master-received.log")
@@ -227,9 +246,13 @@ def main(argv):
     if as_json:
         print(json.dumps(r))
     else:
-        print(f"bus {r['bus_frames']} frames ({r['bus_bits']} bits), master sent {r['master_sent']}, device sent "
-              f"{r['device_sent']}, {r['syncs']} SYNCs over {r['span_s']} s "
-              f"({r['rate_hz']} Hz)")
+        if bus is None:
+            print(f"no logger: {r['bus_bits']} bits, master sent {r['master_sent']}, "
+                  f"device sent {r['device_sent']}, {r['syncs']} SYNCs")
+        else:
+            print(f"bus {r['bus_frames']} frames ({r['bus_bits']} bits), master sent "
+                  f"{r['master_sent']}, device sent {r['device_sent']}, {r['syncs']} SYNCs "
+                  f"over {r['span_s']} s ({r['rate_hz']} Hz)")
         for e in r["errors"]:
             print("DIFFERENCE: " + e)
     return 1 if r["errors"] else 0
