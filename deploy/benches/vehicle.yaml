@@ -33,8 +33,8 @@ vehicle:
     friction: {viscous_nms_rad: 2, coulomb_nm: 50}
   engine:
     inertia_kgm2: 3
-    full_load_nm: [[73.3, 1500], [104.7, 1800], [146.6, 2300], [188.5, 2400], [230.4, 2200],
-                   [272.3, 1800]]
+    full_load_nm: [[30, 0], [73.3, 1500], [104.7, 1800], [146.6, 2300], [188.5, 2400],
+                   [230.4, 2200], [272.3, 1800]]   # nothing below 30 rad/s: it stalls
     drag_nms_rad: 0.5
     idle_speed_rad_s: 73.3        # 700 r/min
     idle_gain_per_rad_s: 0.05

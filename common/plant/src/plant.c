@@ -163,10 +163,11 @@ int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
   v->sprocket_friction = (struct tb_plant_friction){
       .viscous_nms_rad = 2.0, .coulomb_nm = 50.0, .coulomb_eps_rad_s = 0.01};
   v->engine_inertia_kgm2 = 3.0;
-  static const double ld_w[] = {73.3, 104.7, 146.6, 188.5, 230.4, 272.3};
-  static const double ld_t[] = {1500.0, 1800.0, 2300.0, 2400.0, 2200.0, 1800.0};
-  v->full_load_nm.n = 6;
-  for (size_t i = 0; i < 6; i++) {
+  /* Below 30 rad/s (about 290 r/min) the engine gives nothing: dragged down, it stalls. */
+  static const double ld_w[] = {30.0, 73.3, 104.7, 146.6, 188.5, 230.4, 272.3};
+  static const double ld_t[] = {0.0, 1500.0, 1800.0, 2300.0, 2400.0, 2200.0, 1800.0};
+  v->full_load_nm.n = 7;
+  for (size_t i = 0; i < 7; i++) {
     v->full_load_nm.x[i] = ld_w[i];
     v->full_load_nm.y[i] = ld_t[i];
   }

@@ -89,8 +89,8 @@ static void test_bench_values(void **state)
   assert_int_equal(cfg.rig, TB_PLANT_RIG_VEHICLE);
   assert_int_equal(cfg.vehicle.n_gears, 6);
   assert_true(cfg.vehicle.gear_ratio[5] == 0.6);
-  assert_int_equal(cfg.vehicle.full_load_nm.n, 6);
-  assert_true(cfg.vehicle.full_load_nm.y[3] == 2400.0);
+  assert_int_equal(cfg.vehicle.full_load_nm.n, 7);
+  assert_true(cfg.vehicle.full_load_nm.y[4] == 2400.0);
   assert_true(cfg.station[1].thermal.capacity_j_k == 2.0e5);
 
   load_ok("vehicle-random-torque.yaml", &cfg, &f);
