@@ -339,3 +339,29 @@ double tb_plant_faults_next_change(const struct tb_plant_faults *s, double t_s)
   }
   return next;
 }
+
+static bool node_ok(const struct tb_plant_fault_state *st, int side, enum tb_plant_node node)
+{
+  return st != NULL && (side == TB_PLANT_LEFT || side == TB_PLANT_RIGHT) &&
+         node >= TB_PLANT_NODE_DRIVE && node <= TB_PLANT_NODE_ENCODER;
+}
+
+bool tb_plant_fault_drop_frame(const struct tb_plant_fault_state *st, int side,
+                               enum tb_plant_node node, struct tb_sig_rng *rng)
+{
+  if (!node_ok(st, side, node))
+    return false;
+  const struct tb_plant_fault_side *sd = &st->side[side];
+  if (sd->bus_off || sd->silent[node])
+    return true;
+  double rate = sd->drop_rate[node];
+  if (rate <= 0.0 || rng == NULL)
+    return false;
+  return tb_sig_rng_uniform(rng) < rate;
+}
+
+double tb_plant_fault_frame_delay_s(const struct tb_plant_fault_state *st, int side,
+                                    enum tb_plant_node node)
+{
+  return node_ok(st, side, node) ? st->side[side].delay_s[node] : 0.0;
+}

@@ -143,13 +143,58 @@ static void test_schedule_limits(void **state)
   assert_false(st.side[0].silent[TB_PLANT_NODE_DRIVE] || st.side[0].bus_off);
 }
 
+/* The bus-side answers: drop decisions at the scheduled rate, always when silent or off. */
+static void test_frame_decisions(void **state)
+{
+  (void)state;
+  struct tb_plant_faults s = {0};
+  char err[160];
+  assert_int_equal(tb_plant_faults_parse_list(&s,
+                                              "t=0:frame-drop:rate=0.2:node=drive:side=left;"
+                                              "t=0:frame-delay:delay=0.002:node=torque;"
+                                              "t=1:silent-node:node=encoder:side=right;"
+                                              "t=2:bus-off:side=left",
+                                              err, sizeof err),
+                   0);
+  struct tb_plant_fault_state st;
+  struct tb_sig_rng rng;
+  tb_sig_rng_seed(&rng, 5);
+  tb_plant_faults_eval(&s, 0.5, &st);
+  unsigned dropped = 0;
+  const unsigned n = 20000;
+  for (unsigned i = 0; i < n; i++)
+    dropped += tb_plant_fault_drop_frame(&st, TB_PLANT_LEFT, TB_PLANT_NODE_DRIVE, &rng);
+  /* Binomial: sd = sqrt(0.2 * 0.8 / 20000) = 0.0028; 0.01 is 3.5 sd. */
+  assert_true(fabs((double)dropped / n - 0.2) < 0.01);
+  for (unsigned i = 0; i < 100; i++) {
+    assert_false(tb_plant_fault_drop_frame(&st, TB_PLANT_RIGHT, TB_PLANT_NODE_DRIVE, &rng));
+    assert_false(tb_plant_fault_drop_frame(&st, TB_PLANT_LEFT, TB_PLANT_NODE_TORQUE, &rng));
+  }
+  assert_true(tb_plant_fault_frame_delay_s(&st, TB_PLANT_RIGHT, TB_PLANT_NODE_TORQUE) == 0.002);
+  assert_true(tb_plant_fault_frame_delay_s(&st, TB_PLANT_LEFT, TB_PLANT_NODE_DRIVE) == 0.0);
+  tb_plant_faults_eval(&s, 1.5, &st);
+  assert_true(tb_plant_fault_drop_frame(&st, TB_PLANT_RIGHT, TB_PLANT_NODE_ENCODER, NULL));
+  assert_false(tb_plant_fault_drop_frame(&st, TB_PLANT_RIGHT, TB_PLANT_NODE_DRIVE, NULL));
+  tb_plant_faults_eval(&s, 2.5, &st);
+  assert_true(tb_plant_fault_drop_frame(&st, TB_PLANT_LEFT, TB_PLANT_NODE_TORQUE, NULL));
+  assert_false(tb_plant_fault_drop_frame(&st, 3, TB_PLANT_NODE_TORQUE, NULL));
+  assert_false(tb_plant_fault_drop_frame(&st, TB_PLANT_LEFT, TB_PLANT_NODE_ALL, NULL));
+  /* Same seed, same decisions. */
+  struct tb_sig_rng a, b;
+  tb_sig_rng_seed(&a, 9);
+  tb_sig_rng_seed(&b, 9);
+  tb_plant_faults_eval(&s, 0.5, &st);
+  for (unsigned i = 0; i < 1000; i++)
+    assert_int_equal(tb_plant_fault_drop_frame(&st, TB_PLANT_LEFT, TB_PLANT_NODE_DRIVE, &a),
+                     tb_plant_fault_drop_frame(&st, TB_PLANT_LEFT, TB_PLANT_NODE_DRIVE, &b));
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_parse_each_kind),
-      cmocka_unit_test(test_parse_errors),
-      cmocka_unit_test(test_schedule_active),
-      cmocka_unit_test(test_schedule_limits),
+      cmocka_unit_test(test_parse_each_kind), cmocka_unit_test(test_parse_errors),
+      cmocka_unit_test(test_schedule_active), cmocka_unit_test(test_schedule_limits),
+      cmocka_unit_test(test_frame_decisions),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

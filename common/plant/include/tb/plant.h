@@ -28,8 +28,7 @@ extern "C" {
  * them by its ratio). Positive speed is forward; positive shaft torque drives the bench.
  */
 
-enum tb_plant_side { TB_PLANT_LEFT = 0, TB_PLANT_RIGHT = 1 };
-#define TB_PLANT_SIDES 2
+/* enum tb_plant_side (TB_PLANT_LEFT, TB_PLANT_RIGHT) and TB_PLANT_SIDES: tb/plant_fault.h */
 
 /** Which mechanical arrangement the bench is in. */
 enum tb_plant_rig {

@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "tb/error.h"
+#include "tb/signal.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -29,6 +30,10 @@ extern "C" {
  *
  * e.g. "t=2.5:stuck-sensor:node=torque", "t=1:frame-drop:rate=0.2:node=drive:dur=3".
  */
+
+/** The two load stations. */
+enum tb_plant_side { TB_PLANT_LEFT = 0, TB_PLANT_RIGHT = 1 };
+#define TB_PLANT_SIDES 2
 
 enum tb_plant_fault_kind {
   TB_PLANT_FAULT_FRAME_DROP,
@@ -86,7 +91,7 @@ struct tb_plant_fault_side {
 
 struct tb_plant_fault_state {
   unsigned n_active; /**< number of schedule entries active */
-  struct tb_plant_fault_side side[2];
+  struct tb_plant_fault_side side[TB_PLANT_SIDES];
 };
 
 /** Name of a kind as in the text form ("frame-drop", ...). Cycle-safe. */
@@ -122,6 +127,19 @@ bool tb_plant_fault_is_active(const struct tb_plant_fault *f, double t_s);
 /** Which faults are active at t_s, summarised per side and node. Cycle-safe. */
 void tb_plant_faults_eval(const struct tb_plant_faults *s, double t_s,
                           struct tb_plant_fault_state *out);
+
+/**
+ * Whether one frame of a node on a side is to be lost now: always while the node is silent
+ * or the side's bus is off, otherwise with the node's active drop rate, drawn from rng (the
+ * caller's seeded generator, so that a run repeats; nothing is drawn at rate 0). Nodes
+ * outside DRIVE..ENCODER and sides outside left/right are never dropped. Cycle-safe.
+ */
+bool tb_plant_fault_drop_frame(const struct tb_plant_fault_state *st, int side,
+                               enum tb_plant_node node, struct tb_sig_rng *rng);
+
+/** Delay to add to a frame of a node now, in seconds (0 when none). Cycle-safe. */
+double tb_plant_fault_frame_delay_s(const struct tb_plant_fault_state *st, int side,
+                                    enum tb_plant_node node);
 
 /**
  * Earliest start or end of a fault strictly after t_s, or INFINITY if none. Cycle-safe.
