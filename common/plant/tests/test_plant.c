@@ -317,12 +317,26 @@ static void test_calibration_standard_inertia(void **state)
   tm->offset = 3.0;
   tm->lsb = 0.5;
   cfg.seed = 7;
-  /* Meter torques near the paper's T_t1 = 3140.09, T_t2 = 3674.7 N*m (Fig. 16). The meter
-   * measures torque into the flywheel side, so its reading is negative of the bench's. */
-  double scale = (507.0 + 2227.84) / 2227.84;
-  double j = -calibrate(&cfg, 0, 0, 3140.09 * scale, 3674.7 * scale, 10.0, 20.0);
-  /* Paper Fig. 19: standard-inertia calibration is within 0.5 % for large inertias. */
-  assert_true(fabs(j - 2227.84) / 2227.84 < 0.005);
+  /* The paper's three cases (Fig. 16-18) with its meter torques. For 250 @ 1:6.48 the paper
+   * prints T_t2 = 4919.48 N*m with a larger acceleration than at T_t1 = 7206.53, which
+   * cannot both hold (a copy of Fig. 17's value); 7906.53 stands in for it here. The meter
+   * measures torque into the flywheel side, so its reading is the negative of the bench's;
+   * the motor command is scaled up by J / J_fw to give that meter torque. */
+  const struct {
+    double plates, ratio, j_paper, t1, t2;
+  } cases[] = {{400.0, 2.36, 2227.84, 3140.09, 3674.7},
+               {750.0, 2.36, 4177.2, 4220.38, 4919.48},
+               {250.0, 6.48, 10497.6, 7206.53, 7906.53}};
+  for (size_t i = 0; i < 3; i++) {
+    cfg.flywheel.plate_inertia_kgm2 = cases[i].plates;
+    cfg.flywheel.gear_ratio = cases[i].ratio;
+    double scale = (507.0 + cases[i].j_paper) / cases[i].j_paper;
+    double j = -calibrate(&cfg, 0, 0, cases[i].t1 * scale, cases[i].t2 * scale, 10.0, 20.0);
+    /* Paper Fig. 19: standard-inertia calibration is within 0.5 % for large inertias. */
+    if (!(fabs(j - cases[i].j_paper) / cases[i].j_paper < 0.005))
+      fail_msg("%g @ 1:%g: calibrated %g, want %g", cases[i].plates, cases[i].ratio, j,
+               cases[i].j_paper);
+  }
 }
 
 static void test_calibration_basic_inertia(void **state)
