@@ -386,8 +386,8 @@ static int bench(tb_cfg_doc *doc, struct tb_plant_cfg *cfg, struct tb_plant_faul
   static const char *const rigs[] = {"vehicle", "flywheel", "back-to-back", NULL};
   const tb_cfg_node *root = tb_cfg_root(doc);
   int ret, rig;
-  KEYS(root, "name", "description", "rig", "seed", "rtol", "initial_speed_rad_s", "stations",
-       "flywheel", "vehicle", "faults");
+  KEYS(root, "name", "description", "rig", "seed", "rtol", "initial_speed_rad_s",
+       "drive_fault_torque_off", "stations", "flywheel", "vehicle", "faults");
   const char *s;
   if ((ret = tb_cfg_opt_string(doc, root, "name", 64, "", &s)) < 0 ||
       (ret = tb_cfg_opt_string(doc, root, "description", 1024, "", &s)) < 0 ||
@@ -400,6 +400,8 @@ static int bench(tb_cfg_doc *doc, struct tb_plant_cfg *cfg, struct tb_plant_faul
     return ret;
   cfg->seed = (uint64_t)seed;
   OPT_D(root, "rtol", 1e-12, 1e-3, cfg->rtol);
+  if ((ret = opt_bool(doc, root, "drive_fault_torque_off", &cfg->drive_fault_torque_off)) < 0)
+    return ret;
   OPT_D(root, "initial_speed_rad_s", -1e4, 1e4, cfg->initial_speed_rad_s);
 
   const tb_cfg_node *st = NULL;

@@ -195,6 +195,7 @@ int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
     v->source[s].kind = TB_PLANT_SOURCE_INPUT;
   cfg->initial_speed_rad_s = 0.0;
   cfg->seed = 1;
+  cfg->drive_fault_torque_off = true;
   cfg->rtol = 1e-7;
   return TB_OK;
 }
@@ -1131,7 +1132,8 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     const struct tb_plant_station *st = &cfg->station[s];
     double c = clampd(in->motor_cmd_nm[s], -st->motor_torque_max_nm, st->motor_torque_max_nm);
-    if (!st->present || !st->powered || !in->drive_enabled[s] || p->fs.side[s].drive_fault)
+    if (!st->present || !st->powered || !in->drive_enabled[s] ||
+        (p->fs.side[s].drive_fault && cfg->drive_fault_torque_off))
       c = 0.0;
     p->cmd_nm[s] = c;
     p->spike_nm[s] = st->present ? p->fs.side[s].spike_nm : 0.0;

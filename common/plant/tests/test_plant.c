@@ -620,6 +620,14 @@ static void test_faults_physical(void **state)
   assert_false(out.faults.side[0].drive_fault);
   assert_true(fabs(out.truth[0].motor_torque_nm - 3000.0) < 0.05 * 3000.0);
   tb_plant_destroy(&p);
+
+  /* With the drive model outside (tb_co_drive), the plant reports the fault only. */
+  cfg.drive_fault_torque_off = false;
+  p = make(&cfg, &f);
+  run(p, &in, 2.5, &out);
+  assert_true(out.faults.side[0].drive_fault);
+  assert_true(fabs(out.truth[0].motor_torque_nm - 3000.0) < 0.05 * 3000.0);
+  tb_plant_destroy(&p);
 }
 
 /* Plain torque sources from tb_signal drive the sprockets (paper Fig. 12 is the bandrand). */

@@ -194,9 +194,12 @@ struct tb_plant_cfg {
   struct tb_plant_station station[TB_PLANT_SIDES];
   struct tb_plant_flywheel flywheel;
   struct tb_plant_vehicle vehicle;
-  double initial_speed_rad_s; /**< every body at t = 0, sprocket side */
-  uint64_t seed;              /**< sensor noise seed: same seed and inputs, same outputs */
-  double rtol;                /**< CVODE relative and absolute tolerance (default 1e-7) */
+  double initial_speed_rad_s;  /**< every body at t = 0, sprocket side */
+  uint64_t seed;               /**< sensor noise seed: same seed and inputs, same outputs */
+  bool drive_fault_torque_off; /**< true (default): a drive fault removes the motor torque at
+                                    once; false: the caller's drive model (tb_co_drive) does
+                                    its fault reaction and the plant only reports the fault */
+  double rtol;                 /**< CVODE relative and absolute tolerance (default 1e-7) */
 };
 
 /** Inputs held constant over one tb_plant_step (zero-order hold of the control period). */
