@@ -54,7 +54,7 @@ enum tb_plant_driver {
 /** Where a plain torque source (TB_PLANT_DRIVE_TORQUE) takes its value, from tb_signal. */
 enum tb_plant_source_kind {
   TB_PLANT_SOURCE_INPUT,   /**< inputs.drive_torque_nm, held over the step */
-  TB_PLANT_SOURCE_STEP,    /**< tb_sig_step_value(step, t) */
+  TB_PLANT_SOURCE_STEP,    /**< tb_sig_step_value(step, t), t the step start (a jump) */
   TB_PLANT_SOURCE_RAMP,    /**< tb_sig_ramp_value(ramp, t) */
   TB_PLANT_SOURCE_BANDRAND /**< band-limited random torque of paper Fig. 12 */
 };
