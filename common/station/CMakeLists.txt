@@ -1,4 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
-# tb_station: the load station's I/O-free logic (state machine; more as issue 6 lands).
-tb_add_library(tb_station SOURCES src/station_sm.c DEPS tb_error)
+# tb_station: the load station's I/O-free logic: state machine and the control-cycle core
+# (safety, vehicle model, 2-DOF loop, calibration modes).
+tb_add_library(tb_station SOURCES src/station_sm.c src/core.c
+  DEPS tb_error tb_control tb_safety tb_vehicle PRIVATE_DEPS m)
 tb_add_test(test_station_sm SOURCES tests/test_station_sm.c DEPS tb_station tb_idl)
+tb_add_test(test_station_core SOURCES tests/test_station_core.c DEPS tb_station)

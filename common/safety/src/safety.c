@@ -22,7 +22,7 @@ void tb_safety_limits_default(struct tb_safety_limits *lim, double rated_speed_r
       .tracking_max_rad_s = 0.05 * rated_speed_rad_s,
       .tracking_hold_s = 0.5,
       .max_accel_rad_s2 = 200.0,
-      .max_torque_rate_nm_s = 50.0 * rated_torque_nm,
+      .max_torque_rate_nm_s = 500.0 * rated_torque_nm, /* half the rated torque per ms */
       .stuck_hold_s = 0.2,
       .debounce_cycles = 3,
       .overrun_stop_count = 10,

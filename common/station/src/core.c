@@ -1,0 +1,392 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* One load station's cycle: safety first, then the state machine, then the mode's control
+ * law (paper §3 speed tracking, or the calibration modes), then the sample record. */
+#include "tb/station_core.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_rad_s,
+                        double rated_torque_nm)
+{
+  memset(cfg, 0, sizeof *cfg);
+  cfg->dt_s = dt_s;
+  cfg->ctl = tb_ctl_2dof_defaults(dt_s);
+  cfg->ctl.u_min = -rated_torque_nm;
+  cfg->ctl.u_max = rated_torque_nm;
+  tb_safety_limits_default(&cfg->limits, rated_speed_rad_s, rated_torque_nm);
+  cfg->stop_decel_rad_s2 = 2.0;
+  cfg->stop_torque_rate_nm_s = 2.0 * rated_torque_nm;
+  cfg->stop_speed_eps_rad_s = 0.05;
+  cfg->torque_mode_rate_nm_s = 5.0 * rated_torque_nm;
+  cfg->physical_inertia_kgm2 = 0.0;
+}
+
+static int fail(char *msg, size_t len, const char *text)
+{
+  if (msg && len)
+    snprintf(msg, len, "%s", text);
+  return TB_EINVAL;
+}
+
+int tb_stc_init(struct tb_stc *c, const struct tb_stc_cfg *cfg, char *msg, size_t len)
+{
+  if (!c || !cfg)
+    return TB_EINVAL;
+  if (!(cfg->dt_s > 0.0 && cfg->dt_s <= 0.1))
+    return fail(msg, len, "dt_s: must be in (0, 0.1] s");
+  if (!(cfg->stop_decel_rad_s2 > 0.0))
+    return fail(msg, len, "stop_decel_rad_s2: must be > 0");
+  if (!(cfg->stop_torque_rate_nm_s > 0.0))
+    return fail(msg, len, "stop_torque_rate_nm_s: must be > 0");
+  if (!(cfg->stop_speed_eps_rad_s > 0.0))
+    return fail(msg, len, "stop_speed_eps_rad_s: must be > 0");
+  if (!(cfg->torque_mode_rate_nm_s > 0.0))
+    return fail(msg, len, "torque_mode_rate_nm_s: must be > 0");
+  if (!(cfg->physical_inertia_kgm2 >= 0.0))
+    return fail(msg, len, "physical_inertia_kgm2: must be >= 0");
+  memset(c, 0, sizeof *c);
+  c->cfg = *cfg;
+  c->cfg.ctl.dt_s = cfg->dt_s;
+  c->cfg.ctl.dob.dt_s = cfg->dt_s;
+  int ret = tb_ctl_2dof_init(&c->loop, &c->cfg.ctl, msg, len);
+  if (ret == TB_OK)
+    ret = tb_ctl_inertia_init(&c->inertia, &c->cfg.ctl, 1000.0, msg, len);
+  if (ret == TB_OK)
+    ret = tb_ctl_rate_init(&c->torque_rate, cfg->torque_mode_rate_nm_s, 0.0);
+  if (ret == TB_OK) {
+    char why[128] = "";
+    ret = tb_safety_limits_check(&cfg->limits, why, sizeof why);
+    if (ret != TB_OK && msg && len)
+      snprintf(msg, len, "limits.%s", why);
+  }
+  if (ret == TB_OK)
+    ret = tb_safety_init(&c->safety, &cfg->limits);
+  if (ret != TB_OK)
+    return ret;
+  tb_st_init(&c->sm);
+  return TB_OK;
+}
+
+int tb_stc_vehicle_prepare(struct tb_stc_vehicle *v, const struct tb_stc_cfg *cfg,
+                           const struct tb_veh_params *p, const struct tb_veh_profile *profile,
+                           double share, char *msg, size_t len)
+{
+  if (!v || !cfg || !p || !profile)
+    return TB_EINVAL;
+  memset(v, 0, sizeof *v);
+  v->params = *p;
+  v->profile = *profile;
+  v->share = share;
+  /* The vehicle's own parts that turn on this shaft (its sprocket, ...) are physically
+   * present: the model simulates only the rest of this side's share of J_e. */
+  if (cfg->physical_inertia_kgm2 > 0.0 && share > 0.0) {
+    double j = p->equivalent_inertia_kgm2 - cfg->physical_inertia_kgm2 / share;
+    if (!(j > 0.0)) {
+      if (msg && len)
+        snprintf(msg, len,
+                 "vehicle_params.equivalent_inertia_kgm2: %g is not above the physical "
+                 "inertia %g kg·m² on this shaft (share %g)",
+                 p->equivalent_inertia_kgm2, cfg->physical_inertia_kgm2, share);
+      return TB_ERANGE;
+    }
+    v->params.equivalent_inertia_kgm2 = j;
+  }
+  int ret = tb_veh_model_init(&v->model, &v->params, &v->profile, share, 0.0, 0.0, msg, len);
+  v->ready = ret == TB_OK;
+  return ret;
+}
+
+void tb_stc_vehicle_release(struct tb_stc_vehicle *v)
+{
+  if (v && v->ready) {
+    tb_veh_model_fini(&v->model);
+    v->ready = false;
+  }
+}
+
+const struct tb_stc_vehicle *tb_stc_vehicle_in_force(const struct tb_stc *c)
+{
+  return c->veh;
+}
+
+/* Apply an event; *act is TB_ACT_NONE when refused. The drive stays enabled from an
+ * enable action until a disable or quick-stop action. */
+static int handle(struct tb_stc *c, enum tb_st_event ev, enum tb_st_action *act)
+{
+  int ret = tb_st_handle(&c->sm, ev, act);
+  if (*act == TB_ACT_ENABLE_DRIVE)
+    c->want_enable = true;
+  else if (*act == TB_ACT_DISABLE_DRIVE || *act == TB_ACT_QUICK_STOP)
+    c->want_enable = false;
+  return ret;
+}
+
+int tb_stc_cmd_configure(struct tb_stc *c, struct tb_stc_vehicle *v)
+{
+  if (!c || !v || !v->ready)
+    return TB_EINVAL;
+  enum tb_st_action act;
+  int ret = handle(c, TB_EV_CONFIGURE_OK, &act);
+  if (ret == TB_OK) {
+    c->veh = v;
+    c->msg[0] = '\0';
+  }
+  return ret;
+}
+
+int tb_stc_cmd_reject(struct tb_stc *c, const char *why)
+{
+  enum tb_st_action act;
+  int ret = handle(c, TB_EV_CONFIGURE_REJECTED, &act);
+  if (ret == TB_OK) {
+    c->veh = NULL;
+    snprintf(c->msg, sizeof c->msg, "%s", why ? why : "parameters rejected");
+  }
+  return ret;
+}
+
+int tb_stc_cmd_start(struct tb_stc *c, enum tb_stc_mode mode, double torque_nm, double inertia_kgm2,
+                     double speed_rad_s)
+{
+  if ((unsigned)mode > TB_STC_INERTIA || !isfinite(speed_rad_s))
+    return TB_EINVAL;
+  if (mode == TB_STC_ROAD_LOAD && !c->veh)
+    return TB_ESTATE;
+  if (mode == TB_STC_INERTIA && !(inertia_kgm2 > 0.0))
+    return TB_EINVAL;
+  if (mode == TB_STC_TORQUE && !isfinite(torque_nm))
+    return TB_EINVAL;
+  enum tb_st_action act;
+  int ret = handle(c, TB_EV_START, &act);
+  if (ret != TB_OK || act != TB_ACT_START_CONTROL)
+    return ret;
+  /* Bumpless start at the measured speed with the command held so far (zero). */
+  c->mode = mode;
+  c->torque_setpoint_nm = torque_nm;
+  c->inertia_setpoint_kgm2 = inertia_kgm2;
+  c->seq = 0;
+  c->stop_torque_phase = false;
+  c->target_speed_rad_s = speed_rad_s;
+  c->target_accel_rad_s2 = 0.0;
+  memset(&c->vout, 0, sizeof c->vout);
+  tb_ctl_2dof_reset(&c->loop, speed_rad_s, c->last_cmd_nm);
+  c->inertia.inertia_kgm2 = mode == TB_STC_INERTIA ? inertia_kgm2 : c->inertia.inertia_kgm2;
+  tb_ctl_inertia_reset(&c->inertia, speed_rad_s, c->last_cmd_nm);
+  if (tb_ctl_rate_init(&c->torque_rate, c->cfg.torque_mode_rate_nm_s, c->last_cmd_nm) != TB_OK)
+    return TB_EINVAL;
+  if (mode == TB_STC_ROAD_LOAD) {
+    ret = tb_veh_model_reset(&c->veh->model, 0.0, speed_rad_s);
+    if (ret != TB_OK)
+      return ret;
+    c->vout.distance_m = 0.0;
+    c->vout.omega_rad_s = speed_rad_s;
+  }
+  return TB_OK;
+}
+
+int tb_stc_cmd_stop(struct tb_stc *c)
+{
+  enum tb_st_action act;
+  return handle(c, TB_EV_STOP, &act);
+}
+
+int tb_stc_cmd_estop(struct tb_stc *c)
+{
+  enum tb_st_action act;
+  return handle(c, TB_EV_ESTOP, &act);
+}
+
+int tb_stc_cmd_reset(struct tb_stc *c, const struct tb_stc_in *now)
+{
+  if (now && (now->drive_fault || now->heartbeat_lost || now->bus_off))
+    return TB_ESTATE; /* a cause is still present */
+  enum tb_st_action act;
+  int ret = handle(c, TB_EV_RESET, &act);
+  if (ret == TB_OK) {
+    tb_safety_reset(&c->safety);
+    c->veh = NULL;
+    c->msg[0] = '\0';
+  }
+  return ret;
+}
+
+static double toward(double x, double goal, double step)
+{
+  if (x < goal)
+    return x + step > goal ? goal : x + step;
+  return x - step < goal ? goal : x - step;
+}
+
+/* Controlled stop: ramp the target speed to zero and track it, then ramp the torque out. */
+static int stopping(struct tb_stc *c, const struct tb_stc_in *in, double *u, double *dob)
+{
+  const struct tb_stc_cfg *k = &c->cfg;
+  bool tracking = c->mode == TB_STC_ROAD_LOAD || c->mode == TB_STC_INERTIA;
+  if (tracking && !c->stop_torque_phase) {
+    double w = c->target_speed_rad_s;
+    double next = toward(w, 0.0, k->stop_decel_rad_s2 * in->dt_s);
+    c->target_accel_rad_s2 = (next - w) / in->dt_s;
+    struct tb_ctl_2dof_in li = {.speed_target_rad_s = w,
+                                .accel_target_rad_s2 = c->target_accel_rad_s2,
+                                .speed_rad_s = in->speed_rad_s,
+                                .torque_drive_nm = in->torque_nm,
+                                .dt_s = in->dt_s};
+    struct tb_ctl_2dof_out lo;
+    int ret = tb_ctl_2dof_step(&c->loop, &li, &lo);
+    if (ret != TB_OK)
+      return ret;
+    c->target_speed_rad_s = next;
+    *u = lo.torque_cmd;
+    *dob = lo.dob_estimate;
+    if (next == 0.0 && fabs(in->speed_rad_s) < k->stop_speed_eps_rad_s)
+      c->stop_torque_phase = true;
+    return TB_OK;
+  }
+  c->target_accel_rad_s2 = 0.0;
+  *u = toward(c->last_cmd_nm, 0.0, k->stop_torque_rate_nm_s * in->dt_s);
+  *dob = 0.0;
+  return TB_OK;
+}
+
+static int running(struct tb_stc *c, const struct tb_stc_in *in, double *u, double *dob)
+{
+  struct tb_ctl_2dof_out lo = {0};
+  int ret = TB_OK;
+  unsigned sat = 0;
+  switch (c->mode) {
+  case TB_STC_ROAD_LOAD: {
+    /* Track ω_em(k), the model state aligned with this cycle's measurement, then advance
+     * the model over the period with this cycle's measured driving torque (eq. 6). */
+    struct tb_ctl_2dof_in li = {.speed_target_rad_s = c->target_speed_rad_s,
+                                .accel_target_rad_s2 = c->target_accel_rad_s2,
+                                .speed_rad_s = in->speed_rad_s,
+                                .torque_drive_nm = in->torque_nm,
+                                .dt_s = in->dt_s};
+    ret = tb_ctl_2dof_step(&c->loop, &li, &lo);
+    if (ret != TB_OK)
+      return ret;
+    ret = tb_veh_model_step(&c->veh->model, in->dt_s, in->torque_nm, &c->vout);
+    if (ret != TB_OK)
+      return ret;
+    c->target_speed_rad_s = c->vout.omega_rad_s;
+    c->target_accel_rad_s2 = c->vout.alpha_rad_s2;
+    *u = lo.torque_cmd;
+    *dob = lo.dob_estimate;
+    return TB_OK;
+  }
+  case TB_STC_INERTIA:
+    c->target_speed_rad_s = c->inertia.speed_target_rad_s;
+    ret = tb_ctl_inertia_step(&c->inertia, in->speed_rad_s, in->torque_nm, 0.0, in->dt_s, &lo);
+    if (ret != TB_OK)
+      return ret;
+    c->target_accel_rad_s2 = in->torque_nm / c->inertia.inertia_kgm2;
+    *u = lo.torque_cmd;
+    *dob = lo.dob_estimate;
+    return TB_OK;
+  case TB_STC_TORQUE:
+    c->target_speed_rad_s = in->speed_rad_s;
+    *u = tb_ctl_torque_step(&c->torque_rate, c->torque_setpoint_nm, c->cfg.ctl.u_min,
+                            c->cfg.ctl.u_max, in->dt_s, &sat);
+    *dob = 0.0;
+    return TB_OK;
+  case TB_STC_OFF:
+    c->target_speed_rad_s = in->speed_rad_s;
+    *u = 0.0;
+    *dob = 0.0;
+    return TB_OK;
+  }
+  return TB_EINVAL;
+}
+
+int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out *out)
+{
+  memset(out, 0, sizeof *out);
+  enum tb_st_action act = TB_ACT_NONE;
+  /* A cycle that starts running or stopping is recorded, even if it ends in a stop. */
+  const bool was_active = c->sm.state == TB_ST_RUNNING || c->sm.state == TB_ST_STOPPING;
+
+  /* 1. Safety: every check, every cycle, whatever the state. */
+  struct tb_safety_input si = {.dt_s = in->dt_s,
+                               .speed_rad_s = in->speed_rad_s,
+                               .torque_nm = in->torque_nm,
+                               .target_speed_rad_s = c->target_speed_rad_s,
+                               .running = c->sm.state == TB_ST_RUNNING,
+                               .drive_fault = in->drive_fault,
+                               .heartbeat_lost = in->heartbeat_lost,
+                               .bus_off = in->bus_off,
+                               .master_alive = in->master_alive,
+                               .new_overruns = in->new_overruns,
+                               .new_ring_overflows = in->new_ring_overflows};
+  struct tb_safety_result sr;
+  tb_safety_step(&c->safety, &si, &sr);
+  out->raised_alarms = sr.raised_mask;
+  if (sr.action == TB_SAFETY_ESTOP && c->sm.state != TB_ST_ESTOP)
+    (void)handle(c, TB_EV_ESTOP, &act);
+  else if (sr.action == TB_SAFETY_CONTROLLED_STOP && c->sm.state != TB_ST_FAULT &&
+           c->sm.state != TB_ST_ESTOP)
+    (void)handle(c, TB_EV_FAULT_STOP, &act);
+
+  /* 2. The drive's own state. */
+  if (c->sm.state == TB_ST_CONFIGURED && c->want_enable && in->drive_enabled)
+    (void)handle(c, TB_EV_DRIVE_ENABLED, &act);
+  else if ((c->sm.state == TB_ST_READY || c->sm.state == TB_ST_RUNNING ||
+            c->sm.state == TB_ST_STOPPING) &&
+           !in->drive_enabled)
+    (void)handle(c, TB_EV_DRIVE_DISABLED, &act);
+
+  /* 3. The control law of the state. The sample keeps the target and model state this
+   * cycle's command was computed for (ω_em(k), aligned with the measurement). */
+  double u = 0.0, dob = 0.0;
+  const double target_k = c->target_speed_rad_s, accel_k = c->target_accel_rad_s2;
+  const struct tb_veh_out vout_k = c->vout;
+  int ret = TB_OK;
+  switch (c->sm.state) {
+  case TB_ST_RUNNING: ret = running(c, in, &u, &dob); break;
+  case TB_ST_STOPPING:
+    ret = stopping(c, in, &u, &dob);
+    if (ret == TB_OK && c->stop_torque_phase && u == 0.0)
+      (void)handle(c, TB_EV_STOP_DONE, &act);
+    if (ret == TB_OK && (c->mode == TB_STC_TORQUE || c->mode == TB_STC_OFF) && u == 0.0)
+      (void)handle(c, TB_EV_STOP_DONE, &act);
+    break;
+  default:
+    c->target_speed_rad_s = in->speed_rad_s;
+    c->target_accel_rad_s2 = 0.0;
+    break;
+  }
+  if (ret != TB_OK) {
+    /* The model or the loop failed: nothing safe to command but a quick stop. */
+    (void)handle(c, TB_EV_ESTOP, &act);
+    snprintf(c->msg, sizeof c->msg, "control cycle failed: %s", tb_strerror(ret));
+    u = 0.0;
+  }
+  if (c->sm.state != TB_ST_RUNNING && c->sm.state != TB_ST_STOPPING)
+    u = 0.0;
+  c->last_cmd_nm = u;
+
+  /* 4. What the drive must do. */
+  if (c->sm.state == TB_ST_ESTOP)
+    out->drive = TB_STC_DRIVE_QUICK_STOP;
+  else
+    out->drive = c->want_enable ? TB_STC_DRIVE_ENABLE : TB_STC_DRIVE_DISABLE;
+  out->torque_cmd_nm = u;
+  out->state = c->sm.state;
+  out->record = was_active;
+  struct tb_stc_sample *s = &out->sample;
+  s->seq = c->seq;
+  s->torque_meas_nm = in->torque_nm;
+  s->speed_meas_rad_s = in->speed_rad_s;
+  s->target_speed_rad_s = was_active ? target_k : c->target_speed_rad_s;
+  s->target_accel_rad_s2 = was_active ? accel_k : c->target_accel_rad_s2;
+  s->torque_cmd_nm = u;
+  s->dob_estimate_nm = dob;
+  s->distance_m = vout_k.distance_m;
+  s->grade_rad = vout_k.grade_rad;
+  s->inclination_rad = vout_k.gamma_rad;
+  s->road_torque_nm = vout_k.road_nm;
+  if (out->record)
+    c->seq++;
+  return ret;
+}
