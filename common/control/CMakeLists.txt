@@ -3,3 +3,5 @@
 tb_add_library(tb_control SOURCES src/blocks.c src/linalg.c src/loop.c DEPS tb_error PRIVATE_DEPS m)
 target_link_libraries(tb_control INTERFACE m)
 tb_add_test(test_control SOURCES tests/test_control.c DEPS tb_control LABELS unit TIMEOUT 60)
+tb_add_library(tb_ctl_sim SOURCES src/sim.c DEPS tb_control tb_signal tb_ode tb_error PRIVATE_DEPS m)
+tb_add_test(test_ctl_sim SOURCES tests/test_ctl_sim.c DEPS tb_ctl_sim LABELS unit TIMEOUT 120)

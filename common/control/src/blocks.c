@@ -104,16 +104,21 @@ static void css_from_tf(struct css *ss, const struct tb_ctl_tf *tf)
     b[i] = tf->num[i] / lead;
   ss->n = n;
   ss->d = b[n];
+  if (n == 0)
+    return;
+  /* Companion form scaled by the pole magnitude w0 = |a0|^(1/n) (x̃_i = x_i / w0^i), so
+   * that every entry of A is of order w0: the plain companion form of a 5th-order
+   * binomial at tau = 3 ms spans 1 .. 4e12 and cannot be inverted reliably. */
+  double w0 = fabs(tf->den[0] / lead);
+  w0 = w0 > 0.0 ? pow(w0, 1.0 / (double)n) : 1.0;
   for (unsigned i = 0; i + 1 < n; i++)
-    ss->a[i][i + 1] = 1.0;
+    ss->a[i][i + 1] = w0;
   for (unsigned j = 0; j < n; j++) {
     const double aj = tf->den[j] / lead;
-    if (n > 0)
-      ss->a[n - 1][j] = -aj;
-    ss->c[j] = b[j] - b[n] * aj;
+    ss->a[n - 1][j] = -aj * pow(w0, (double)j - (double)(n - 1));
+    ss->c[j] = (b[j] - b[n] * aj) * pow(w0, (double)j);
   }
-  if (n > 0)
-    ss->b[n - 1] = 1.0;
+  ss->b[n - 1] = pow(w0, -(double)(n - 1));
 }
 
 static void dss_finish(struct tb_ctl_dss *blk)

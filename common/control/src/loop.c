@@ -142,7 +142,7 @@ struct tb_ctl_2dof_cfg tb_ctl_2dof_defaults(double dt_s)
   c.rate_max = 1e6;
   c.dob_enable = 1;
   c.dob.model = tb_ctl_model_station();
-  c.dob.q_order = 3;
+  c.dob.q_order = 4;
   c.dob.q_tau_s = 0.005;
   c.dob.dt_s = dt_s;
   c.dob.delay_samples = 1;

@@ -233,7 +233,7 @@ struct tb_ctl_2dof_cfg {
 };
 
 /** Defaults for the station at dt_s: PI = paper eq. 43 scaled to torque (kp 1919.2,
- * ki 7101.04), DOB on, Q order 3 with tau 5 ms, delay 1, ff SHAPED with tau 5 ms,
+ * ki 7101.04), DOB on, Q order 4 with tau 5 ms, delay 1, ff SHAPED with tau 5 ms,
  * limits ±20000 N·m, rate 1e6 N·m/s. */
 struct tb_ctl_2dof_cfg tb_ctl_2dof_defaults(double dt_s);
 
