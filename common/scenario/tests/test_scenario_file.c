@@ -269,10 +269,10 @@ static void test_paper_scenarios(void **state)
     assert_near(w->expected_time_s, t2[i][2], 0);
     assert_near(w->expected_accel_m_s2, t2[i][3], 0);
     assert_int_equal(scn.steps[w->run_step].run_index, i + 1);
-    /* the table's average acceleration is (v_max - v_min) / t within its rounding
-     * (0.01 m/s^2 printed; row 6 is 0.391 against 0.43 in the paper) */
+    /* the table is consistent: average acceleration = (v_max - v_min) / t within its
+     * printed rounding (0.01 m/s^2; the largest difference is row 5, 0.603 vs 0.61) */
     double a = (t2[i][1] - t2[i][0]) / 3.6 / t2[i][2];
-    assert_near(a, t2[i][3], i == 5 ? 0.04 : 0.011);
+    assert_near(a, t2[i][3], 0.008);
   }
 }
 
