@@ -226,6 +226,7 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
       case TB_TOPIC_RUN_CONTROL: ret = tb_store_add_run_control(r->store, samples[i], now); break;
       case TB_TOPIC_STATION_SAMPLES: ret = store_batch(r, samples[i]); break;
       case TB_TOPIC_STATION_STATUS: ret = tb_store_add_status(r->store, samples[i], now); break;
+      case TB_TOPIC_BENCH_TRUTH: /* not subscribed: the simulator's, not the bench's */
       case TB_TOPIC_COUNT: break;
       }
       r->rows_since_commit++;
@@ -243,6 +244,8 @@ static int create_readers(struct recorder *r)
   if (sub < 0)
     return TB_EIO;
   for (int t = 0; t < TB_TOPIC_COUNT; t++) {
+    if (t == TB_TOPIC_BENCH_TRUTH)
+      continue; /* the simulator's true state is not bench data */
     dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
     dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
     if (topic < 0 || !qos)
@@ -318,7 +321,8 @@ static int record(const struct options *opt)
       break;
     }
     for (int t = 0; t < TB_TOPIC_COUNT && ret == TB_OK; t++)
-      ret = drain(&r, (enum tb_topic)t, &in_txn);
+      if (r.readers[t] > 0)
+        ret = drain(&r, (enum tb_topic)t, &in_txn);
     int64_t now = mono_ns();
     if (ret == TB_OK && in_txn && now - last_commit >= (int64_t)opt->commit_ms * 1000000) {
       ret = tb_store_commit(r.store);

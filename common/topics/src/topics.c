@@ -13,6 +13,7 @@ static const struct topic_row topics[TB_TOPIC_COUNT] = {
     [TB_TOPIC_RUN_CONTROL] = {"tb_run_control", &tb_RunControl_desc},
     [TB_TOPIC_STATION_SAMPLES] = {"tb_station_samples", &tb_StationSampleBatch_desc},
     [TB_TOPIC_STATION_STATUS] = {"tb_station_status", &tb_StationStatus_desc},
+    [TB_TOPIC_BENCH_TRUTH] = {"tb_bench_truth", &tb_BenchTruth_desc},
 };
 
 const char *tb_topic_name(enum tb_topic topic)
@@ -61,6 +62,11 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
     dds_qset_deadline(qos, TB_STATUS_DEADLINE_NS);
     dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
+    break;
+  case TB_TOPIC_BENCH_TRUTH:
+    /* For tests and supervision: reliable, not durable, a short history. */
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 100);
     break;
   case TB_TOPIC_COUNT: break;
   }
