@@ -1,0 +1,672 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-master: runs a scenario file on both load stations over DDS and gives a verdict. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <dds/dds.h>
+
+#include "tb/scenario.h"
+#include "tb/topics.h"
+#include "tb/wire.h"
+
+#define TAKE_MAX 32
+
+struct options {
+  const char *scenario;
+  const char *partition;
+  const char *run_base;
+  dds_domainid_t domain;
+  double discover_s;
+  int json;
+  int check;
+  int quiet;
+};
+
+struct master {
+  const struct options *opt;
+  const struct tb_scn *scn;
+  struct tb_scn_seq *seq;
+  dds_entity_t participant, guard, waitset;
+  dds_entity_t w_vehicle, w_profile, w_control;
+  dds_entity_t r_status, r_samples, r_control;
+  uint32_t max_seq_seen;
+  int seen[2];
+  volatile int signo;
+};
+
+static void usage(FILE *out)
+{
+  fprintf(out,
+          "Usage: tb-master --scenario FILE [OPTIONS]\n"
+          "\n"
+          "Runs a scenario (docs/scenarios.md) on both load stations: publishes the vehicle\n"
+          "parameters and slope profiles (durable), sends run control, follows both stations'\n"
+          "status and samples, checks each step's criteria and stops both stations on any\n"
+          "fault, loss (status deadline 500 ms, liveliness 1 s) or timeout.\n"
+          "Progress lines go to stderr; the verdict to stderr and, with --json, to stdout.\n"
+          "\n"
+          "Options:\n"
+          "  --scenario FILE    scenario YAML (deploy/scenarios/)\n"
+          "  --domain N         DDS domain id, 0..230 (default 0)\n"
+          "  --partition NAME   DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --run-id ID        base run id, at most 28 characters; run N of the scenario is\n"
+          "                     ID-rN (default: the scenario name and the UTC time)\n"
+          "  --discover-s S     wait up to S s for both stations before the first command,\n"
+          "                     0..60 (default 2); the configure step waits longer\n"
+          "  --check            load and validate the scenario, print it, touch no DDS\n"
+          "  --json             the verdict (or, with --check, the scenario) as JSON on stdout\n"
+          "  --quiet            no progress lines\n"
+          "  --help             this text\n"
+          "\n"
+          "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
+          "Exit status: 0 every step passed, 1 a step failed or DDS failed, 2 bad usage or a\n"
+          "bad scenario file (the message names file:line: field), 128+signal when stopped\n"
+          "by SIGINT/SIGTERM (both stations are stopped first).\n");
+}
+
+static int64_t mono_ns(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static int64_t realtime_ns(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+/* ---- JSON ---------------------------------------------------------------------------- */
+
+static void json_str(FILE *out, const char *s)
+{
+  fputc('"', out);
+  for (; *s; s++) {
+    unsigned char c = (unsigned char)*s;
+    if (c == '"' || c == '\\')
+      fprintf(out, "\\%c", c);
+    else if (c < 0x20)
+      fprintf(out, "\\u%04x", c);
+    else
+      fputc(c, out);
+  }
+  fputc('"', out);
+}
+
+static const char *result_name(enum tb_scn_result r)
+{
+  switch (r) {
+  case TB_SCN_PASS: return "pass";
+  case TB_SCN_FAIL: return "fail";
+  case TB_SCN_NOT_RUN: return "not_run";
+  case TB_SCN_PENDING: break;
+  }
+  return "pending";
+}
+
+static void print_scenario_json(const struct tb_scn *s, FILE *out)
+{
+  fprintf(out, "{\"scenario\": ");
+  json_str(out, s->name);
+  fprintf(out, ", \"file\": ");
+  json_str(out, s->path);
+  fprintf(out, ", \"vehicle\": ");
+  json_str(out, s->vehicle_path);
+  fprintf(out, ", \"vehicle_id\": ");
+  json_str(out, s->vehicle.name);
+  fprintf(out, ", \"bench\": ");
+  json_str(out, s->bench_path);
+  fprintf(out, ", \"control_rate_hz\": %g, \"profiles\": [", s->control_rate_hz);
+  for (size_t i = 0; i < s->n_profiles; i++) {
+    fprintf(out, "%s{\"id\": ", i ? ", " : "");
+    json_str(out, s->profiles[i].id);
+    fprintf(out, ", \"segments\": %zu}", s->profiles[i].profile.n);
+  }
+  fprintf(out, "], \"steps\": [");
+  for (size_t i = 0; i < s->n_steps; i++) {
+    fprintf(out, "%s{\"kind\": \"%s\", \"name\": ", i ? ", " : "",
+            tb_scn_kind_name(s->steps[i].kind));
+    json_str(out, s->steps[i].name);
+    fprintf(out, ", \"line\": %lu}", s->steps[i].line);
+  }
+  fprintf(out, "], \"report\": ");
+  if (s->report.present)
+    fprintf(out, "{\"analysis\": \"%s\", \"windows\": %zu}",
+            tb_scn_analysis_name(s->report.analysis), s->report.n_windows);
+  else
+    fprintf(out, "null");
+  fprintf(out, "}\n");
+}
+
+static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
+{
+  const struct tb_scn *s = q->scn;
+  fprintf(out, "{\"scenario\": ");
+  json_str(out, s->name);
+  fprintf(out, ", \"run_base\": ");
+  json_str(out, q->run_base);
+  fprintf(out, ", \"bench\": ");
+  json_str(out, s->bench_path);
+  fprintf(out, ", \"verdict\": \"%s\", \"signal\": %d, \"steps\": [",
+          tb_scn_seq_passed(q) ? "pass" : "fail", signo);
+  for (size_t i = 0; i < s->n_steps; i++) {
+    const struct tb_scn_step *st = &s->steps[i];
+    const struct tb_scn_step_result *r = &q->results[i];
+    fprintf(out, "%s\n  {\"index\": %zu, \"kind\": \"%s\", \"name\": ", i ? "," : "", i + 1,
+            tb_scn_kind_name(st->kind));
+    json_str(out, st->name);
+    fprintf(out, ", \"result\": \"%s\", \"reason\": ", result_name(r->result));
+    json_str(out, r->reason);
+    double dur = r->t_end_ns > r->t_start_ns ? (double)(r->t_end_ns - r->t_start_ns) * 1e-9 : 0;
+    fprintf(out, ", \"duration_s\": %.3f", dur);
+    if (st->kind == TB_SCN_RUN) {
+      char id[TB_SCN_ID_MAX + 1] = "";
+      if (tb_scn_run_id(s, i, q->run_base, id, sizeof id) != TB_OK)
+        id[0] = '\0';
+      fprintf(out, ", \"run_id\": ");
+      json_str(out, id);
+      fprintf(out, ", \"sides\": [");
+      for (int k = 0; k < 2; k++) {
+        const struct tb_scn_run_stats *x = &r->side[k];
+        fprintf(out,
+                "%s{\"side\": \"%s\", \"samples\": %" PRIu64 ", \"expected\": %" PRIu64
+                ", \"missing\": %" PRIu64
+                ", \"max_speed_error_rad_s\": %.6g, \"distance_m\": %.3f, "
+                "\"max_alarm_severity\": \"%s\", \"running_s\": %.3f}",
+                k ? ", " : "", k ? "right" : "left", x->samples, x->expected, x->missing,
+                x->max_speed_error_rad_s, x->distance_m, tb_scn_sev_name(x->max_severity),
+                x->running_s);
+      }
+      fprintf(out, "]");
+    }
+    fprintf(out, "}");
+  }
+  fprintf(out, "\n]}\n");
+}
+
+static void print_verdict_text(const struct tb_scn_seq *q, FILE *out)
+{
+  const struct tb_scn *s = q->scn;
+  fprintf(out, "tb-master: scenario %s (runs %s-rN): %s\n", s->name, q->run_base,
+          tb_scn_seq_passed(q) ? "PASS" : "FAIL");
+  for (size_t i = 0; i < s->n_steps; i++) {
+    const struct tb_scn_step_result *r = &q->results[i];
+    fprintf(out, "  %2zu %-14s %-20s %-7s %s\n", i + 1, tb_scn_kind_name(s->steps[i].kind),
+            s->steps[i].name, result_name(r->result), r->reason);
+  }
+}
+
+/* ---- DDS ------------------------------------------------------------------------------ */
+
+static sigset_t stop_signals;
+
+static void *signal_thread(void *arg)
+{
+  struct master *m = arg;
+  int signo = 0;
+  if (sigwait(&stop_signals, &signo) == 0) {
+    m->signo = signo;
+    dds_set_guardcondition(m->guard, true);
+  }
+  return NULL;
+}
+
+static dds_entity_t make_writer(dds_entity_t pub, dds_entity_t pp, enum tb_topic t)
+{
+  dds_entity_t topic = tb_topic_create(pp, t);
+  dds_qos_t *qos = tb_topic_qos(t);
+  if (topic < 0 || !qos) {
+    dds_delete_qos(qos);
+    return topic < 0 ? topic : DDS_RETCODE_OUT_OF_RESOURCES;
+  }
+  dds_entity_t w = dds_create_writer(pub, topic, qos, NULL);
+  dds_delete_qos(qos);
+  return w;
+}
+
+static dds_entity_t make_reader(struct master *m, dds_entity_t sub, enum tb_topic t,
+                                int keep_all, uint32_t status_mask)
+{
+  dds_entity_t topic = tb_topic_create(m->participant, t);
+  dds_qos_t *qos = tb_topic_qos(t);
+  if (topic < 0 || !qos) {
+    dds_delete_qos(qos);
+    return topic < 0 ? topic : DDS_RETCODE_OUT_OF_RESOURCES;
+  }
+  if (keep_all)
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  dds_entity_t r = dds_create_reader(sub, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (r < 0)
+    return r;
+  dds_entity_t cond = dds_create_readcondition(r, DDS_ANY_STATE);
+  if (cond < 0 || dds_waitset_attach(m->waitset, cond, r) < 0)
+    return DDS_RETCODE_ERROR;
+  if (status_mask) {
+    if (dds_set_status_mask(r, status_mask) < 0 || dds_waitset_attach(m->waitset, r, r) < 0)
+      return DDS_RETCODE_ERROR;
+  }
+  return r;
+}
+
+static int setup_dds(struct master *m)
+{
+  m->participant = dds_create_participant(m->opt->domain, NULL, NULL);
+  if (m->participant < 0) {
+    fprintf(stderr, "tb-master: cannot create DDS participant on domain %d: %s\n",
+            (int)m->opt->domain, dds_strretcode(m->participant));
+    return TB_EIO;
+  }
+  m->guard = dds_create_guardcondition(m->participant);
+  m->waitset = dds_create_waitset(m->participant);
+  dds_entity_t pub = tb_topic_publisher(m->participant, m->opt->partition);
+  dds_entity_t sub = tb_topic_subscriber(m->participant, m->opt->partition);
+  if (m->guard < 0 || m->waitset < 0 || pub < 0 || sub < 0 ||
+      dds_waitset_attach(m->waitset, m->guard, 0) < 0)
+    goto fail;
+  m->w_vehicle = make_writer(pub, m->participant, TB_TOPIC_VEHICLE_PARAMS);
+  m->w_profile = make_writer(pub, m->participant, TB_TOPIC_SLOPE_PROFILE);
+  m->w_control = make_writer(pub, m->participant, TB_TOPIC_RUN_CONTROL);
+  if (m->w_vehicle < 0 || m->w_profile < 0 || m->w_control < 0)
+    goto fail;
+  m->r_status = make_reader(m, sub, TB_TOPIC_STATION_STATUS, 0,
+                            DDS_REQUESTED_DEADLINE_MISSED_STATUS | DDS_LIVELINESS_CHANGED_STATUS);
+  m->r_samples = make_reader(m, sub, TB_TOPIC_STATION_SAMPLES, 1, 0);
+  m->r_control = make_reader(m, sub, TB_TOPIC_RUN_CONTROL, 0, 0);
+  if (m->r_status < 0 || m->r_samples < 0 || m->r_control < 0)
+    goto fail;
+  return TB_OK;
+fail:
+  fprintf(stderr, "tb-master: cannot set up DDS readers and writers\n");
+  return TB_EIO;
+}
+
+static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
+{
+  static const char *const codes[] = {
+      "NONE",        "PARAM_REJECTED",  "OVERSPEED",     "OVERTORQUE",
+      "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE", "DRIVE_FAULT", "HEARTBEAT_LOST",
+      "BUS_OFF",     "CYCLE_OVERRUN",   "MASTER_LOST",   "RING_OVERFLOW"};
+  memset(out, 0, sizeof *out);
+  out->state = (unsigned)in->state < TB_SCN_ST_COUNT ? (enum tb_scn_state)in->state
+                                                     : TB_SCN_ST_FAULT;
+  out->command_seq = in->command_seq;
+  out->samples_published = in->samples_published;
+  snprintf(out->run_id, sizeof out->run_id, "%s", in->run_id);
+  snprintf(out->message, sizeof out->message, "%s", in->message);
+  out->n_alarms = (int)in->alarms._length;
+  out->max_severity = TB_SCN_SEV_INFO;
+  for (uint32_t i = 0; i < in->alarms._length; i++) {
+    const tb_Alarm *a = &in->alarms._buffer[i];
+    enum tb_scn_sev sev = (unsigned)a->severity <= TB_SCN_SEV_ESTOP ? (enum tb_scn_sev)a->severity
+                                                                    : TB_SCN_SEV_ESTOP;
+    if (i == 0 || sev > out->max_severity) {
+      out->max_severity = sev;
+      unsigned c = (unsigned)a->code;
+      snprintf(out->alarm_text, sizeof out->alarm_text, "ALARM_%s (%s): %s",
+               c < sizeof codes / sizeof codes[0] ? codes[c] : "?", tb_scn_sev_name(sev),
+               a->text);
+    }
+  }
+}
+
+static int drain_status(struct master *m, int64_t now)
+{
+  void *samples[TAKE_MAX] = {NULL};
+  dds_sample_info_t infos[TAKE_MAX];
+  int n = dds_take(m->r_status, samples, infos, TAKE_MAX, TAKE_MAX);
+  if (n < 0)
+    return TB_EIO;
+  for (int i = 0; i < n; i++) {
+    const tb_StationStatus *st = samples[i];
+    int side = (unsigned)st->side <= tb_SIDE_RIGHT ? (int)st->side : -1;
+    if (side < 0)
+      continue;
+    if (!infos[i].valid_data) {
+      if (infos[i].instance_state != DDS_IST_ALIVE && m->seq)
+        tb_scn_seq_lost(m->seq, side, now);
+      continue;
+    }
+    m->seen[side] = 1;
+    if (st->command_seq > m->max_seq_seen)
+      m->max_seq_seen = st->command_seq;
+    if (m->seq) {
+      struct tb_scn_status s;
+      status_to_scn(st, &s);
+      tb_scn_seq_status(m->seq, side, &s, now);
+    }
+  }
+  if (n > 0)
+    dds_return_loan(m->r_status, samples, n);
+  /* Deadline missed: the instance handle names the side. */
+  dds_requested_deadline_missed_status_t dl;
+  if (m->seq && dds_get_requested_deadline_missed_status(m->r_status, &dl) == 0 &&
+      dl.total_count_change > 0) {
+    tb_StationStatus key;
+    memset(&key, 0, sizeof key);
+    if (dds_instance_get_key(m->r_status, dl.last_instance_handle, &key) == 0 &&
+        (unsigned)key.side <= tb_SIDE_RIGHT)
+      tb_scn_seq_lost(m->seq, (int)key.side, now);
+  }
+  dds_liveliness_changed_status_t lc;
+  (void)dds_get_liveliness_changed_status(m->r_status, &lc); /* resets the status */
+  return n == TAKE_MAX ? TB_EAGAIN : TB_OK;
+}
+
+static int drain_samples(struct master *m)
+{
+  void *samples[TAKE_MAX] = {NULL};
+  dds_sample_info_t infos[TAKE_MAX];
+  int n;
+  while ((n = dds_take(m->r_samples, samples, infos, TAKE_MAX, TAKE_MAX)) > 0) {
+    for (int i = 0; i < n; i++) {
+      const tb_StationSampleBatch *b = samples[i];
+      if (!infos[i].valid_data || (unsigned)b->side > tb_SIDE_RIGHT || !m->seq)
+        continue;
+      for (uint32_t k = 0; k < b->samples._length; k++) {
+        const tb_StationSample *x = &b->samples._buffer[k];
+        tb_scn_seq_sample(m->seq, (int)b->side, b->run_id, x->seq, x->target_speed_rad_s,
+                          x->speed_meas_rad_s, x->distance_m);
+      }
+    }
+    dds_return_loan(m->r_samples, samples, n);
+  }
+  return n < 0 ? TB_EIO : TB_OK;
+}
+
+static int drain_control(struct master *m)
+{
+  void *samples[TAKE_MAX] = {NULL};
+  dds_sample_info_t infos[TAKE_MAX];
+  int n = dds_take(m->r_control, samples, infos, TAKE_MAX, TAKE_MAX);
+  if (n < 0)
+    return TB_EIO;
+  for (int i = 0; i < n; i++) {
+    const tb_RunControl *rc = samples[i];
+    if (infos[i].valid_data && rc->command_seq > m->max_seq_seen)
+      m->max_seq_seen = rc->command_seq;
+  }
+  if (n > 0)
+    dds_return_loan(m->r_control, samples, n);
+  return TB_OK;
+}
+
+static int drain_all(struct master *m)
+{
+  int64_t now = mono_ns();
+  int ret;
+  while ((ret = drain_status(m, now)) == TB_EAGAIN)
+    ;
+  if (ret == TB_OK)
+    ret = drain_samples(m);
+  if (ret == TB_OK)
+    ret = drain_control(m);
+  return ret;
+}
+
+static int publish(struct master *m, const struct tb_scn_command *c)
+{
+  const struct tb_scn *s = m->scn;
+  tb_RunControl rc;
+  memset(&rc, 0, sizeof rc);
+  if (c->kind == TB_SCN_CMD_CONFIGURE) {
+    static tb_VehicleParams vp;
+    static tb_SlopeSegment segbuf[TB_VEH_MAX_SEGMENTS];
+    static tb_SlopeProfile sp;
+    const struct tb_scn_profile *p = &s->profiles[c->profile];
+    tb_wire_vehicle_to_dds(&s->vehicle.params, s->vehicle.left_share, s->vehicle.name, "", &vp);
+    tb_wire_profile_to_dds(&p->profile, p->id, segbuf, &sp);
+    dds_return_t r1 = dds_write(m->w_vehicle, &vp);
+    dds_return_t r2 = dds_write(m->w_profile, &sp);
+    if (r1 < 0 || r2 < 0) {
+      fprintf(stderr, "tb-master: publishing vehicle/profile failed: %s\n",
+              dds_strretcode(r1 < 0 ? r1 : r2));
+      return TB_EIO;
+    }
+    snprintf(rc.profile_id, sizeof rc.profile_id, "%s", p->id);
+  }
+  snprintf(rc.vehicle_id, sizeof rc.vehicle_id, "%s", s->vehicle.name);
+  if (c->kind != TB_SCN_CMD_CONFIGURE) {
+    /* name what is in force, for the recorder's runs table: the profile of the latest
+     * configure step at or before the current one */
+    int prof = 0;
+    for (size_t i = 0; i <= m->seq->step && i < s->n_steps; i++)
+      if (s->steps[i].kind == TB_SCN_CONFIGURE || s->steps[i].kind == TB_SCN_CHANGE_PROFILE)
+        prof = s->steps[i].profile;
+    snprintf(rc.profile_id, sizeof rc.profile_id, "%s", s->profiles[prof].id);
+  }
+  snprintf(rc.run_id, sizeof rc.run_id, "%s", c->run_id);
+  snprintf(rc.scenario, sizeof rc.scenario, "%s", s->name);
+  rc.command_seq = c->seq;
+  rc.command = (tb_RunCommand)c->kind;
+  for (int k = 0; k < 2; k++) {
+    rc.side[k].mode = (tb_StationMode)c->side[k].mode;
+    rc.side[k].torque_setpoint_nm = c->side[k].torque_setpoint_nm;
+    rc.side[k].inertia_setpoint_kgm2 = c->side[k].inertia_setpoint_kgm2;
+  }
+  rc.issued_realtime_ns = realtime_ns();
+  dds_return_t r = dds_write(m->w_control, &rc);
+  if (r < 0) {
+    fprintf(stderr, "tb-master: publishing run control failed: %s\n", dds_strretcode(r));
+    return TB_EIO;
+  }
+  return TB_OK;
+}
+
+static void print_progress(const struct master *m, const char *text)
+{
+  if (m->opt->quiet || !text)
+    return;
+  const char *p = text;
+  while (*p) {
+    const char *nl = strchr(p, '\n');
+    int n = nl ? (int)(nl - p) : (int)strlen(p);
+    fprintf(stderr, "tb-master: %.*s\n", n, p);
+    p += n + (nl ? 1 : 0);
+  }
+}
+
+static int run_master(const struct options *opt, const struct tb_scn *scn)
+{
+  static struct tb_scn_seq seq;
+  struct master m = {.opt = opt, .scn = scn};
+  char base[TB_SCN_RUN_BASE_MAX + 1];
+  if (opt->run_base)
+    snprintf(base, sizeof base, "%s", opt->run_base);
+  else
+    tb_scn_default_run_base(scn, realtime_ns() / 1000000000, base, sizeof base);
+  int exit_code = 1;
+  pthread_t sig_thread;
+  if (setup_dds(&m) != TB_OK)
+    goto out_dds;
+  int perr = pthread_create(&sig_thread, NULL, signal_thread, &m);
+  if (perr != 0) {
+    fprintf(stderr, "tb-master: pthread_create: %s\n", strerror(perr));
+    goto out_dds;
+  }
+  if (!opt->quiet)
+    fprintf(stderr, "tb-master: scenario %s, %zu steps, domain %d partition %s, runs %s-rN\n",
+            scn->name, scn->n_steps, (int)opt->domain, opt->partition, base);
+
+  /* Discovery: both stations' status (durable) and any run control in force, so that the
+   * first command_seq is above everything the stations have taken. */
+  int64_t t_end = mono_ns() + (int64_t)(opt->discover_s * 1e9);
+  while (m.signo == 0 && mono_ns() < t_end && !(m.seen[0] && m.seen[1])) {
+    dds_attach_t trig[8];
+    (void)dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(50));
+    if (drain_all(&m) != TB_OK)
+      break;
+  }
+  if (tb_scn_seq_init(&seq, scn, base, m.max_seq_seen, mono_ns()) != TB_OK) {
+    fprintf(stderr, "tb-master: --run-id: '%s' is not a valid id of 1..%d characters\n", base,
+            TB_SCN_RUN_BASE_MAX);
+    exit_code = 2;
+    goto out_thread;
+  }
+  m.seq = &seq;
+  /* The durable status read during discovery is fed again: read the latest per side. */
+  {
+    void *samples[2] = {NULL};
+    dds_sample_info_t infos[2];
+    int n = dds_read(m.r_status, samples, infos, 2, 2);
+    for (int i = 0; i < n; i++) {
+      const tb_StationStatus *st = samples[i];
+      if (infos[i].valid_data && (unsigned)st->side <= tb_SIDE_RIGHT) {
+        struct tb_scn_status s;
+        status_to_scn(st, &s);
+        tb_scn_seq_status(&seq, (int)st->side, &s, mono_ns());
+      }
+    }
+    if (n > 0)
+      dds_return_loan(m.r_status, samples, n);
+  }
+  int going = 1, signalled = 0;
+  exit_code = 0;
+  while (going) {
+    if (m.signo != 0 && !signalled) {
+      char why[64];
+      snprintf(why, sizeof why, "stopped by signal %d (%s)", m.signo, strsignal(m.signo));
+      tb_scn_seq_abort(&seq, why, mono_ns());
+      signalled = 1;
+    }
+    if (drain_all(&m) != TB_OK) {
+      fprintf(stderr, "tb-master: DDS read failed\n");
+      tb_scn_seq_abort(&seq, "DDS read failed", mono_ns());
+    }
+    struct tb_scn_command cmd;
+    const char *progress;
+    going = tb_scn_seq_step(&seq, mono_ns(), &cmd, &progress);
+    print_progress(&m, progress);
+    if (cmd.kind != TB_SCN_CMD_NONE && publish(&m, &cmd) != TB_OK)
+      tb_scn_seq_abort(&seq, "publishing failed", mono_ns());
+    if (!going)
+      break;
+    dds_attach_t trig[8];
+    dds_return_t n = dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(50));
+    if (n < 0) {
+      fprintf(stderr, "tb-master: waitset: %s\n", dds_strretcode(n));
+      tb_scn_seq_abort(&seq, "waitset failed", mono_ns());
+    }
+    (void)dds_take_guardcondition(m.guard, &(bool){false});
+  }
+  /* The last stop must reach the stations before the writer (and its liveliness) goes. */
+  (void)dds_wait_for_acks(m.w_control, DDS_SECS(2));
+  print_verdict_text(&seq, stderr);
+  if (opt->json)
+    print_verdict_json(&seq, m.signo, stdout);
+  exit_code = tb_scn_seq_passed(&seq) ? 0 : 1;
+  if (m.signo != 0)
+    exit_code = 128 + m.signo;
+out_thread:
+  if (m.signo == 0)
+    pthread_kill(sig_thread, SIGTERM); /* wake sigwait so that the thread ends */
+  pthread_join(sig_thread, NULL);
+out_dds:
+  if (m.participant > 0)
+    dds_delete(m.participant);
+  return exit_code;
+}
+
+int main(int argc, char **argv)
+{
+  static const struct option longopts[] = {{"scenario", required_argument, NULL, 's'},
+                                           {"domain", required_argument, NULL, 'D'},
+                                           {"partition", required_argument, NULL, 'p'},
+                                           {"run-id", required_argument, NULL, 'r'},
+                                           {"discover-s", required_argument, NULL, 'd'},
+                                           {"check", no_argument, NULL, 'c'},
+                                           {"json", no_argument, NULL, 'j'},
+                                           {"quiet", no_argument, NULL, 'q'},
+                                           {"help", no_argument, NULL, 'h'},
+                                           {NULL, 0, NULL, 0}};
+  struct options opt = {.partition = TB_DEFAULT_PARTITION, .discover_s = 2.0};
+  int c;
+  char *end;
+  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    switch (c) {
+    case 's': opt.scenario = optarg; break;
+    case 'p': opt.partition = optarg; break;
+    case 'r': opt.run_base = optarg; break;
+    case 'c': opt.check = 1; break;
+    case 'j': opt.json = 1; break;
+    case 'q': opt.quiet = 1; break;
+    case 'D': {
+      long v = strtol(optarg, &end, 10);
+      if (*end || end == optarg || v < 0 || v > 230) {
+        fprintf(stderr, "tb-master: --domain: '%s' is not in 0..230\n", optarg);
+        return 2;
+      }
+      opt.domain = (dds_domainid_t)v;
+      break;
+    }
+    case 'd': {
+      double v = strtod(optarg, &end);
+      if (*end || end == optarg || !(v >= 0 && v <= 60)) {
+        fprintf(stderr, "tb-master: --discover-s: '%s' is not in 0..60\n", optarg);
+        return 2;
+      }
+      opt.discover_s = v;
+      break;
+    }
+    case 'h': usage(stdout); return 0;
+    default: usage(stderr); return 2;
+    }
+  }
+  if (optind < argc) {
+    fprintf(stderr, "tb-master: unexpected argument '%s' (see --help)\n", argv[optind]);
+    return 2;
+  }
+  if (!opt.scenario) {
+    fprintf(stderr, "tb-master: --scenario FILE is required (see --help)\n");
+    return 2;
+  }
+  if (opt.run_base) {
+    size_t n = strlen(opt.run_base);
+    int bad = n == 0 || n > TB_SCN_RUN_BASE_MAX;
+    for (size_t i = 0; i < n; i++)
+      bad |= opt.run_base[i] <= ' ' || opt.run_base[i] > '~';
+    if (bad) {
+      fprintf(stderr,
+              "tb-master: --run-id: '%s' must be 1..%d printable characters without spaces\n",
+              opt.run_base, TB_SCN_RUN_BASE_MAX);
+      return 2;
+    }
+  }
+  static struct tb_scn scn; /* about 300 KiB: not on the stack */
+  char err[1024];
+  int ret = tb_scn_load(&scn, opt.scenario, err, sizeof err);
+  if (ret != TB_OK) {
+    fprintf(stderr, "tb-master: %s\n", err[0] ? err : tb_strerror(ret));
+    return 2;
+  }
+  if (opt.check) {
+    if (opt.json)
+      print_scenario_json(&scn, stdout);
+    else
+      printf("%s: scenario %s, vehicle %s, bench %s, %zu profiles, %zu steps (%zu runs), "
+             "report %s\n",
+             opt.scenario, scn.name, scn.vehicle.name, scn.bench_path[0] ? scn.bench_path : "-",
+             scn.n_profiles, scn.n_steps, scn.n_runs,
+             scn.report.present ? tb_scn_analysis_name(scn.report.analysis) : "-");
+    return 0;
+  }
+  /* Block the stop signals in every thread; one thread sigwait()s for them. */
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  int perr = pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
+  if (perr != 0) {
+    fprintf(stderr, "tb-master: pthread_sigmask: %s\n", strerror(perr));
+    return 1;
+  }
+  return run_master(&opt, &scn);
+}
