@@ -133,20 +133,26 @@ struct tb_ctl_2dof_cfg tb_ctl_2dof_defaults(double dt_s)
   struct tb_ctl_2dof_cfg c;
   memset(&c, 0, sizeof c);
   c.dt_s = dt_s;
-  /* Paper eq. 43, C = (0.4 s + 1.48)/s in V per rad/s, times the eq. 39 gain 4798 N·m/V
-   * for a drive that takes torque directly. */
-  c.kp = 0.4 * 4798.0;
-  c.ki = 1.48 * 4798.0;
+  /* Tuned for the torque drive (docs/control.md): about 4x the paper's C of eq. 43 scaled
+   * to torque, possible because the DOB's nominal model damps the drive's resonance. */
+  c.kp = 8000.0;
+  c.ki = 30000.0;
   c.u_min = -20000.0;
   c.u_max = 20000.0;
   c.rate_max = 1e6;
   c.dob_enable = 1;
   c.dob.model = tb_ctl_model_station();
+  /* Nominal torque lag with the paper's natural frequency (1/sqrt(a2) = 36.7 rad/s) but
+   * damping 0.7 instead of 0.13: the DOB then makes the drive behave like this well-damped
+   * lag below its bandwidth, i.e. it also damps the resonance actively. */
+  c.dob.model.motor_a1_s = 2.0 * 0.7 * sqrt(c.dob.model.motor_a2_s2);
   c.dob.q_order = 4;
   c.dob.q_tau_s = 0.005;
   c.dob.dt_s = dt_s;
   c.dob.delay_samples = 1;
-  c.ff = TB_CTL_FF_SHAPED;
+  /* Plain J_n α + B_n ω feedforward: with the DOB on, shaping it through the inverted
+   * lag gains nothing (tb-ctlsim compares both). */
+  c.ff = TB_CTL_FF_ACCEL;
   c.ff_tau_s = 0.005;
   return c;
 }

@@ -83,7 +83,7 @@ struct metrics {
   double t_start, resp_t0;
   double sum_e2, max_e, sum_w, sum_u, sum_u2;
   long n;
-  double last_bad_t;
+  double last_bad_t, first_good_t;
   int resp_seen;
 };
 
@@ -93,6 +93,8 @@ static void metrics_add(struct metrics *m, const struct tb_ctl_sim_sample *s)
     m->resp_seen = 1;
     if (fabs(s->accel_rad_s2 - s->accel_target_rad_s2) > 0.01 * fabs(s->accel_rad_s2))
       m->last_bad_t = s->t_s;
+    else if (m->first_good_t < 0.0)
+      m->first_good_t = s->t_s;
   }
   if (s->t_s < m->t_start)
     return;
@@ -116,6 +118,8 @@ static void metrics_done(const struct metrics *m, double t_end, double dt,
   r->cmd_rms = sqrt(fmax(0.0, m->sum_u2 / n - mu * mu));
   r->samples = m->n;
   r->response_time_s = -1.0;
+  r->response_first_s =
+      m->resp_seen && m->first_good_t >= 0.0 ? m->first_good_t - m->resp_t0 : -1.0;
   if (m->resp_seen) {
     if (m->last_bad_t < m->resp_t0)
       r->response_time_s = 0.0;
@@ -206,8 +210,10 @@ int tb_ctl_sim_sampled(const struct tb_ctl_sim_cfg *cfg, struct tb_ctl_sim_resul
   if (ret != TB_OK)
     return ret;
 
-  struct metrics mt = {
-      .t_start = cfg->metric_start_s, .resp_t0 = cfg->resp_t0_s, .last_bad_t = -1.0};
+  struct metrics mt = {.t_start = cfg->metric_start_s,
+                       .resp_t0 = cfg->resp_t0_s,
+                       .last_bad_t = -1.0,
+                       .first_good_t = -1.0};
   double w_target = w0;
   long solver_steps = 0;
   const long n_steps = lround(cfg->duration_s / dt);
@@ -420,8 +426,10 @@ int tb_ctl_sim_paper_ct(const struct tb_ctl_sim_cfg *cfg, int dob, double output
   ret = tb_ode_create(&ode, &oc, 0.0, y);
   if (ret != TB_OK)
     return ret;
-  struct metrics mt = {
-      .t_start = cfg->metric_start_s, .resp_t0 = cfg->resp_t0_s, .last_bad_t = -1.0};
+  struct metrics mt = {.t_start = cfg->metric_start_s,
+                       .resp_t0 = cfg->resp_t0_s,
+                       .last_bad_t = -1.0,
+                       .first_good_t = -1.0};
   const long n_out = lround(cfg->duration_s / output_dt_s);
   for (long k = 0; k <= n_out; k++) {
     const double t = (double)k * output_dt_s;

@@ -54,6 +54,7 @@ static double max_abs_after(const struct trace *tr, double t0)
 static struct tb_ctl_sim_cfg step_cfg(int dob, double ki)
 {
   struct tb_ctl_sim_cfg c = tb_ctl_sim_defaults(1000.0, 1);
+  c.ctl.kp = ki == 0.0 ? TB_CTL_PAPER_KP : c.ctl.kp;
   c.duration_s = 3.0;
   c.torque.rms = 0.0;
   c.load_step_nm = -1000.0;
@@ -69,41 +70,44 @@ static void test_dob_removes_step_load(void **state)
   (void)state;
   struct tb_ctl_sim_result r;
   const struct tb_ctl_2dof_cfg d = tb_ctl_2dof_defaults(1e-3);
-  const double J = 507.0, B = 24.0, TL = 1000.0;
+  const double J = 507.0, B = 24.0, TL = 1000.0, kp = TB_CTL_PAPER_KP;
 
   /* Outer loop P only (ki = 0), no DOB: the error settles at T_L/(kp + B) (static balance
-   * of eq. 40 with u = u0 + kp e). 2.5 s after the step the mode e^{−t (kp+B)/J} (0.26 s)
-   * is below 1e-4 of it; tolerance 0.5 %. */
+   * of eq. 40 with u = u0 + kp e), kp of the paper's C. 2.5 s after the step the mode
+   * e^{−t (kp+B)/J} (0.26 s) is below 1e-4 of it; tolerance 0.5 %. */
   struct tb_ctl_sim_cfg c = step_cfg(0, 0.0);
   memset(&tr_a, 0, sizeof tr_a);
   c.on_sample = record;
   c.user = &tr_a;
   run(&c, &r);
-  const double e_ss = TL / (d.kp + B);
+  const double e_ss = TL / (kp + B);
   assert_true(fabs(tr_a.e[tr_a.n - 1] / e_ss - 1.0) < 5e-3);
+  assert_true(max_abs_after(&tr_a, 2.0) > 0.99 * e_ss); /* it does not go to zero */
 
-  /* Same P-only loop with the DOB: the DOB's (1 − Q) passes the step only for about
-   * n·tau = 20 ms, so the speed dips by about T_L n tau / J = 0.039 rad/s and then the
-   * outer loop returns it to zero with the 0.26 s mode: from 1.5 s after the step the
-   * error is below 1e-3 rad/s (0.039·e^{−1.5/0.26} = 1.2e-4, plus margin), 500 times
-   * less than without. */
+  /* Same P-only loop with the DOB: (1 − Q) passes the step only for about n·tau = 20 ms,
+   * so the speed dips by at most T_L n tau / J = 0.039 rad/s (less, as the outer loop
+   * already acts during the dip), then the 0.26 s outer mode returns it to zero: from
+   * 1.5 s after the step the error is below 1e-3 rad/s (0.039·e^{−1.5/0.26} ≈ 1.2e-4,
+   * plus margin), 500 times less than without. */
   c = step_cfg(1, 0.0);
   memset(&tr_b, 0, sizeof tr_b);
   c.on_sample = record;
   c.user = &tr_b;
   run(&c, &r);
   const double dip = TL * d.dob.q_order * d.dob.q_tau_s / J;
-  assert_true(r.max_error_rad_s < 1.15 * dip); /* motor lag and loop action only shrink it */
-  assert_true(r.max_error_rad_s > 0.7 * dip);
+  assert_true(r.max_error_rad_s < dip);
+  assert_true(r.max_error_rad_s > 0.4 * dip);
   assert_true(max_abs_after(&tr_b, 2.0) < 1e-3);
-  assert_true(max_abs_after(&tr_a, 2.0) > 0.5);
 
-  /* With the default PI the DOB still cuts the peak deviation by more than 5x. */
+  /* Against the paper's PI alone the 2-DOF loop cuts the peak deviation about 9x; assert 5x. */
   struct tb_ctl_sim_result r_pi, r_dob;
-  c = step_cfg(0, d.ki);
+  c = step_cfg(0, TB_CTL_PAPER_KI);
+  c.ctl.kp = TB_CTL_PAPER_KP;
   run(&c, &r_pi);
   c = step_cfg(1, d.ki);
   run(&c, &r_dob);
+  print_message("load step peak: PI alone %.4f, 2-DOF %.4f rad/s\n", r_pi.max_error_rad_s,
+                r_dob.max_error_rad_s);
   assert_true(r_dob.max_error_rad_s < r_pi.max_error_rad_s / 5.0);
 }
 
@@ -125,6 +129,8 @@ static void test_random_torque_robust(void **state)
     run(&c, &r2);
     c.ctl.dob_enable = 0;
     c.ctl.ff = TB_CTL_FF_NONE;
+    c.ctl.kp = TB_CTL_PAPER_KP;
+    c.ctl.ki = TB_CTL_PAPER_KI;
     run(&c, &r1);
     print_message("plant %d: PI %.4f rad/s, 2-DOF %.4f rad/s (%.3f %% of %.1f)\n", k,
                   r1.rms_error_rad_s, r2.rms_error_rad_s,
@@ -160,6 +166,11 @@ static double cmd_noise(double q_tau_s)
   struct tb_ctl_sim_cfg c = tb_ctl_sim_defaults(1000.0, 5);
   c.duration_s = 2.0;
   c.ctl.dob.q_tau_s = q_tau_s;
+  /* The paper's structure (its C, its nominal model) so that only Q changes; the tuned
+   * default loop's numbers are printed by tb-ctlsim. */
+  c.ctl.kp = TB_CTL_PAPER_KP;
+  c.ctl.ki = TB_CTL_PAPER_KI;
+  c.ctl.dob.model = tb_ctl_model_station();
   struct tb_ctl_sim_result r;
   memset(&tr_a, 0, sizeof tr_a);
   memset(&tr_b, 0, sizeof tr_b);
@@ -201,6 +212,8 @@ static void test_paper_ct_reference(void **state)
   struct tb_ctl_sim_result s1, c1, c2;
   c.ctl.dob_enable = 0;
   c.ctl.ff = TB_CTL_FF_NONE;
+  c.ctl.kp = TB_CTL_PAPER_KP;
+  c.ctl.ki = TB_CTL_PAPER_KI;
   run(&c, &s1);
   c.plant.gain = 4798.0;
   char msg[160];

@@ -232,9 +232,15 @@ struct tb_ctl_2dof_cfg {
   double ff_tau_s;           /**< Q_ff time constant for TB_CTL_FF_SHAPED, > 0 */
 };
 
-/** Defaults for the station at dt_s: PI = paper eq. 43 scaled to torque (kp 1919.2,
- * ki 7101.04), DOB on, Q order 4 with tau 5 ms, delay 1, ff SHAPED with tau 5 ms,
- * limits ±20000 N·m, rate 1e6 N·m/s. */
+/** The paper's outer controller C(s) = (0.4 s + 1.48)/s (eq. 43, V per rad/s) times the
+ * eq. 39 gain 4798 N·m/V, for a drive that takes torque: the 1-DOF reference. */
+#define TB_CTL_PAPER_KP (0.4 * 4798.0)
+#define TB_CTL_PAPER_KI (1.48 * 4798.0)
+
+/** Defaults for the station at dt_s: kp 8000 N·m per rad/s, ki 30000 N·m per rad, DOB on
+ * with Q order 4, tau 5 ms, delay 1, nominal model = tb_ctl_model_station() with the
+ * torque-lag damping raised to 0.7 (motor_a1_s = 1.4·sqrt(a2)), ff ACCEL (ff_tau_s 5 ms),
+ * limits ±20000 N·m, rate 1e6 N·m/s. See docs/control.md for the reasons. */
 struct tb_ctl_2dof_cfg tb_ctl_2dof_defaults(double dt_s);
 
 struct tb_ctl_2dof_in {

@@ -63,8 +63,10 @@ struct tb_ctl_sim_result {
   double max_error_rad_s;  /**< max |ω_em − ω| over the same */
   double mean_speed_rad_s; /**< mean ω_em over the same */
   double cmd_rms;          /**< RMS of u − mean(u) */
-  double response_time_s;  /**< §4.4: from resp_t0_s to the last sample with
-                                |α_r − α_t| > 1 % |α_r| (−1 if never settled) */
+  double response_time_s;  /**< §4.4: from resp_t0_s until |α_r − α_t| <= 1 % |α_r|
+                                holds for good (−1 if not settled 0.1 s before the end) */
+  double response_first_s; /**< §4.4: from resp_t0_s until the 1 % band is first entered
+                                (−1 if never) */
   long samples;
   long solver_steps;
 };
