@@ -1,0 +1,26 @@
+# SPDX-License-Identifier: Apache-2.0
+# A load station (one per drive sprocket; the side is given with --side). Every key is
+# optional; these are the defaults. tb-station --help lists the command-line overrides.
+control_rate_hz: 1000        # 100..5000; refused above 60 % CAN bus load (docs/can.md)
+clock: realtime              # realtime | lockstep (tests, with tb-benchsim --clock lockstep)
+can:
+  left: udpbus:tb-left       # socketcan:can0 on a real bench
+  right: udpbus:tb-right
+  bitrate_bps: 1000000
+nodes: {master: 1, drive: 5, sensor: 6}
+heartbeat_ms: {master: 50, drive: 50, sensor: 50, timeout: 200}
+drive:
+  rated_torque_nm: 5000      # 0x6076, motor side: one per mille is 5 N·m
+  gear_ratio: 1.0            # motor : sprocket (the simulated bench has no reducer)
+rated_speed_rad_s: 60        # sprocket side; overspeed warns above, stops at 1.1x, trips at 1.2x
+physical_inertia_kgm2: 0     # vehicle inertia physically on this shaft (its sprocket, ...)
+control:
+  dob_q_tau_s: 0.005         # disturbance-observer filter time constant (docs/control.md)
+limits:
+  command_torque_nm: 20000   # controller output, sprocket side
+  torque_nm: 30000           # measured torque: controlled stop above, e-stop at 1.25x
+  tracking_rad_s: 3.0        # tracking error: warn above half, stop after 0.5 s above
+realtime:
+  lock_memory: true          # mlockall; a warning where not permitted
+  priority: 80               # SCHED_FIFO of the control thread; 0 leaves it time-shared
+  cpu: -1                    # pin the control thread to this CPU; -1 leaves it free

@@ -1,0 +1,370 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* The station's control thread: one fixed-rate cycle of CAN receive, commands, the core
+ * (safety, model, controller), CANopen transmit (RPDO + SYNC) and the sample record.
+ * Nothing here allocates, takes a contended lock, logs or calls DDS. */
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "station.h"
+
+#define FRAMES_MAX 32
+
+/* Calls whose failure the cycle cannot act on at once are counted (call_errors in the
+ * snapshot); the safety monitor acts on their consequences. */
+static _Atomic uint64_t call_errors;
+#define CHECK(expr)                                                                                \
+  do {                                                                                             \
+    if ((expr) < 0)                                                                                \
+      atomic_fetch_add_explicit(&call_errors, 1, memory_order_relaxed);                            \
+  } while (0)
+
+static void snapshot_begin(struct station *st)
+{
+  atomic_fetch_add_explicit(&st->snap_seq, 1, memory_order_acq_rel);
+  atomic_thread_fence(memory_order_release);
+}
+
+static void snapshot_end(struct station *st)
+{
+  atomic_thread_fence(memory_order_release);
+  atomic_fetch_add_explicit(&st->snap_seq, 1, memory_order_acq_rel);
+}
+
+void station_snapshot_read(struct station *st, struct station_snapshot *out)
+{
+  for (;;) {
+    uint32_t a = atomic_load_explicit(&st->snap_seq, memory_order_acquire);
+    if (a & 1u)
+      continue;
+    atomic_thread_fence(memory_order_acquire);
+    memcpy(out, &st->snap, sizeof *out);
+    atomic_thread_fence(memory_order_acquire);
+    if (atomic_load_explicit(&st->snap_seq, memory_order_acquire) == a)
+      return;
+  }
+}
+
+int station_control_setup(struct station *st, char *err, size_t len)
+{
+  const struct station_config *c = &st->cfg;
+  double load = 0.0;
+  if (tb_co_bus_load(c->rate_hz, c->bitrate_bps, c->master_hb_ms * 1e-3, &load) != TB_OK ||
+      load > TB_CO_BUS_LOAD_MAX) {
+    snprintf(err, len,
+             "control_rate_hz: %g Hz needs %.1f %% of the %g bit/s CAN bus (allowed up to %.0f "
+             "%%; see docs/can.md)",
+             c->rate_hz, 100.0 * load, c->bitrate_bps, 100.0 * TB_CO_BUS_LOAD_MAX);
+    return TB_ERANGE;
+  }
+  double dt = 1.0 / c->rate_hz;
+  struct tb_stc_cfg sc;
+  tb_stc_cfg_default(&sc, dt, c->rated_speed_rad_s, c->command_torque_nm);
+  sc.limits.max_torque_nm = c->torque_limit_nm;
+  sc.limits.trip_torque_nm = 1.25 * c->torque_limit_nm;
+  sc.limits.tracking_max_rad_s = c->tracking_limit_rad_s;
+  sc.limits.tracking_warn_rad_s = 0.5 * c->tracking_limit_rad_s;
+  sc.physical_inertia_kgm2 = c->physical_inertia_kgm2;
+  if (c->q_tau_s > 0.0)
+    sc.ctl.dob.q_tau_s = c->q_tau_s;
+  char why[200] = "";
+  int ret = tb_stc_init(&st->core, &sc, why, sizeof why);
+  if (ret != TB_OK) {
+    snprintf(err, len, "station configuration: %s", why);
+    return ret;
+  }
+  struct tb_co_master_cfg mc = {
+      .master_node_id = c->master_node,
+      .drive_node_id = c->drive_node,
+      .sensor_node_id = c->sensor_node,
+      .sync_period_ns = (int64_t)llround(1e9 * dt),
+      .master_hb_ms = c->master_hb_ms,
+      .drive_hb_ms = c->drive_hb_ms,
+      .sensor_hb_ms = c->sensor_hb_ms,
+      .drive_hb_timeout_ms = c->hb_timeout_ms,
+      .sensor_hb_timeout_ms = c->hb_timeout_ms,
+      .drive_master_timeout_ms = c->hb_timeout_ms,
+      .sdo_timeout_ns = 100000000,
+      .sdo_retries = 3,
+      .boot_timeout_ns = 5000000000LL,
+      .rated_torque_nm = c->rated_torque_nm,
+      .gear_ratio = c->gear_ratio,
+      .mode = TB_CO402_MODE_CST,
+      .bitrate_bps = c->bitrate_bps,
+  };
+  ret = tb_co_master_init(&st->co, &mc, why, sizeof why);
+  if (ret != TB_OK) {
+    snprintf(err, len, "CANopen master: %s", why);
+    return ret;
+  }
+  char canerr[200] = "";
+  struct tb_can_opts opts = {.bitrate_bps = (uint32_t)c->bitrate_bps,
+                             .rx_queue_frames = 4096,
+                             .errbuf = canerr,
+                             .errbuf_len = sizeof canerr};
+  ret = tb_can_open(&st->can, c->can_spec[c->side], &opts);
+  if (ret != TB_OK) {
+    snprintf(err, len, "CAN bus '%s': %s", c->can_spec[c->side],
+             canerr[0] ? canerr : tb_strerror(ret));
+    return ret;
+  }
+  /* Two seconds of samples between the control and the writer thread. */
+  size_t cap = 1;
+  while ((double)cap < 2.0 * c->rate_hz)
+    cap <<= 1;
+  st->sample_storage = calloc(cap, sizeof *st->sample_storage);
+  if (!st->sample_storage ||
+      tb_ring_init(&st->sample_ring, st->sample_storage, cap, sizeof(struct station_record)) ||
+      tb_ring_init(&st->cmd_ring, st->cmd_storage, 16, sizeof(struct station_cmd))) {
+    snprintf(err, len, "out of memory for the sample ring");
+    return TB_ENOMEM;
+  }
+  return TB_OK;
+}
+
+static enum tb_co_master_request drive_request(enum tb_stc_drive d)
+{
+  switch (d) {
+  case TB_STC_DRIVE_ENABLE: return TB_CO_REQ_ENABLE;
+  case TB_STC_DRIVE_QUICK_STOP: return TB_CO_REQ_QUICK_STOP;
+  case TB_STC_DRIVE_DISABLE: break;
+  }
+  return TB_CO_REQ_DISABLE;
+}
+
+/* Apply one command from the main thread; the result shows in the snapshot. */
+static void apply_command(struct station *st, const struct station_cmd *cmd,
+                          const struct tb_stc_in *now, double speed_rad_s, uint32_t *taken)
+{
+  struct tb_stc *core = &st->core;
+  int ret = TB_OK;
+  switch (cmd->kind) {
+  case CMD_CONFIGURE: ret = tb_stc_cmd_configure(core, &st->vehicle[cmd->slot]); break;
+  case CMD_REJECT: ret = tb_stc_cmd_reject(core, cmd->text); break;
+  case CMD_START:
+    ret = tb_stc_cmd_start(core, cmd->mode, cmd->torque_nm, cmd->inertia_kgm2, speed_rad_s);
+    if (ret == TB_OK)
+      memcpy(st->run_id, cmd->run_id, sizeof st->run_id);
+    break;
+  case CMD_STOP: ret = tb_stc_cmd_stop(core); break;
+  case CMD_ESTOP: ret = tb_stc_cmd_estop(core); break;
+  case CMD_RESET:
+    ret = tb_stc_cmd_reset(core, now);
+    if (ret == TB_OK)
+      ret = tb_co_master_fault_reset(&st->co);
+    break;
+  }
+  if (ret != TB_OK && cmd->kind != CMD_REJECT)
+    snprintf(core->msg, sizeof core->msg, "command refused in state %s: %s",
+             tb_st_state_name(core->sm.state), tb_strerror(ret));
+  *taken = cmd->command_seq;
+}
+
+/* Lock-step: after a SYNC, wait (in real time) for both TPDOs answering it. */
+static bool await_tpdos(struct station *st, int64_t t_co)
+{
+  struct tb_co_master_status ms;
+  int64_t deadline = tb_mono_ns() + 2000000000LL;
+  for (;;) {
+    tb_co_master_status(&st->co, &ms);
+    if (ms.drive_pdo_t_ns == t_co && ms.sensor_pdo_t_ns == t_co)
+      return true;
+    if (atomic_load(&st->stop))
+      return false;
+    int64_t left = deadline - tb_mono_ns();
+    if (left <= 0)
+      return false;
+    if (tb_can_wait(st->can, left > 100000000 ? 100000000 : left) != TB_OK)
+      continue;
+    struct tb_can_rx rx;
+    while (tb_can_recv(st->can, &rx) == TB_OK)
+      if (!(rx.flags & TB_CAN_RX_ERROR))
+        CHECK(tb_co_master_process_rx(&st->co, &rx.frame, t_co));
+  }
+}
+
+void *station_control_thread(void *arg)
+{
+  struct station *st = arg;
+  const struct station_config *c = &st->cfg;
+  const int64_t period_ns = (int64_t)llround(1e9 / c->rate_hz);
+  const double dt = 1.0 / c->rate_hz;
+  struct tb_periodic per;
+  struct tb_hist lat_hist, cyc_hist;
+  tb_hist_init(&lat_hist);
+  tb_hist_init(&cyc_hist);
+  /* Real-time set-up of this thread; what is not permitted is a warning, not an error.
+   * (Printing here is before the first cycle.) */
+  char warn[512] = "";
+  if (tb_rt_setup(&c->rt, warn, sizeof warn) != TB_OK)
+    fprintf(stderr, "tb-station %s: realtime.cpu %d does not exist; not pinned\n", c->side_name,
+            c->rt.cpu);
+  else if (warn[0] && !c->quiet)
+    fprintf(stderr, "tb-station %s: warning: %s", c->side_name, warn);
+  if (tb_periodic_init(&per, period_ns) != TB_OK)
+    return NULL;
+  const int64_t t0 = tb_mono_ns();
+  int64_t t_co = 0, lat = 0;
+  uint64_t cycles = 0, last_overruns = 0, last_ring_overflows = 0, lockstep_timeouts = 0;
+  uint32_t cmd_taken = 0, cycle_max = 0;
+  uint32_t alarms_mask = 0;
+  int64_t alarm_t[TB_ALARM_COUNT] = {0};
+  bool bus_off = false;
+  struct tb_can_stats can_stats = {0};
+  struct tb_stc_in in = {.dt_s = dt};
+  struct tb_stc_out out;
+  struct can_frame frames[FRAMES_MAX];
+
+  while (!atomic_load_explicit(&st->stop, memory_order_relaxed)) {
+    if (c->clock == CLOCK_REALTIME_MODE) {
+      int err = 0;
+      if (tb_periodic_wait(&per, &lat, &err) != TB_OK)
+        break;
+      t_co = tb_mono_ns() - t0;
+    } else {
+      t_co += period_ns;
+      lat = 0;
+    }
+    const int64_t wake = tb_mono_ns(), wake_real = tb_real_ns();
+
+    /* 1. Everything the bus brought since the last cycle. */
+    struct tb_can_rx rx;
+    while (tb_can_recv(st->can, &rx) == TB_OK)
+      if (!(rx.flags & TB_CAN_RX_ERROR))
+        CHECK(tb_co_master_process_rx(&st->co, &rx.frame, t_co));
+    struct tb_co_master_status ms;
+    tb_co_master_status(&st->co, &ms);
+
+    /* 2. Measurements and health for the core. */
+    in.speed_rad_s = ms.shaft_speed_rad_s;
+    in.torque_nm = ms.shaft_torque_nm;
+    in.drive_enabled = ms.drive_state == TB_CO402_OPERATION_ENABLED;
+    in.drive_fault = (ms.faults & (TB_CO_FAULT_DRIVE_EMCY | TB_CO_FAULT_DRIVE_STATE |
+                                   TB_CO_FAULT_SENSOR_EMCY | TB_CO_FAULT_STARTUP)) != 0;
+    in.heartbeat_lost = (ms.faults & (TB_CO_FAULT_DRIVE_HB | TB_CO_FAULT_SENSOR_HB)) != 0;
+    in.bus_off = bus_off;
+    in.master_alive = atomic_load_explicit(&st->master_alive, memory_order_relaxed);
+    in.new_overruns = (uint32_t)(per.overruns - last_overruns);
+    last_overruns = per.overruns;
+    uint64_t ovf = tb_ring_overflows(&st->sample_ring);
+    in.new_ring_overflows = (uint32_t)(ovf - last_ring_overflows);
+    last_ring_overflows = ovf;
+
+    /* 3. Commands from the main thread, between two cycles of the core. */
+    struct station_cmd cmd;
+    while (tb_ring_pop(&st->cmd_ring, &cmd) == TB_OK)
+      apply_command(st, &cmd, &in, in.speed_rad_s, &cmd_taken);
+
+    /* 4. The core: safety, state machine, model and controller. */
+    if (tb_stc_step(&st->core, &in, &out) != TB_OK)
+      out.drive = TB_STC_DRIVE_QUICK_STOP; /* the core has e-stopped itself */
+    for (int a = 0; a < TB_ALARM_COUNT; a++)
+      if (out.raised_alarms & (1u << a)) {
+        alarms_mask |= 1u << a;
+        alarm_t[a] = wake_real;
+      }
+
+    /* 5. Drive command, then RPDO + SYNC. */
+    CHECK(tb_co_master_request(&st->co, drive_request(out.drive)));
+    CHECK(tb_co_master_set_command(&st->co, out.torque_cmd_nm, 0.0));
+    size_t n = 0;
+    CHECK(tb_co_master_tick(&st->co, t_co, frames, FRAMES_MAX, &n));
+    for (size_t i = 0; i < n; i++)
+      if (tb_can_send(st->can, &frames[i]) == TB_EBUSOFF)
+        bus_off = true;
+
+    /* 6. The sample, for the writer thread. */
+    const uint32_t cycle_ns = (uint32_t)(tb_mono_ns() - wake);
+    if (out.record) {
+      struct station_record r = {.s = out.sample,
+                                 .t_mono_ns = wake,
+                                 .t_real_ns = wake_real,
+                                 .cycle_time_ns = cycle_ns,
+                                 .wakeup_latency_ns = (int32_t)lat};
+      memcpy(r.run_id, st->run_id, sizeof r.run_id);
+      /* Lock-step has no deadline: wait for the writer rather than lose a sample. In real
+       * time a full ring is counted and alarmed (the cycle never waits). */
+      while (c->clock == CLOCK_LOCKSTEP &&
+             tb_ring_count(&st->sample_ring) >= st->sample_ring.capacity &&
+             !atomic_load(&st->stop)) {
+        struct timespec pause = {.tv_sec = 0, .tv_nsec = 100000};
+        nanosleep(&pause, NULL);
+      }
+      CHECK(tb_ring_push(&st->sample_ring, &r));
+    }
+
+    /* 7. Statistics and the snapshot for the status. */
+    cycles++;
+    tb_hist_add(&lat_hist, lat);
+    tb_hist_add(&cyc_hist, cycle_ns);
+    if (cycle_ns > cycle_max)
+      cycle_max = cycle_ns;
+    if (cycles % 100 == 0) {
+      CHECK(tb_can_stats(st->can, &can_stats));
+      bus_off = bus_off || can_stats.bus_off;
+    }
+    snapshot_begin(st);
+    struct station_snapshot *s = &st->snap;
+    s->state = out.state;
+    s->mode = st->core.mode;
+    s->command_seq = cmd_taken;
+    memcpy(s->run_id, st->run_id, sizeof s->run_id);
+    copy_text(s->message, sizeof s->message, st->core.msg);
+    s->alarms_mask = alarms_mask;
+    for (int a = 0; a < TB_ALARM_COUNT; a++) {
+      s->alarm_action[a] = tb_safety_alarm_action(&st->core.safety, (enum tb_safety_alarm)a);
+      s->alarm_t_real_ns[a] = alarm_t[a];
+    }
+    s->cycles = cycles;
+    s->overruns = per.overruns;
+    if (cycles % 100 == 0) {
+      s->latency_p99_ns = tb_hist_quantile(&lat_hist, 0.99);
+      s->latency_max_ns = lat_hist.max_ns;
+      s->can = can_stats;
+    }
+    s->cycle_time_max_ns = cycle_max;
+    s->ring_overflows = ovf;
+    s->lockstep_timeouts = lockstep_timeouts;
+    for (int k = 0; k < 2; k++)
+      s->vehicle_slot_in_use[k] = st->core.veh == &st->vehicle[k];
+    snapshot_end(st);
+
+    /* Lock-step: the bench simulator answers each SYNC with both TPDOs; wait for them. */
+    if (c->clock == CLOCK_LOCKSTEP) {
+      if (ms.phase == TB_CO_MASTER_RUNNING) {
+        if (!await_tpdos(st, t_co))
+          lockstep_timeouts++;
+      } else {
+        if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */
+          atomic_fetch_add_explicit(&call_errors, 1, memory_order_relaxed);
+      }
+    }
+    if (c->duration_s > 0 && (double)t_co * 1e-9 >= c->duration_s)
+      break;
+  }
+
+  /* Leave the drive safe: zero torque and disabled, then stop the bus. */
+  CHECK(tb_co_master_set_command(&st->co, 0.0, 0.0));
+  CHECK(tb_co_master_request(&st->co, TB_CO_REQ_DISABLE));
+  for (int k = 0; k < 3; k++) {
+    size_t n = 0;
+    t_co += period_ns;
+    CHECK(tb_co_master_tick(&st->co, t_co, frames, FRAMES_MAX, &n));
+    for (size_t i = 0; i < n; i++)
+      CHECK(tb_can_send(st->can, &frames[i]));
+  }
+  CHECK(tb_co_master_stop(&st->co));
+  size_t n = 0;
+  CHECK(tb_co_master_tick(&st->co, t_co + period_ns, frames, FRAMES_MAX, &n));
+  for (size_t i = 0; i < n; i++)
+    CHECK(tb_can_send(st->can, &frames[i]));
+  snapshot_begin(st);
+  st->snap.finished = true;
+  snapshot_end(st);
+  atomic_store(&st->stop, true);
+  return NULL;
+}

@@ -1,0 +1,546 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-station: one load station (one drive sprocket): DDS participant, CANopen master of its
+ * own CAN bus, and the fixed-rate control cycle of the paper's speed-tracking method. */
+#include <errno.h>
+#include <getopt.h>
+#include <inttypes.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <systemd/sd-daemon.h>
+
+#include "station.h"
+#include "tb/topics.h"
+#include "tb/wire.h"
+
+static sigset_t stop_signals;
+static dds_entity_t guard;
+static volatile sig_atomic_t stopped_by;
+
+static void usage(FILE *out)
+{
+  fprintf(out,
+          "Usage: tb-station --side left|right [--config FILE] [OPTIONS]\n"
+          "\n"
+          "One load station of the tracked-vehicle bench: takes vehicle parameters, slope\n"
+          "profile and run control from DDS (docs/run-protocol.md), runs its CAN bus as the\n"
+          "CANopen master of one drive and one torque-meter/encoder node (docs/can.md), and\n"
+          "each control period computes the vehicle's target sprocket speed and makes the\n"
+          "load motor follow it (PI + disturbance observer). Every cycle's sample goes to\n"
+          "DDS (tb_station_samples); state, alarms and loop statistics to tb_station_status.\n"
+          "\n"
+          "Options:\n"
+          "  --side left|right   which drive sprocket (required)\n"
+          "  --config FILE       station file (deploy/stations/station.yaml); defaults apply\n"
+          "                      without one\n"
+          "  --can SPEC          this side's CAN bus: socketcan:IFNAME or udpbus:NAME\n"
+          "  --rate-hz HZ        control rate, 100..5000 (refused above 60 %% CAN bus load)\n"
+          "  --clock realtime|lockstep  lockstep: one period per SYNC exchange, no sleeping\n"
+          "                      (tests, with tb-benchsim --clock lockstep)\n"
+          "  --domain N          DDS domain (default 0)\n"
+          "  --partition NAME    DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --duration-s S      stop after S seconds of station time\n"
+          "  --no-rt             do not lock memory or ask for SCHED_FIFO\n"
+          "  --quiet             no progress lines\n"
+          "  --help              this text\n"
+          "\n"
+          "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
+          "Under systemd (Type=notify) it reports READY and feeds the watchdog.\n"
+          "Exit status: 0 after --duration-s, 1 on errors, 2 on bad input, 128+signal.\n");
+}
+
+static void config_defaults(struct station_config *c)
+{
+  memset(c, 0, sizeof *c);
+  c->side = tb_SIDE_LEFT;
+  c->rate_hz = 1000.0;
+  c->clock = CLOCK_REALTIME_MODE;
+  snprintf(c->can_spec[0], sizeof c->can_spec[0], "udpbus:tb-left");
+  snprintf(c->can_spec[1], sizeof c->can_spec[1], "udpbus:tb-right");
+  c->bitrate_bps = 1e6;
+  c->master_node = 1;
+  c->drive_node = 5;
+  c->sensor_node = 6;
+  c->master_hb_ms = 50;
+  c->drive_hb_ms = 50;
+  c->sensor_hb_ms = 50;
+  c->hb_timeout_ms = 200;
+  c->rated_torque_nm = 5000.0;
+  c->gear_ratio = 1.0;
+  c->rated_speed_rad_s = 60.0;
+  c->command_torque_nm = 20000.0;
+  c->torque_limit_nm = 30000.0;
+  c->tracking_limit_rad_s = 3.0;
+  c->rt = (struct tb_rt_cfg){.lock_memory = true, .priority = 80, .cpu = -1};
+  c->partition = TB_DEFAULT_PARTITION;
+}
+
+/* ---- signals --------------------------------------------------------------------------- */
+
+static void *signal_thread(void *arg)
+{
+  (void)arg;
+  int signo = 0;
+  if (sigwait(&stop_signals, &signo) == 0 && signo != SIGUSR1) {
+    stopped_by = signo;
+    dds_set_guardcondition(guard, true);
+  }
+  return NULL;
+}
+
+/* ---- DDS: run control and parameters ---------------------------------------------------- */
+
+struct dds_side {
+  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, wr_status, wr_samples, waitset;
+  uint32_t last_cmd_seq;
+  bool have_cmd;
+  tb_RunControl pending; /* a configure waiting for its parameters */
+  bool pending_configure;
+  int64_t pending_since_ns;
+  int next_slot;
+  int configure_slot_posted; /* slot of the last CMD_CONFIGURE, -1 none */
+  int64_t reject_t_ns;
+};
+
+static int post(struct station *st, const struct station_cmd *cmd)
+{
+  for (int i = 0; i < 100; i++) {
+    if (tb_ring_push(&st->cmd_ring, cmd) == TB_OK)
+      return 0;
+    struct timespec ts = {.tv_sec = 0, .tv_nsec = 1000000};
+    nanosleep(&ts, NULL);
+  }
+  fprintf(stderr, "tb-station: command queue full\n");
+  return -1;
+}
+
+/* The latest sample of the instance with this key, or false. */
+static bool read_by_key(dds_entity_t rd, void *key_sample, void *out)
+{
+  dds_instance_handle_t ih = dds_lookup_instance(rd, key_sample);
+  if (ih == DDS_HANDLE_NIL)
+    return false;
+  void *samples[1] = {out};
+  dds_sample_info_t info;
+  int n = dds_read_instance(rd, samples, &info, 1, 1, ih);
+  return n == 1 && info.valid_data;
+}
+
+static void reject(struct station *st, struct dds_side *d, uint32_t seq, const char *why)
+{
+  struct station_cmd cmd = {.kind = CMD_REJECT, .command_seq = seq};
+  snprintf(cmd.text, sizeof cmd.text, "%s", why);
+  (void)post(st, &cmd);
+  d->reject_t_ns = tb_real_ns();
+  fprintf(stderr, "tb-station %s: parameters rejected: %s\n", st->cfg.side_name, why);
+}
+
+/* Try to configure from the parameters named by rc; false while they have not arrived. */
+static bool try_configure(struct station *st, struct dds_side *d, const tb_RunControl *rc)
+{
+  static tb_VehicleParams vkey, vp;
+  static tb_SlopeProfile pkey, pp;
+  memset(&vkey, 0, sizeof vkey);
+  memset(&pkey, 0, sizeof pkey);
+  memcpy(vkey.vehicle_id, rc->vehicle_id, sizeof vkey.vehicle_id);
+  memcpy(pkey.profile_id, rc->profile_id, sizeof pkey.profile_id);
+  memset(&vp, 0, sizeof vp);
+  memset(&pp, 0, sizeof pp);
+  bool have_v = read_by_key(d->rd_vehicle, &vkey, &vp);
+  bool have_p = read_by_key(d->rd_profile, &pkey, &pp);
+  if (!have_v || !have_p) {
+    if (have_p)
+      tb_SlopeProfile_free(&pp, DDS_FREE_CONTENTS);
+    return false;
+  }
+  char why[200] = "";
+  struct tb_veh_params params;
+  double left_share = 0.5;
+  static struct tb_veh_profile profile;
+  int ret = tb_wire_vehicle_from_dds(&vp, &params, &left_share, why, sizeof why);
+  if (ret == TB_OK)
+    ret = tb_wire_profile_from_dds(&pp, params.contact_length_m, &profile, why, sizeof why);
+  tb_SlopeProfile_free(&pp, DDS_FREE_CONTENTS);
+  if (ret != TB_OK) {
+    reject(st, d, rc->command_seq, why);
+    return true;
+  }
+  /* Prepare the vehicle in a slot the control thread does not use. */
+  struct station_snapshot snap;
+  station_snapshot_read(st, &snap);
+  int slot = snap.vehicle_slot_in_use[0] ? 1 : 0;
+  double share = st->cfg.side == tb_SIDE_LEFT ? left_share : 1.0 - left_share;
+  tb_stc_vehicle_release(&st->vehicle[slot]);
+  ret = tb_stc_vehicle_prepare(&st->vehicle[slot], &st->core.cfg, &params, &profile, share, why,
+                               sizeof why);
+  if (ret != TB_OK) {
+    reject(st, d, rc->command_seq, why);
+    return true;
+  }
+  struct station_cmd cmd = {.kind = CMD_CONFIGURE, .command_seq = rc->command_seq, .slot = slot};
+  (void)post(st, &cmd);
+  d->configure_slot_posted = slot;
+  if (!st->cfg.quiet)
+    fprintf(stderr, "tb-station %s: configured vehicle %s (J_e share %.1f kg·m²), profile %s\n",
+            st->cfg.side_name, rc->vehicle_id, share * params.equivalent_inertia_kgm2,
+            rc->profile_id);
+  return true;
+}
+
+static void handle_run_control(struct station *st, struct dds_side *d)
+{
+  tb_RunControl rc;
+  void *samples[1] = {&rc};
+  dds_sample_info_t info;
+  while (dds_take(d->rd_control, samples, &info, 1, 1) == 1) {
+    if (!info.valid_data || (d->have_cmd && rc.command_seq == d->last_cmd_seq))
+      continue;
+    d->have_cmd = true;
+    d->last_cmd_seq = rc.command_seq;
+    const tb_SideCommand *sc = &rc.side[st->cfg.side];
+    struct station_cmd cmd = {.command_seq = rc.command_seq};
+    switch (rc.command) {
+    case tb_CMD_IDLE: continue;
+    case tb_CMD_CONFIGURE:
+      d->pending = rc;
+      d->pending_configure = !try_configure(st, d, &rc);
+      d->pending_since_ns = tb_mono_ns();
+      continue;
+    case tb_CMD_START:
+      if ((unsigned)sc->mode > tb_MODE_INERTIA) {
+        reject(st, d, rc.command_seq, "run_control.side.mode: not a known mode");
+        continue;
+      }
+      cmd.kind = CMD_START;
+      cmd.mode = (enum tb_stc_mode)sc->mode;
+      cmd.torque_nm = sc->torque_setpoint_nm;
+      cmd.inertia_kgm2 = sc->inertia_setpoint_kgm2;
+      memcpy(cmd.run_id, rc.run_id, sizeof cmd.run_id);
+      break;
+    case tb_CMD_STOP: cmd.kind = CMD_STOP; break;
+    case tb_CMD_ESTOP: cmd.kind = CMD_ESTOP; break;
+    case tb_CMD_RESET: cmd.kind = CMD_RESET; break;
+    }
+    d->pending_configure = false;
+    if (!st->cfg.quiet)
+      fprintf(stderr, "tb-station %s: command %u (%d) run %s\n", st->cfg.side_name, rc.command_seq,
+              (int)rc.command, rc.run_id);
+    (void)post(st, &cmd);
+  }
+  /* Parameters may arrive after the command that names them (different topics). */
+  if (d->pending_configure) {
+    if (try_configure(st, d, &d->pending))
+      d->pending_configure = false;
+    else if (tb_mono_ns() - d->pending_since_ns > 3000000000LL) {
+      char why[160];
+      snprintf(why, sizeof why, "vehicle '%s' or profile '%s' not received within 3 s",
+               d->pending.vehicle_id, d->pending.profile_id);
+      reject(st, d, d->pending.command_seq, why);
+      d->pending_configure = false;
+    }
+  }
+  dds_liveliness_changed_status_t live;
+  if (dds_get_liveliness_changed_status(d->rd_control, &live) == DDS_RETCODE_OK)
+    atomic_store(&st->master_alive, live.alive_count > 0);
+}
+
+static void publish_status(struct station *st, struct dds_side *d)
+{
+  struct station_snapshot s;
+  station_snapshot_read(st, &s);
+  static tb_Alarm alarms[16];
+  tb_StationStatus out = {.side = st->cfg.side,
+                          .state = (tb_StationState)s.state,
+                          .mode = (tb_StationMode)s.mode,
+                          .command_seq = s.command_seq,
+                          .control_rate_hz = st->cfg.rate_hz,
+                          .cycles = s.cycles,
+                          .overruns = s.overruns,
+                          .wakeup_latency_p99_ns = (int32_t)s.latency_p99_ns,
+                          .wakeup_latency_max_ns = (int32_t)s.latency_max_ns,
+                          .cycle_time_max_ns = s.cycle_time_max_ns,
+                          .samples_published = atomic_load(&st->samples_published),
+                          .ring_overflows = s.ring_overflows,
+                          .can_rx_frames = s.can.rx_frames,
+                          .can_tx_frames = s.can.tx_frames,
+                          .can_errors = s.can.error_frames,
+                          .can_drops = s.can.tx_dropped + s.can.rx_overflow_drops + s.can.rx_lost,
+                          .can_bus_load = s.can.bus_load,
+                          .can_bus_off = s.can.bus_off};
+  memcpy(out.run_id, s.run_id, sizeof out.run_id);
+  snprintf(out.message, sizeof out.message, "%s", s.message);
+  uint32_t n = 0;
+  if (d->reject_t_ns && s.state == TB_ST_IDLE && s.message[0])
+    alarms[n++] = (tb_Alarm){
+        .code = tb_ALARM_PARAM_REJECTED, .severity = tb_SEV_WARN, .t_real_ns = d->reject_t_ns};
+  for (int a = 1; a < TB_ALARM_COUNT && n < 16; a++)
+    if (s.alarm_action[a] > TB_SAFETY_NONE) {
+      alarms[n] = (tb_Alarm){.code = (tb_AlarmCode)a,
+                             .severity = (tb_Severity)s.alarm_action[a],
+                             .t_real_ns = s.alarm_t_real_ns[a]};
+      snprintf(alarms[n].text, sizeof alarms[n].text, "%s",
+               tb_safety_alarm_name((enum tb_safety_alarm)a));
+      n++;
+    }
+  if (n > 0 && alarms[0].code == tb_ALARM_PARAM_REJECTED)
+    copy_text(alarms[0].text, sizeof alarms[0].text, s.message);
+  out.alarms._buffer = alarms;
+  out.alarms._length = out.alarms._maximum = n;
+  out.alarms._release = false;
+  dds_return_t rc = dds_write(d->wr_status, &out);
+  if (rc != DDS_RETCODE_OK)
+    fprintf(stderr, "tb-station: status: %s\n", dds_strretcode(rc));
+}
+
+static int dds_setup(struct station *st, struct dds_side *d)
+{
+  d->pp = dds_create_participant(st->cfg.domain, NULL, NULL);
+  if (d->pp < 0)
+    return -1;
+  guard = dds_create_guardcondition(d->pp);
+  d->waitset = dds_create_waitset(d->pp);
+  dds_entity_t sub = tb_topic_subscriber(d->pp, st->cfg.partition);
+  dds_entity_t pub = tb_topic_publisher(d->pp, st->cfg.partition);
+  if (guard < 0 || d->waitset < 0 || sub < 0 || pub < 0)
+    return -1;
+  const enum tb_topic in_topics[] = {TB_TOPIC_VEHICLE_PARAMS, TB_TOPIC_SLOPE_PROFILE,
+                                     TB_TOPIC_RUN_CONTROL};
+  dds_entity_t *in_readers[] = {&d->rd_vehicle, &d->rd_profile, &d->rd_control};
+  for (int i = 0; i < 3; i++) {
+    dds_qos_t *qos = tb_topic_qos(in_topics[i]);
+    dds_entity_t t = tb_topic_create(d->pp, in_topics[i]);
+    *in_readers[i] = dds_create_reader(sub, t, qos, NULL);
+    dds_delete_qos(qos);
+    if (*in_readers[i] < 0)
+      return -1;
+    dds_entity_t cond = dds_create_readcondition(*in_readers[i], DDS_ANY_STATE);
+    if (cond < 0 || dds_waitset_attach(d->waitset, cond, i) < 0)
+      return -1;
+  }
+  const enum tb_topic out_topics[] = {TB_TOPIC_STATION_STATUS, TB_TOPIC_STATION_SAMPLES};
+  dds_entity_t *writers[] = {&d->wr_status, &d->wr_samples};
+  for (int i = 0; i < 2; i++) {
+    dds_qos_t *qos = tb_topic_qos(out_topics[i]);
+    dds_entity_t t = tb_topic_create(d->pp, out_topics[i]);
+    *writers[i] = dds_create_writer(pub, t, qos, NULL);
+    dds_delete_qos(qos);
+    if (*writers[i] < 0)
+      return -1;
+  }
+  return dds_waitset_attach(d->waitset, guard, -1) < 0 ? -1 : 0;
+}
+
+static int parse_options(int argc, char **argv, struct station_config *c, const char **config,
+                         const char **can, bool *no_rt, double *rate, int *clock)
+{
+  static const struct option longopts[] = {{"side", required_argument, NULL, 's'},
+                                           {"config", required_argument, NULL, 'c'},
+                                           {"can", required_argument, NULL, 'b'},
+                                           {"rate-hz", required_argument, NULL, 'r'},
+                                           {"clock", required_argument, NULL, 'k'},
+                                           {"domain", required_argument, NULL, 'D'},
+                                           {"partition", required_argument, NULL, 'p'},
+                                           {"duration-s", required_argument, NULL, 't'},
+                                           {"no-rt", no_argument, NULL, 'n'},
+                                           {"quiet", no_argument, NULL, 'q'},
+                                           {"help", no_argument, NULL, 'h'},
+                                           {NULL, 0, NULL, 0}};
+  int opt;
+  bool side_given = false;
+  char *end;
+  while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+    switch (opt) {
+    case 's':
+      if (strcmp(optarg, "left") == 0)
+        c->side = tb_SIDE_LEFT;
+      else if (strcmp(optarg, "right") == 0)
+        c->side = tb_SIDE_RIGHT;
+      else {
+        fprintf(stderr, "tb-station: --side: '%s' is not left or right\n", optarg);
+        return 2;
+      }
+      side_given = true;
+      break;
+    case 'c': *config = optarg; break;
+    case 'b': *can = optarg; break;
+    case 'r':
+      *rate = strtod(optarg, &end);
+      if (*end || !(*rate >= 100 && *rate <= 5000)) {
+        fprintf(stderr, "tb-station: --rate-hz: '%s' is not in 100..5000\n", optarg);
+        return 2;
+      }
+      break;
+    case 'k':
+      if (strcmp(optarg, "realtime") == 0)
+        *clock = CLOCK_REALTIME_MODE;
+      else if (strcmp(optarg, "lockstep") == 0)
+        *clock = CLOCK_LOCKSTEP;
+      else {
+        fprintf(stderr, "tb-station: --clock: '%s' is not realtime or lockstep\n", optarg);
+        return 2;
+      }
+      break;
+    case 'D': {
+      long v = strtol(optarg, &end, 10);
+      if (*end || v < 0 || v > 230) {
+        fprintf(stderr, "tb-station: --domain: '%s' is not in 0..230\n", optarg);
+        return 2;
+      }
+      c->domain = (dds_domainid_t)v;
+      break;
+    }
+    case 'p': c->partition = optarg; break;
+    case 't':
+      c->duration_s = strtod(optarg, &end);
+      if (*end || !(c->duration_s > 0)) {
+        fprintf(stderr, "tb-station: --duration-s: '%s' is not a positive number\n", optarg);
+        return 2;
+      }
+      break;
+    case 'n': *no_rt = true; break;
+    case 'q': c->quiet = true; break;
+    case 'h': usage(stdout); return 1;
+    default: usage(stderr); return 2;
+    }
+  }
+  if (!side_given) {
+    fprintf(stderr, "tb-station: --side left|right is required (see --help)\n");
+    return 2;
+  }
+  if (optind < argc) {
+    fprintf(stderr, "tb-station: unexpected argument '%s'\n", argv[optind]);
+    return 2;
+  }
+  return 0;
+}
+
+int main(int argc, char **argv)
+{
+  static struct station st;
+  config_defaults(&st.cfg);
+  const char *config = NULL, *can = NULL;
+  bool no_rt = false;
+  double rate = 0;
+  int clock = -1;
+  int rc = parse_options(argc, argv, &st.cfg, &config, &can, &no_rt, &rate, &clock);
+  if (rc != 0)
+    return rc == 1 ? 0 : rc;
+  tb_Side side = st.cfg.side;
+  double duration = st.cfg.duration_s;
+  bool quiet = st.cfg.quiet;
+  const char *partition = st.cfg.partition;
+  dds_domainid_t domain = st.cfg.domain;
+  char err[512] = "";
+  if (config && station_config_load(&st.cfg, config, err, sizeof err) != TB_OK) {
+    fprintf(stderr, "tb-station: %s\n", err);
+    return 2;
+  }
+  /* The command line wins over the file. */
+  st.cfg.side = side;
+  st.cfg.side_name = side == tb_SIDE_LEFT ? "left" : "right";
+  st.cfg.duration_s = duration;
+  st.cfg.quiet = quiet;
+  st.cfg.partition = partition;
+  st.cfg.domain = domain;
+  if (can)
+    snprintf(st.cfg.can_spec[side], sizeof st.cfg.can_spec[side], "%s", can);
+  if (rate > 0)
+    st.cfg.rate_hz = rate;
+  if (clock >= 0)
+    st.cfg.clock = (enum station_clock)clock;
+  if (no_rt)
+    st.cfg.rt = (struct tb_rt_cfg){.lock_memory = false, .priority = 0, .cpu = -1};
+
+  /* Set up in dependency order: control (CAN, CANopen, core), DDS, threads. */
+  int ret = station_control_setup(&st, err, sizeof err);
+  if (ret != TB_OK) {
+    fprintf(stderr, "tb-station %s: %s\n", st.cfg.side_name, err);
+    return ret == TB_ERANGE || ret == TB_EINVAL ? 2 : 1;
+  }
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGUSR1);
+  pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
+
+  struct dds_side d = {.configure_slot_posted = -1};
+  int exit_code = 1;
+  if (dds_setup(&st, &d) != 0) {
+    fprintf(stderr, "tb-station %s: DDS set-up failed on domain %d\n", st.cfg.side_name,
+            (int)st.cfg.domain);
+    goto out_can;
+  }
+  pthread_t t_sig, t_ctl, t_wr;
+  struct station_writer_args wa = {.st = &st, .writer = d.wr_samples};
+  int perr = pthread_create(&t_sig, NULL, signal_thread, NULL);
+  if (perr != 0) {
+    fprintf(stderr, "tb-station: pthread_create: %s\n", strerror(perr));
+    goto out_dds;
+  }
+  if ((perr = pthread_create(&t_wr, NULL, station_writer_thread, &wa)) != 0) {
+    fprintf(stderr, "tb-station: pthread_create: %s\n", strerror(perr));
+    goto out_sig;
+  }
+  /* The control thread asks for its real-time settings itself when it starts. */
+  if ((perr = pthread_create(&t_ctl, NULL, station_control_thread, &st)) != 0) {
+    fprintf(stderr, "tb-station: pthread_create: %s\n", strerror(perr));
+    atomic_store(&st.stop, true);
+    goto out_writer;
+  }
+  if (!st.cfg.quiet)
+    fprintf(stderr, "tb-station %s: running at %g Hz (%s clock) on %s, domain %d partition %s\n",
+            st.cfg.side_name, st.cfg.rate_hz,
+            st.cfg.clock == CLOCK_LOCKSTEP ? "lock-step" : "real-time",
+            st.cfg.can_spec[st.cfg.side], (int)st.cfg.domain, st.cfg.partition);
+  sd_notify(0, "READY=1");
+  uint64_t watchdog_us = 0;
+  bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
+  int64_t last_status = 0, last_progress = tb_mono_ns();
+  exit_code = 0;
+  while (!atomic_load(&st.stop) && stopped_by == 0) {
+    dds_attach_t trig[4];
+    (void)dds_waitset_wait(d.waitset, trig, 4, DDS_MSECS(20));
+    handle_run_control(&st, &d);
+    int64_t now = tb_mono_ns();
+    if (now - last_status >= TB_STATUS_PERIOD_NS) {
+      publish_status(&st, &d);
+      last_status = now;
+      if (watchdog)
+        sd_notify(0, "WATCHDOG=1");
+    }
+    if (!st.cfg.quiet && now - last_progress >= 2000000000LL) {
+      struct station_snapshot s;
+      station_snapshot_read(&st, &s);
+      fprintf(stderr,
+              "tb-station %s: %s, %" PRIu64 " cycles, %" PRIu64 " overruns, latency p99 %" PRId64
+              " us, %" PRIu64 " samples published\n",
+              st.cfg.side_name, tb_st_state_name(s.state), s.cycles, s.overruns,
+              s.latency_p99_ns / 1000, (uint64_t)atomic_load(&st.samples_published));
+      last_progress = now;
+    }
+  }
+  sd_notify(0, "STOPPING=1");
+  atomic_store(&st.stop, true);
+  pthread_join(t_ctl, NULL);
+out_writer:
+  pthread_join(t_wr, NULL);
+  /* Everything written is acknowledged by the readers before the participant goes. */
+  (void)dds_wait_for_acks(d.wr_samples, DDS_SECS(5));
+  publish_status(&st, &d);
+out_sig:
+  if (stopped_by == 0)
+    pthread_kill(t_sig, SIGUSR1);
+  pthread_join(t_sig, NULL);
+out_dds:
+  dds_delete(d.pp);
+out_can:
+  for (int k = 0; k < 2; k++)
+    tb_stc_vehicle_release(&st.vehicle[k]);
+  tb_can_close(&st.can);
+  free(st.sample_storage);
+  if (stopped_by != 0 && exit_code == 0)
+    exit_code = 128 + stopped_by;
+  return exit_code;
+}

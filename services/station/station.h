@@ -1,0 +1,135 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-station internals: the configuration, and what the main, control and sample-writer
+ * threads share (a command ring, a status snapshot, the sample ring). */
+#ifndef TB_STATION_SERVICE_H
+#define TB_STATION_SERVICE_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <dds/dds.h>
+
+#include "tb.h"
+#include "tb/can.h"
+#include "tb/canopen.h"
+#include "tb/ring.h"
+#include "tb/rt.h"
+#include "tb/station_core.h"
+
+/** Copy text, truncated to cap - 1 bytes and always terminated. */
+static inline void copy_text(char *dst, size_t cap, const char *src)
+{
+  size_t n = strnlen(src, cap - 1);
+  memcpy(dst, src, n);
+  dst[n] = '\0';
+}
+
+enum station_clock { CLOCK_REALTIME_MODE, CLOCK_LOCKSTEP };
+
+/** Everything from the station file and the command line. */
+struct station_config {
+  tb_Side side;
+  const char *side_name;
+  double rate_hz;
+  enum station_clock clock;
+  char can_spec[2][128]; /* per side */
+  double bitrate_bps;
+  uint8_t master_node, drive_node, sensor_node;
+  uint16_t master_hb_ms, drive_hb_ms, sensor_hb_ms, hb_timeout_ms;
+  double rated_torque_nm;   /* motor side */
+  double gear_ratio;        /* motor : sprocket */
+  double rated_speed_rad_s; /* sprocket side */
+  double physical_inertia_kgm2;
+  double q_tau_s;              /* DOB filter time constant; 0 keeps the default */
+  double command_torque_nm;    /* controller output limit, sprocket side */
+  double torque_limit_nm;      /* measured torque: controlled stop above, e-stop 1.25x */
+  double tracking_limit_rad_s; /* tracking error: controlled stop after 0.5 s above */
+  struct tb_rt_cfg rt;
+  dds_domainid_t domain;
+  const char *partition;
+  double duration_s; /* 0: until a signal */
+  bool quiet;
+};
+
+/** Commands from the main thread to the control thread. */
+enum station_cmd_kind { CMD_CONFIGURE, CMD_REJECT, CMD_START, CMD_STOP, CMD_ESTOP, CMD_RESET };
+
+struct station_cmd {
+  enum station_cmd_kind kind;
+  uint32_t command_seq;
+  int slot; /* CMD_CONFIGURE: the prepared vehicle */
+  enum tb_stc_mode mode;
+  double torque_nm, inertia_kgm2;
+  char run_id[33];
+  char text[160]; /* CMD_REJECT: why */
+};
+
+/** Control-thread record handed to the writer thread. */
+struct station_record {
+  struct tb_stc_sample s;
+  char run_id[33];
+  int64_t t_mono_ns, t_real_ns;
+  uint32_t cycle_time_ns;
+  int32_t wakeup_latency_ns;
+};
+
+/** Snapshot of the control thread for status publishing (seqlock). */
+struct station_snapshot {
+  enum tb_st_state state;
+  enum tb_stc_mode mode;
+  uint32_t command_seq;
+  char run_id[33];
+  char message[128];
+  uint32_t alarms_mask; /* latched alarms */
+  enum tb_safety_action alarm_action[TB_ALARM_COUNT];
+  int64_t alarm_t_real_ns[TB_ALARM_COUNT];
+  uint64_t cycles, overruns;
+  int64_t latency_p99_ns, latency_max_ns;
+  uint32_t cycle_time_max_ns;
+  uint64_t ring_overflows;
+  struct tb_can_stats can;
+  bool vehicle_slot_in_use[2];
+  uint64_t lockstep_timeouts;
+  bool finished; /* the control thread has ended */
+};
+
+struct station {
+  struct station_config cfg;
+  struct tb_stc core;
+  struct tb_stc_vehicle vehicle[2];
+  struct tb_co_master co;
+  tb_can *can;
+
+  tb_ring cmd_ring; /* main → control */
+  struct station_cmd cmd_storage[16];
+  tb_ring sample_ring; /* control → writer */
+  struct station_record *sample_storage;
+
+  _Atomic uint32_t snap_seq; /* odd while being written */
+  struct station_snapshot snap;
+
+  _Atomic bool stop;         /* every thread ends */
+  _Atomic bool master_alive; /* the master's liveliness, from the main thread */
+  _Atomic uint64_t samples_published;
+  char run_id[33]; /* the run in progress (control thread) */
+};
+
+/* station_config.c */
+int station_config_load(struct station_config *cfg, const char *path, char *err, size_t len);
+
+/* control.c */
+int station_control_setup(struct station *st, char *err, size_t len);
+void *station_control_thread(void *arg);
+void station_snapshot_read(struct station *st, struct station_snapshot *out);
+
+/* writer.c */
+void *station_writer_thread(void *arg);
+struct station_writer_args {
+  struct station *st;
+  dds_entity_t writer;
+};
+
+#endif

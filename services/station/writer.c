@@ -1,0 +1,92 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* The sample writer thread: drains the control thread's ring into StationSampleBatch
+ * samples (rate/100 per batch, 100 batches/s) and writes every one of them to DDS. */
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "station.h"
+#include "tb/topics.h"
+
+static void fill(tb_StationSample *d, const struct station_record *r)
+{
+  *d = (tb_StationSample){.seq = r->s.seq,
+                          .t_mono_ns = r->t_mono_ns,
+                          .t_real_ns = r->t_real_ns,
+                          .torque_meas_nm = r->s.torque_meas_nm,
+                          .speed_meas_rad_s = r->s.speed_meas_rad_s,
+                          .target_speed_rad_s = r->s.target_speed_rad_s,
+                          .target_accel_rad_s2 = r->s.target_accel_rad_s2,
+                          .torque_cmd_nm = r->s.torque_cmd_nm,
+                          .dob_estimate_nm = r->s.dob_estimate_nm,
+                          .distance_m = r->s.distance_m,
+                          .grade_rad = r->s.grade_rad,
+                          .inclination_rad = r->s.inclination_rad,
+                          .road_torque_nm = r->s.road_torque_nm,
+                          .cycle_time_ns = r->cycle_time_ns,
+                          .wakeup_latency_ns = r->wakeup_latency_ns};
+}
+
+static int flush(struct station_writer_args *w, tb_StationSampleBatch *b)
+{
+  if (b->samples._length == 0)
+    return 0;
+  /* Reliable with a deep history: dds_write blocks (up to the reliability
+   * max_blocking_time) rather than drop when a reader lags. */
+  dds_return_t rc;
+  while ((rc = dds_write(w->writer, b)) == DDS_RETCODE_TIMEOUT)
+    ;
+  if (rc != DDS_RETCODE_OK) {
+    fprintf(stderr, "tb-station: writing samples: %s\n", dds_strretcode(rc));
+    return -1;
+  }
+  atomic_fetch_add(&w->st->samples_published, b->samples._length);
+  b->samples._length = 0;
+  return 0;
+}
+
+void *station_writer_thread(void *arg)
+{
+  struct station_writer_args *w = arg;
+  struct station *st = w->st;
+  uint32_t per_batch = (uint32_t)(st->cfg.rate_hz / TB_SAMPLE_BATCHES_PER_S);
+  if (per_batch < 1)
+    per_batch = 1;
+  if (per_batch > 128)
+    per_batch = 128;
+  static tb_StationSample buf[128];
+  tb_StationSampleBatch b = {.side = st->cfg.side};
+  b.samples._buffer = buf;
+  b.samples._maximum = per_batch;
+  b.samples._release = false;
+  struct station_record r;
+  int idle_ms = 0;
+  for (;;) {
+    bool stopping = atomic_load(&st->stop);
+    bool got = false;
+    while (tb_ring_pop(&st->sample_ring, &r) == TB_OK) {
+      got = true;
+      /* A new run (seq 0 or another run id) starts a new batch. */
+      if (b.samples._length > 0 && (strcmp(b.run_id, r.run_id) != 0 || r.s.seq == 0))
+        if (flush(w, &b) != 0)
+          return NULL;
+      memcpy(b.run_id, r.run_id, sizeof b.run_id);
+      fill(&buf[b.samples._length++], &r);
+      if (b.samples._length == per_batch && flush(w, &b) != 0)
+        return NULL;
+    }
+    if (got) {
+      idle_ms = 0;
+    } else if (b.samples._length > 0 && ++idle_ms >= 20) {
+      /* The run has paused or ended: send what is there. */
+      if (flush(w, &b) != 0)
+        return NULL;
+    }
+    if (stopping && !got) {
+      (void)flush(w, &b);
+      return NULL;
+    }
+    struct timespec ts = {.tv_sec = 0, .tv_nsec = 1000000};
+    nanosleep(&ts, NULL);
+  }
+}
