@@ -103,6 +103,27 @@ int tb_an_window_by_distance(const double *t_s, const double *distance_m, size_t
   return TB_OK;
 }
 
+int tb_an_window_by_rise(const double *t_s, const double *y, size_t n, double t_from_s, double y_lo,
+                         double y_hi, struct tb_an_window *out)
+{
+  if (!t_s || !y || !out || !(y_hi > y_lo))
+    return TB_EINVAL;
+  size_t i = lower_bound(t_s, n, t_from_s), hi = SIZE_MAX, lo = SIZE_MAX;
+  for (; i < n; i++) {
+    if (y[i] <= y_lo)
+      lo = i;
+    else if (y[i] >= y_hi && lo != SIZE_MAX) {
+      hi = i;
+      break;
+    }
+  }
+  if (hi == SIZE_MAX)
+    return TB_ENOENT;
+  out->t0_s = t_s[lo];
+  out->t1_s = t_s[hi];
+  return TB_OK;
+}
+
 /* Running sums for the sliding least-squares slope, about a base point (tb, yb) that is
  * moved every few windows so that the sums stay small and lose no digits. */
 struct sums {

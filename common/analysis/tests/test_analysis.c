@@ -68,6 +68,12 @@ static void test_windows(void **state)
   assert_true(fabs(w.t0_s - 5.0) <= 1e-3 + 1e-12 && fabs(w.t1_s - 6.0) <= 1e-3 + 1e-12);
   assert_int_equal(tb_an_window_by_distance(T, V, n, 100.0, 120.0, &w), TB_ENOENT);
   assert_int_equal(tb_an_window_by_distance(T, V, n, 12.0, 10.0, &w), TB_EINVAL);
+  /* a rise from 3 to 7 of y = 2 t after 1 s, and again from 10 s: 1.5 .. 3.5 s, 10 .. 10 s
+   * does not exist (y only rises), so the second search finds nothing */
+  assert_int_equal(tb_an_window_by_rise(T, V, n, 0.0, 3.0, 7.0, &w), TB_OK);
+  assert_true(fabs(w.t0_s - 1.5) <= 1e-3 + 1e-12 && fabs(w.t1_s - 3.5) <= 1e-3 + 1e-12);
+  assert_int_equal(tb_an_window_by_rise(T, V, n, 5.0, 3.0, 7.0, &w), TB_ENOENT);
+  assert_int_equal(tb_an_window_by_rise(T, V, n, 0.0, 7.0, 3.0, &w), TB_EINVAL);
 }
 
 static void test_derivative(void **state)

@@ -91,6 +91,16 @@ TB_MUST_CHECK int tb_an_window_by_distance(const double *t_s, const double *dist
                                            double d0_m, double d1_m, struct tb_an_window *out);
 
 /**
+ * The window in which y rises from y_lo to y_hi (an acceleration band given by speeds, as
+ * Table 2's "minimum" and "maximum speed"): t1 is the first sample with y >= y_hi, t0 the
+ * last sample before it with y <= y_lo. Search starts at t_from_s (to find later bands).
+ * @return TB_OK, TB_EINVAL (NULL, y_hi <= y_lo), TB_ENOENT (never reached).
+ */
+TB_MUST_CHECK int tb_an_window_by_rise(const double *t_s, const double *y, size_t n,
+                                       double t_from_s, double y_lo, double y_hi,
+                                       struct tb_an_window *out);
+
+/**
  * Local derivative dy/dt at every sample: the least-squares slope over the samples with
  * |t[j] − t[i]| <= window_s / 2 (centred; a first-order Savitzky-Golay differentiator
  * on uneven time). It has no phase lag on ramps and its noise gain for white noise of

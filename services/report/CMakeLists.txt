@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: Apache-2.0
+# tb-report: paper-style results (text, JSON) and gnuplot PNG plots of a recorded run.
+tb_add_program(tb-report SOURCES main.c options.c rundata.c analyze.c output.c plot.c scenario.c
+  DEPS tb_analysis tb_error PkgConfig::SQLITE3 m)
+tb_add_test(test_tb_report SOURCES tests/test_tb_report.c DEPS tb_store tb_idl tb_error
+  LABELS unit TIMEOUT 60 ARGS $<TARGET_FILE:tb-report>)
+add_dependencies(test_tb_report tb-report)

@@ -1,0 +1,445 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-report: picks the windows of each analysis (given or detected) and runs tb_analysis. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "report.h"
+
+static int fail(char *err, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
+static int fail(char *err, size_t len, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(err, len, fmt, ap);
+  va_end(ap);
+  return -1;
+}
+
+static void skip(struct rep_results *res, enum rep_analysis a, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static void skip(struct rep_results *res, enum rep_analysis a, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(res->reason[a], sizeof res->reason[a], fmt, ap);
+  va_end(ap);
+  res->state[a] = REP_SKIPPED;
+  res->an_pass[a] = false;
+}
+
+static double pick(double option, double recorded)
+{
+  return isnan(option) ? recorded : option;
+}
+
+/* A user window that holds no samples is bad input: say what the run covers. */
+static int check_window(const struct rep_series *v, const char *what, struct tb_an_window w,
+                        char *err, size_t len)
+{
+  size_t i0, i1;
+  if (tb_an_window_index(v->t_s, v->n, w, &i0, &i1) < 0 || i1 - i0 < 2)
+    return fail(err, len, "%s %g:%g s: fewer than 2 samples (the run covers 0..%.3f s)", what,
+                w.t0_s, w.t1_s, v->t_s[v->n - 1]);
+  return 0;
+}
+
+static void sampling(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res)
+{
+  res->sampling_pass = true;
+  for (int s = 0; s < 2; s++) {
+    const struct rep_series *x = &r->side[s];
+    res->sampling_ok[s] = false;
+    if (x->n < 2)
+      continue;
+    double rate = pick(o->rate_hz, r->rate_hz[s]);
+    if (tb_an_sampling(x->seq, x->t_ns, x->n, isnan(rate) ? 1.0 : rate, &res->sampling[s]) < 0)
+      continue;
+    struct tb_an_sampling *sm = &res->sampling[s];
+    if (isnan(rate))
+      sm->expected = NAN; /* no nominal rate known: only continuity is checked */
+    res->sampling_ok[s] = true;
+    /* every cycle is numbered: no hole, no disorder; count against duration × rate within
+     * 0.1 % (clock-rate difference between the nominal and the station's clock) */
+    bool ok = sm->seq_missing == 0 && sm->seq_disorder == 0 && sm->time_disorder == 0 &&
+              r->gap_rows[s] == 0;
+    if (!isnan(sm->expected))
+      ok = ok && fabs((double)sm->count - sm->expected) <= fmax(2.0, 1e-3 * sm->expected);
+    res->sampling_pass = res->sampling_pass && ok;
+  }
+}
+
+static int load_test(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                     double *scratch, char *err, size_t len)
+{
+  const struct rep_series *v = &r->veh;
+  struct tb_an_series sv;
+  rep_series_view(v, &sv);
+  if (isnan(res->inertia_kgm2))
+    return fail(err, len, "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
+                r->run_id);
+  struct tb_an_window w = o->load_window;
+  if (o->have_load_window) {
+    if (check_window(v, "--load-window", w, err, len) < 0)
+      return -1;
+  } else {
+    /* the paper's window: uniform acceleration in a fixed gear (Figure 29b) */
+    struct tb_an_detect_cfg cfg = {.fit_window_s = o->fit_window_s,
+                                   .min_accel = o->min_accel,
+                                   .min_duration_s = o->min_band_s,
+                                   .steady_tol_rel = 0.05};
+    struct tb_an_window found[REP_MAX_WINDOWS];
+    size_t count = 0;
+    int ret =
+        tb_an_detect_accel(v->t_s, v->speed, v->n, &cfg, scratch, found, REP_MAX_WINDOWS, &count);
+    if ((ret < 0 && ret != TB_ENOSPC) || count == 0) {
+      skip(res, REP_LOAD_TEST, "no steady acceleration of %g s or more found; give --load-window",
+           o->min_band_s);
+      return 0;
+    }
+    size_t best = 0;
+    for (size_t i = 1; i < count && i < REP_MAX_WINDOWS; i++)
+      if (found[i].t1_s - found[i].t0_s > found[best].t1_s - found[best].t0_s)
+        best = i;
+    w = found[best];
+  }
+  res->load_w = w;
+  double j_veh = res->inertia_kgm2;
+  if (r->n_sides == 1)
+    j_veh *= r->side[0].n ? res->left_share : 1.0 - res->left_share;
+  int ret = tb_an_load_test(&sv, j_veh, w, &res->load);
+  if (ret == TB_ERANGE) {
+    skip(res, REP_LOAD_TEST, "theoretical torque is 0 in %.3f..%.3f s", w.t0_s, w.t1_s);
+    return 0;
+  }
+  if (ret < 0) {
+    skip(res, REP_LOAD_TEST, "window %.3f..%.3f s: %s", w.t0_s, w.t1_s, tb_strerror(ret));
+    return 0;
+  }
+  for (int s = 0; s < 2; s++) {
+    struct tb_an_series ss;
+    rep_series_view(&r->side[s], &ss);
+    double share = s == 0 ? res->left_share : 1.0 - res->left_share;
+    res->load_side_ok[s] =
+        r->side[s].n >= 2 && share > 0.0 &&
+        tb_an_load_test(&ss, res->inertia_kgm2 * share, w, &res->load_side[s]) == TB_OK;
+  }
+  res->state[REP_LOAD_TEST] = REP_DONE;
+  res->an_pass[REP_LOAD_TEST] = res->load.deviation <= o->max_load_dev;
+  return 0;
+}
+
+/* Default slope-test areas: stretches of constant non-zero grade, 0.5 s trimmed at each end
+ * (the adjustment area after a change of slope, §5.3). */
+static size_t grade_stretches(const struct rep_series *v, struct tb_an_window *out, size_t cap)
+{
+  const double trim = 0.5, min_grade = 0.005;
+  size_t n = 0, i = 0;
+  while (i < v->n && n < cap) {
+    size_t j = i + 1;
+    while (j < v->n && fabs(v->grade[j] - v->grade[i]) < 1e-9)
+      j++;
+    double t0 = v->t_s[i] + trim, t1 = v->t_s[j - 1] - trim;
+    if (fabs(v->grade[i]) >= min_grade && t1 - t0 >= 1.0)
+      out[n++] = (struct tb_an_window){t0, t1};
+    i = j;
+  }
+  return n;
+}
+
+static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                      char *err, size_t len)
+{
+  const struct rep_series *v = &r->veh;
+  if (isnan(res->inertia_kgm2))
+    return fail(err, len, "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
+                r->run_id);
+  size_t n = 0;
+  for (size_t i = 0; i < o->n_slope_t; i++) {
+    if (check_window(v, "--slope-window", o->slope_t[i], err, len) < 0)
+      return -1;
+    res->slope_w[n++] = o->slope_t[i];
+  }
+  for (size_t i = 0; i < o->n_slope_d && n < REP_MAX_WINDOWS; i++) {
+    struct tb_an_window w;
+    if (tb_an_window_by_distance(v->t_s, v->dist, v->n, o->slope_d[i][0], o->slope_d[i][1], &w) <
+            0 ||
+        check_window(v, "--slope-distance", w, err, len) < 0)
+      return fail(err, len, "--slope-distance %g:%g m: not covered (the run covers %.1f..%.1f m)",
+                  o->slope_d[i][0], o->slope_d[i][1], v->dist[0], v->dist[v->n - 1]);
+    res->slope_w[n++] = w;
+  }
+  if (n == 0)
+    n = grade_stretches(v, res->slope_w, REP_MAX_WINDOWS);
+  if (n == 0) {
+    skip(res, REP_SLOPE_TEST, "no stretch of constant grade of 2 s or more; give --slope-window");
+    return 0;
+  }
+  res->n_slope = n;
+  double j = res->inertia_kgm2;
+  if (r->n_sides == 1)
+    j *= r->side[0].n ? res->left_share : 1.0 - res->left_share;
+  struct tb_an_series sv;
+  rep_series_view(v, &sv);
+  int ret = tb_an_slope_test(&sv, j, res->slope_w, n, res->slope, &res->slope_total);
+  if (ret < 0) {
+    skip(res, REP_SLOPE_TEST, "%s", ret == TB_ERANGE ? "mean road torque is 0" : tb_strerror(ret));
+    return 0;
+  }
+  res->state[REP_SLOPE_TEST] = REP_DONE;
+  res->an_pass[REP_SLOPE_TEST] = res->slope_total.deviation <= o->max_slope_dev;
+  return 0;
+}
+
+static int bands(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                 double *scratch, char *err, size_t len)
+{
+  const struct rep_series *v = &r->veh;
+  if (isnan(res->radius_m) || isnan(res->slip))
+    return fail(err, len,
+                "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
+                r->run_id);
+  struct tb_an_window w[REP_MAX_WINDOWS];
+  size_t n = 0;
+  for (size_t i = 0; i < REP_MAX_WINDOWS; i++)
+    res->band_expected_time[i] = res->band_expected_accel[i] = NAN;
+  for (size_t i = 0; i < o->n_band_t; i++) {
+    if (check_window(v, "--band-window", o->band_t[i], err, len) < 0)
+      return -1;
+    w[n++] = o->band_t[i];
+  }
+  double t_from = 0.0;
+  for (size_t i = 0; i < o->n_band_v && n < REP_MAX_WINDOWS; i++) {
+    const struct rep_speed_band *b = &o->band_v[i];
+    struct tb_an_window x;
+    if (tb_an_window_by_rise(v->t_s, v->speed, v->n, t_from, b->min_kmh / res->kmh_per_rad_s,
+                             b->max_kmh / res->kmh_per_rad_s, &x) < 0) {
+      skip(res, REP_BANDS, "the speed never rises from %g to %g km/h (after %.3f s)", b->min_kmh,
+           b->max_kmh, t_from);
+      return 0;
+    }
+    t_from = x.t1_s;
+    res->band_expected_time[n] = b->expected_time_s;
+    res->band_expected_accel[n] = b->expected_accel_m_s2;
+    w[n++] = x;
+  }
+  if (n == 0) {
+    struct tb_an_detect_cfg cfg = {.fit_window_s = o->fit_window_s,
+                                   .min_accel = o->min_accel,
+                                   .min_duration_s = o->min_band_s};
+    int ret = tb_an_detect_accel(v->t_s, v->speed, v->n, &cfg, scratch, w, REP_MAX_WINDOWS, &n);
+    if (ret < 0 && ret != TB_ENOSPC)
+      n = 0;
+    if (n > REP_MAX_WINDOWS)
+      n = REP_MAX_WINDOWS;
+  }
+  if (n == 0) {
+    skip(res, REP_BANDS, "no acceleration of %g s or more found", o->min_band_s);
+    return 0;
+  }
+  struct tb_an_series sv;
+  rep_series_view(v, &sv);
+  bool pass = true;
+  for (size_t i = 0; i < n; i++) {
+    int ret = tb_an_band(&sv, res->radius_m, res->slip, w[i], &res->band[i]);
+    if (ret < 0) {
+      skip(res, REP_BANDS, "band %zu: %s", i + 1, tb_strerror(ret));
+      return 0;
+    }
+    double et = res->band_expected_time[i], ea = res->band_expected_accel[i];
+    if (!isnan(et) && fabs(res->band[i].accel_time_s - et) > o->max_band_time_dev * et)
+      pass = false;
+    if (!isnan(ea) && fabs(res->band[i].avg_accel_m_s2 - ea) > o->max_band_accel_dev * ea)
+      pass = false;
+  }
+  res->n_bands = n;
+  res->state[REP_BANDS] = REP_DONE;
+  res->an_pass[REP_BANDS] = pass;
+  return 0;
+}
+
+static int gear_shift(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                      char *err, size_t len)
+{
+  const struct rep_series *v = &r->veh;
+  if (isnan(res->radius_m) || isnan(res->slip))
+    return fail(err, len,
+                "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
+                r->run_id);
+  struct tb_an_window w[REP_MAX_WINDOWS];
+  size_t n = 0;
+  const double t_end = v->t_s[v->n - 1];
+  for (size_t i = 0; i < o->n_shift; i++) {
+    w[n] = o->shift[i];
+    if (isnan(w[n].t1_s))
+      w[n].t1_s = fmin(w[n].t0_s + o->shift_window_s, t_end);
+    if (check_window(v, "--shift", w[n], err, len) < 0)
+      return -1;
+    n++;
+  }
+  if (n == 0) {
+    double t[REP_MAX_WINDOWS];
+    int ret = tb_an_detect_shifts(v->t_s, v->taccel, v->n, o->min_accel, o->min_accel, 1.0, t,
+                                  REP_MAX_WINDOWS, &n);
+    if (ret < 0 && ret != TB_ENOSPC)
+      n = 0;
+    if (n > REP_MAX_WINDOWS)
+      n = REP_MAX_WINDOWS;
+    for (size_t i = 0; i < n; i++) {
+      double end = fmin(t[i] + o->shift_window_s, t_end);
+      if (i + 1 < n)
+        end = fmin(end, t[i + 1]);
+      w[i] = (struct tb_an_window){t[i], end};
+    }
+  }
+  if (n == 0) {
+    skip(res, REP_GEAR_SHIFT, "no gear shift found (target deceleration after acceleration)");
+    return 0;
+  }
+  struct tb_an_series sv;
+  rep_series_view(v, &sv);
+  bool pass = true;
+  res->shift_max_kmh = 0.0;
+  res->shift_max_settle_s = 0.0;
+  size_t k = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (tb_an_gear_shift(&sv, res->radius_m, res->slip, w[i].t0_s, w[i].t1_s, o->shift_tol_kmh,
+                         &res->shift[k]) < 0)
+      continue;
+    res->shift_w[k] = w[i];
+    const struct tb_an_shift *s = &res->shift[k++];
+    res->shift_max_kmh = fmax(res->shift_max_kmh, s->max_error_kmh);
+    res->shift_max_settle_s = fmax(res->shift_max_settle_s, s->converge_time_s);
+    if (s->max_error_kmh > o->max_shift_kmh)
+      pass = false;
+    if (isfinite(o->max_shift_settle_s) &&
+        (!s->converged || s->converge_time_s > o->max_shift_settle_s))
+      pass = false;
+  }
+  res->n_shifts = k;
+  if (k == 0) {
+    skip(res, REP_GEAR_SHIFT, "no shift window holds samples");
+    return 0;
+  }
+  res->state[REP_GEAR_SHIFT] = REP_DONE;
+  res->an_pass[REP_GEAR_SHIFT] = pass;
+  return 0;
+}
+
+static int response(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                    double *alpha, char *err, size_t len)
+{
+  const struct rep_series *v = &r->veh;
+  if (tb_an_derivative(v->t_s, v->speed, v->n, o->fit_window_s, alpha) < 0)
+    return fail(err, len, "cannot differentiate the measured speed");
+  bool pass = true;
+  /* step test (§4.4, Figure 25) */
+  double t_step = o->step_time_s, size = NAN;
+  if (isnan(t_step)) {
+    if (tb_an_find_step(v->t_s, v->target, v->n, &t_step, &size) < 0 ||
+        fabs(size) < o->step_min_rad_s)
+      t_step = NAN;
+  } else if (t_step > v->t_s[v->n - 1]) {
+    return fail(err, len, "--step-time %g s: after the run's end (%.3f s)", t_step,
+                v->t_s[v->n - 1]);
+  }
+  if (!isnan(t_step)) {
+    size_t i0, i1;
+    struct tb_an_window w = {fmax(0.0, t_step - 0.1), t_step + o->step_window_s};
+    if (tb_an_window_index(v->t_s, v->n, w, &i0, &i1) == TB_OK && i1 - i0 >= 4) {
+      res->have_step = true;
+      res->step_t_s = t_step;
+      res->step_size = size;
+      const double *t = v->t_s + i0, *a = alpha + i0;
+      size_t m = i1 - i0;
+      double fin = 0.0;
+      if (tb_an_tail_mean(t, a, m, 0.2 * o->step_window_s, &fin) < 0)
+        fin = a[m - 1];
+      res->step_final = fin;
+      /* band: 10 % of the final value (40 CFR 1066.245), but at least 10 % of the largest
+       * excursion, so that a final acceleration of 0 still has a band */
+      double peak = 0.0;
+      for (size_t i = 0; i < m; i++)
+        if (t[i] >= t_step)
+          peak = fmax(peak, fabs(a[i] - fin));
+      int ret = tb_an_settling_time(t, a, m, t_step, fin, 0.10, 0.10 * peak, &res->step_settle_s,
+                                    &res->step_respond_s);
+      res->step_settled = ret == TB_OK;
+      if (ret != TB_OK && ret != TB_ETIMEDOUT)
+        res->have_step = false;
+      else if (!res->step_settled || res->step_settle_s > o->max_settle_s)
+        pass = false;
+    }
+  }
+  /* continuous test (§4.4, Figures 26 and 27) */
+  res->hist_bin_s = o->hist_bin_s;
+  struct tb_an_resp_cfg cfg = {.tol_rel = o->resp_tol,
+                               .event_delta = o->event_delta,
+                               .min_accel = o->min_accel,
+                               .max_time_s = o->resp_max_s,
+                               .hist_bin_s = o->hist_bin_s};
+  if (tb_an_response_continuous(v->t_s, alpha, v->taccel, v->n, &cfg, NULL, 0, res->hist,
+                                REP_HIST_BINS, &res->cont) < 0)
+    return fail(err, len, "continuous response test: bad settings");
+  if (res->cont.events > 0 && (res->cont.unresolved > 0 || !(res->cont.max_s <= o->max_resp_s)))
+    pass = false;
+  if (!res->have_step && res->cont.events == 0) {
+    skip(res, REP_RESPONSE, "no target step of %g rad/s and no change of target acceleration",
+         o->step_min_rad_s);
+    return 0;
+  }
+  res->state[REP_RESPONSE] = REP_DONE;
+  res->an_pass[REP_RESPONSE] = pass;
+  return 0;
+}
+
+int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                char *err, size_t len)
+{
+  memset(res, 0, sizeof *res);
+  res->inertia_kgm2 = pick(o->inertia_kgm2, r->inertia_kgm2);
+  res->radius_m = pick(o->radius_m, r->radius_m);
+  res->slip = pick(o->slip, r->slip);
+  res->left_share = pick(o->left_share, r->left_share);
+  if (isnan(res->left_share))
+    res->left_share = 0.5;
+  res->kmh_per_rad_s = res->radius_m * (1.0 - res->slip) * TB_AN_KMH_PER_M_S;
+  if (r->n_sides == 1)
+    snprintf(res->note, sizeof res->note,
+             "only the %s side is recorded: vehicle totals are that side's, with its share of J_e",
+             r->side[0].n ? "left" : "right");
+
+  sampling(o, r, res);
+  struct tb_an_series sv;
+  rep_series_view(&r->veh, &sv);
+  if (tb_an_tracking(&sv, 0, r->veh.n, &res->tracking) < 0)
+    return fail(err, len, "no samples to compare");
+
+  double *scratch = malloc(r->veh.n * sizeof(double));
+  if (!scratch)
+    return fail(err, len, "out of memory");
+  int ret = 0;
+  if (o->want[REP_LOAD_TEST] && (ret = load_test(o, r, res, scratch, err, len)) < 0)
+    goto out;
+  if (o->want[REP_SLOPE_TEST] && (ret = slope_test(o, r, res, err, len)) < 0)
+    goto out;
+  if (o->want[REP_BANDS] && (ret = bands(o, r, res, scratch, err, len)) < 0)
+    goto out;
+  if (o->want[REP_GEAR_SHIFT] && (ret = gear_shift(o, r, res, err, len)) < 0)
+    goto out;
+  if (o->want[REP_RESPONSE] && (ret = response(o, r, res, scratch, err, len)) < 0)
+    goto out;
+  res->pass = res->sampling_pass;
+  for (int a = 0; a < REP_N_ANALYSES; a++) {
+    if (res->state[a] == REP_DONE && !res->an_pass[a])
+      res->pass = false;
+    if (res->state[a] == REP_SKIPPED && o->explicit_analysis)
+      res->pass = false;
+  }
+out:
+  free(scratch);
+  return ret;
+}

@@ -1,0 +1,162 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-report internals: options, one run loaded from the recorder database, results. */
+#ifndef TB_REPORT_H
+#define TB_REPORT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "tb/analysis.h"
+
+#define REP_MAX_WINDOWS 64
+#define REP_HIST_BINS   20
+
+/* exit statuses */
+#define REP_EXIT_PASS 0
+#define REP_EXIT_FAIL 1
+#define REP_EXIT_BAD  2
+
+enum rep_analysis {
+  REP_LOAD_TEST,
+  REP_SLOPE_TEST,
+  REP_BANDS,
+  REP_GEAR_SHIFT,
+  REP_RESPONSE,
+  REP_N_ANALYSES
+};
+
+/** A band given by speeds (km/h), optionally with Table 2's expected time and accel. */
+struct rep_speed_band {
+  double min_kmh, max_kmh;
+  double expected_time_s, expected_accel_m_s2; /* NAN when not given */
+};
+
+struct rep_opts {
+  const char *db_path;
+  const char *run_id; /* NULL: the latest run */
+  const char *scenario_path;
+  const char *out_dir; /* NULL: no plots */
+  bool json;
+  bool want[REP_N_ANALYSES];
+  bool explicit_analysis; /* --analysis named them (not "all") */
+  unsigned long num_set;  /* bit i: numeric setting i of the option table was given */
+
+  /* vehicle parameters overriding the run's params_json (NAN: take the run's) */
+  double inertia_kgm2, radius_m, slip, left_share, rate_hz;
+
+  /* windows (time since run start, s; distance, m) */
+  bool have_load_window;
+  struct tb_an_window load_window;
+  double load_expected_nm; /* NAN */
+  size_t n_slope_t, n_slope_d;
+  struct tb_an_window slope_t[REP_MAX_WINDOWS];
+  double slope_d[REP_MAX_WINDOWS][2];
+  double slope_expected_nm; /* NAN */
+  size_t n_band_t, n_band_v;
+  struct tb_an_window band_t[REP_MAX_WINDOWS];
+  struct rep_speed_band band_v[REP_MAX_WINDOWS];
+  size_t n_shift;
+  struct tb_an_window shift[REP_MAX_WINDOWS]; /* t0: shift start, t1: end of its window */
+  double step_time_s;                         /* NAN: find the target step */
+
+  /* thresholds */
+  double max_load_dev, max_slope_dev, max_shift_kmh, max_shift_settle_s, max_settle_s, max_resp_s,
+      max_band_time_dev, max_band_accel_dev;
+  /* analysis settings */
+  double fit_window_s, min_accel, min_band_s, shift_tol_kmh, shift_window_s, step_min_rad_s,
+      step_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;
+};
+
+/** One station's samples, or the vehicle's (speeds averaged, torques summed, by seq). */
+struct rep_series {
+  size_t n;
+  uint64_t *seq;
+  int64_t *t_ns;
+  double *t_s, *speed, *target, *taccel, *torque, *road, *dist, *grade, *incl;
+  double *torque_side[2]; /* vehicle only: each side's measured torque, for plots */
+};
+
+struct rep_run {
+  char run_id[64], scenario[96], vehicle_id[64], end_command[32];
+  double inertia_kgm2, radius_m, slip, left_share; /* NAN when unknown */
+  double rate_hz[2];                               /* from status, NAN when none */
+  uint64_t gap_rows[2];                            /* rows of the gaps table */
+  struct rep_series side[2];
+  struct rep_series veh; /* both sides joined on seq; a copy of one side if only one */
+  int n_sides;
+};
+
+enum rep_state { REP_NOT_RUN = 0, REP_DONE, REP_SKIPPED };
+
+struct rep_results {
+  bool pass;
+  char note[160];                                  /* e.g. only one side recorded */
+  double inertia_kgm2, radius_m, slip, left_share; /* in force for the analyses */
+  struct tb_an_sampling sampling[2];
+  bool sampling_ok[2], sampling_pass;
+  struct tb_an_tracking tracking;
+  double kmh_per_rad_s;
+
+  enum rep_state state[REP_N_ANALYSES];
+  char reason[REP_N_ANALYSES][160];
+  bool an_pass[REP_N_ANALYSES];
+
+  struct tb_an_window load_w;
+  struct tb_an_load load, load_side[2];
+  bool load_side_ok[2];
+
+  size_t n_slope;
+  struct tb_an_window slope_w[REP_MAX_WINDOWS];
+  struct tb_an_slope slope[REP_MAX_WINDOWS], slope_total;
+
+  size_t n_bands;
+  struct tb_an_band band[REP_MAX_WINDOWS];
+  double band_expected_time[REP_MAX_WINDOWS], band_expected_accel[REP_MAX_WINDOWS];
+
+  size_t n_shifts;
+  struct tb_an_shift shift[REP_MAX_WINDOWS];
+  struct tb_an_window shift_w[REP_MAX_WINDOWS];
+  double shift_max_kmh, shift_max_settle_s;
+
+  bool have_step;
+  double step_t_s, step_size, step_final, step_settle_s, step_respond_s, step_settle_cfr_s;
+  bool step_settled;
+  struct tb_an_resp cont;
+  uint32_t hist[REP_HIST_BINS];
+  double hist_bin_s;
+};
+
+/* options.c */
+/* Whether the numeric option NAME ("max-load-error-pct") was given on the command line. */
+bool rep_opts_given(const struct rep_opts *o, const char *name);
+void rep_opts_defaults(struct rep_opts *o);
+/* Parses argv; returns 0 to go on, 1 after --help (exit 0), -1 on bad usage (printed). */
+int rep_opts_parse(struct rep_opts *o, int argc, char **argv);
+void rep_usage(FILE *f);
+/* Takes windows and thresholds from the scenario's report: section for run_id; the
+ * command line keeps precedence. Returns 0 or -1 (message printed). */
+int rep_scenario_apply(struct rep_opts *o, const char *run_id);
+
+/* rundata.c: returns 0, or -1 with the reason in err */
+int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, char *err, size_t len);
+void rep_run_free(struct rep_run *r);
+void rep_series_view(const struct rep_series *s, struct tb_an_series *v);
+
+/* analyze.c: returns 0, or -1 on bad input (message in err) */
+int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
+                char *err, size_t len);
+
+/* output.c */
+void rep_print_text(FILE *f, const struct rep_opts *o, const struct rep_run *r,
+                    const struct rep_results *res);
+void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
+                    const struct rep_results *res);
+const char *rep_analysis_name(enum rep_analysis a);
+
+/* plot.c: data and gnuplot script in dir, then gnuplot; 0 or -1 (message in err) */
+int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results *res, char *err,
+             size_t len);
+
+#endif

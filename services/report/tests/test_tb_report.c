@@ -1,0 +1,491 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* Builds recorder databases (tb_store) of synthetic runs with known answers, runs the
+ * tb-report program on them and checks its numbers, verdicts, exit codes and plots. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "tb/store.h"
+
+static const char *prog; /* path of tb-report, from argv[1] */
+static char out[1 << 20];
+static char dir[64]; /* a fresh folder per test binary run */
+
+#define J_E    2723.6
+#define RADIUS 0.318
+#define SLIP   0.05
+#define KMH    (RADIUS * (1.0 - SLIP) * 3.6) /* km/h per rad/s */
+
+static int run(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* Runs "prog ARGS" with stderr joined to stdout; returns the exit status, output in out. */
+static int run(const char *fmt, ...)
+{
+  char args[2048], cmd[4096];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(args, sizeof(args), fmt, ap);
+  va_end(ap);
+  snprintf(cmd, sizeof(cmd), "'%s' %s 2>&1", prog, args);
+  FILE *p = popen(cmd, "r");
+  assert_non_null(p);
+  size_t n = fread(out, 1, sizeof(out) - 1, p);
+  out[n] = '\0';
+  int st = pclose(p);
+  assert_true(WIFEXITED(st));
+  return WEXITSTATUS(st);
+}
+
+/* The number after "key": that follows the text section (raw) in the JSON output. */
+static double json_number(const char *section, const char *key)
+{
+  char pat[128];
+  const char *at = out;
+  if (section) {
+    at = strstr(out, section); /* a raw piece of the output */
+    if (!at) {
+      print_error("no section %s in: %s\n", section, out);
+      fail();
+    }
+  }
+  snprintf(pat, sizeof(pat), "\"%s\": ", key);
+  at = strstr(at, pat);
+  if (!at) {
+    print_error("no %s after %s in: %s\n", key, section ? section : "start", out);
+    fail();
+  }
+  return strtod(at + strlen(pat), NULL);
+}
+
+/* What a synthetic run looks like at time t on one side. */
+typedef void (*gen_fn)(double t, int side, tb_StationSample *x);
+
+struct run_spec {
+  const char *run_id;
+  double rate_hz, duration_s;
+  gen_fn gen;
+  int sides;                   /* 1: left only, 2: both */
+  uint64_t drop_from, drop_to; /* left samples with seq in [from, to) are not stored */
+  bool params;                 /* record vehicle parameters */
+  int64_t started_ns;
+};
+
+static void make_run(const char *db, const struct run_spec *spec)
+{
+  char err[256];
+  tb_store *s = NULL;
+  assert_int_equal(tb_store_open(&s, db, err, sizeof err), TB_OK);
+  tb_VehicleParams v = {.mass_kg = 30000.0,
+                        .sprocket_radius_m = RADIUS,
+                        .equivalent_inertia_kgm2 = J_E,
+                        .slip_ratio = SLIP,
+                        .left_share = 0.5};
+  snprintf(v.vehicle_id, sizeof v.vehicle_id, spec->params ? "tracked-30t" : "none");
+  if (spec->params)
+    assert_int_equal(tb_store_add_vehicle(s, &v, 1), TB_OK);
+  tb_RunControl rc = {
+      .command_seq = 1, .command = tb_CMD_START, .issued_realtime_ns = spec->started_ns};
+  snprintf(rc.run_id, sizeof rc.run_id, "%s", spec->run_id);
+  snprintf(rc.scenario, sizeof rc.scenario, "synthetic");
+  snprintf(rc.vehicle_id, sizeof rc.vehicle_id, "%s", v.vehicle_id);
+  assert_int_equal(tb_store_add_run_control(s, &rc, 2), TB_OK);
+  static tb_StationSample buf[128];
+  const uint64_t n = (uint64_t)(spec->duration_s * spec->rate_hz) + 1;
+  const int64_t period_ns = (int64_t)llround(1e9 / spec->rate_hz);
+  assert_int_equal(tb_store_begin(s), TB_OK);
+  for (int side = 0; side < spec->sides; side++) {
+    tb_StationSampleBatch b = {.side = (tb_Side)side};
+    snprintf(b.run_id, sizeof b.run_id, "%s", spec->run_id);
+    b.samples._buffer = buf;
+    uint32_t k = 0;
+    for (uint64_t seq = 0; seq < n; seq++) {
+      if (side == 0 && seq >= spec->drop_from && seq < spec->drop_to)
+        continue;
+      tb_StationSample *x = &buf[k++];
+      memset(x, 0, sizeof *x);
+      x->seq = seq;
+      /* the stations' monotonic clocks differ; times count from each one's run start */
+      x->t_mono_ns = (side ? 777000000000LL : 1000000000LL) + (int64_t)seq * period_ns;
+      x->t_real_ns = spec->started_ns + (int64_t)seq * period_ns;
+      spec->gen((double)seq * (double)period_ns * 1e-9, side, x);
+      if (k == 128 || seq + 1 == n) {
+        b.samples._length = b.samples._maximum = k;
+        assert_int_equal(tb_store_add_samples(s, &b, NULL), TB_OK);
+        k = 0;
+      }
+    }
+  }
+  if (spec->drop_to > spec->drop_from)
+    assert_int_equal(
+        tb_store_add_gap(s, spec->run_id, tb_SIDE_LEFT, spec->drop_from, spec->drop_to - 1, 3),
+        TB_OK);
+  assert_int_equal(tb_store_commit(s), TB_OK);
+  tb_store_close(&s);
+}
+
+/* ---- the load test: §5.2 ------------------------------------------------------------ */
+
+/* α of the paper's J α = 1724.03 Nm (printed as 0.63 rad/s²) */
+#define ALPHA (1724.03 / J_E)
+
+/* flat at 10 rad/s for 2 s, α for 6 s, flat for 2 s; road 4204 Nm in all; during the ramp
+ * the sprockets measure 5957.2 Nm in all (the paper's), 60/40 between the sides */
+static void gen_load(double t, int side, tb_StationSample *x)
+{
+  double ramp = fmin(fmax(t - 2.0, 0.0), 6.0);
+  double share = side ? 0.4 : 0.6;
+  x->speed_meas_rad_s = x->target_speed_rad_s = 10.0 + ALPHA * ramp;
+  x->target_accel_rad_s2 = (t > 2.0 && t < 8.0) ? ALPHA : 0.0;
+  x->road_torque_nm = 0.5 * 4204.0;
+  x->torque_meas_nm = (t > 2.0 && t < 8.0) ? share * 5957.2 : 0.5 * 4204.0;
+  x->distance_m = 10.0 * t;
+}
+
+static void test_load_test(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/load.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "load-1",
+                                  .rate_hz = 1000,
+                                  .duration_s = 10,
+                                  .gen = gen_load,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --run load-1 --analysis load_test --json", db), 0);
+  /* T_th = 2723.6 α + 4204 = 5928.03 Nm, measured 5957.2 Nm (§5.2): exact data, so only
+   * rounding in the LSQ and the means: 1e-6 */
+  assert_true(fabs(json_number("\"load_test\"", "theoretical_torque_nm") - 5928.03) < 1e-6);
+  assert_true(fabs(json_number("\"load_test\"", "measured_torque_nm") - 5957.2) < 1e-6);
+  assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 1e-9);
+  assert_true(fabs(json_number("\"load_test\"", "accel_rad_s2") - ALPHA) < 1e-9);
+  /* the detected window is the steady part of the ramp: inside 2..8 s, cut by at most
+   * half the 0.2 s fit window at each end */
+  double t0 = json_number("\"load_test\"", "t0_s"), t1 = json_number("\"load_test\"", "t1_s");
+  assert_true(t0 >= 2.0 && t0 <= 2.1 + 1e-9 && t1 <= 8.0 && t1 >= 7.9 - 1e-9);
+  /* per side: the left measures 60 % of 5957.2 against half of J_e and road: (0.6·5957.2 −
+   * 2964.015) / 2964.015 */
+  double left_dev = json_number("\"sides\": {\"left\"", "deviation");
+  assert_true(fabs(left_dev - fabs(0.6 * 5957.2 - 2964.015) / 2964.015) < 1e-9);
+  assert_non_null(strstr(out, "\"pass\": true\n}"));
+
+  /* a tighter limit fails (0.49 % > 0.4 %); an explicit window gives the same numbers */
+  assert_int_equal(run("--db %s --analysis load_test --max-load-error-pct 0.4", db), 1);
+  assert_non_null(strstr(out, "Theoretical torque/Nm"));
+  assert_non_null(strstr(out, "5928.03"));
+  assert_non_null(strstr(out, "0.49%"));
+  assert_non_null(strstr(out, "FAIL"));
+  assert_int_equal(run("--db %s --analysis load_test --load-window 3:7 --json", db), 0);
+  assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 1e-9);
+
+  /* bad input: a window outside the run, an unknown run */
+  assert_int_equal(run("--db %s --analysis load_test --load-window 30:40", db), 2);
+  assert_non_null(strstr(out, "--load-window 30:40 s: fewer than 2 samples (the run covers"));
+  assert_int_equal(run("--db %s --run nope", db), 2);
+  assert_non_null(strstr(out, "run 'nope' has no samples"));
+}
+
+/* ---- acceleration bands: Table 2 rows 1 and 2 --------------------------------------- */
+
+static double band_speed_kmh(double t)
+{
+  /* row 1: 3.32 → 9.08 km/h in 5.15 s from 2 s; hold; down to 4.65 at 12 s; hold;
+   * row 2: 4.65 → 13.52 km/h in 5.93 s from 16 s; hold to 25 s */
+  if (t < 2.0)
+    return 3.32;
+  if (t < 7.15)
+    return 3.32 + (9.08 - 3.32) * (t - 2.0) / 5.15;
+  if (t < 10.0)
+    return 9.08;
+  if (t < 12.0)
+    return 9.08 + (4.65 - 9.08) * (t - 10.0) / 2.0;
+  if (t < 16.0)
+    return 4.65;
+  if (t < 21.93)
+    return 4.65 + (13.52 - 4.65) * (t - 16.0) / 5.93;
+  return 13.52;
+}
+
+static void gen_bands(double t, int side, tb_StationSample *x)
+{
+  (void)side;
+  x->speed_meas_rad_s = x->target_speed_rad_s = band_speed_kmh(t) / KMH;
+  x->road_torque_nm = 1000.0;
+  x->torque_meas_nm = 1000.0;
+}
+
+static void test_acceleration_bands(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/bands.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "bands-1",
+                                  .rate_hz = 500,
+                                  .duration_s = 25,
+                                  .gen = gen_bands,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --analysis acceleration_bands --json", db), 0);
+  /* two rows, each within the detector's 2 ms corner error of the ramps (2 ms of ramp is
+   * < 0.004 km/h, so 0.01 km/h; times 0.005 s; averages 0.5 %) */
+  assert_null(strstr(out, "\"number\": 3"));
+  assert_true(fabs(json_number("\"number\": 1", "min_speed_kmh") - 3.32) < 0.01);
+  assert_true(fabs(json_number("\"number\": 1", "max_speed_kmh") - 9.08) < 0.01);
+  assert_true(fabs(json_number("\"number\": 1", "accel_time_s") - 5.15) < 0.005);
+  double a1 = (9.08 - 3.32) / 3.6 / 5.15;
+  assert_true(fabs(json_number("\"number\": 1", "avg_accel_m_s2") - a1) < 0.005 * a1);
+  assert_true(fabs(json_number("\"number\": 2", "min_speed_kmh") - 4.65) < 0.01);
+  assert_true(fabs(json_number("\"number\": 2", "max_speed_kmh") - 13.52) < 0.01);
+  assert_true(fabs(json_number("\"number\": 2", "accel_time_s") - 5.93) < 0.005);
+  /* bands by speed, with Table 2's time as expected: 5.15 s passes, a wrong 6 s fails */
+  assert_int_equal(run("--db %s --analysis acceleration_bands --band-speed 3.4:9.0 --json", db), 0);
+  double t = (9.0 - 3.4) / (9.08 - 3.32) * 5.15; /* part of the ramp between the speeds */
+  assert_true(fabs(json_number("\"number\": 1", "accel_time_s") - t) < 2.0 / 500 + 1e-9);
+  assert_int_equal(run("--db %s --analysis acceleration_bands --band-speed 20:30", db), 1);
+  assert_non_null(strstr(out, "never rises from 20 to 30 km/h"));
+  /* the text table is the paper's */
+  assert_int_equal(run("--db %s --analysis acceleration_bands", db), 0);
+  assert_non_null(strstr(out, "Minimum Speed (km/h)"));
+  assert_non_null(strstr(out, "Average Acceleration (m/s²)"));
+}
+
+/* ---- slope test: §5.3 --------------------------------------------------------------- */
+
+static double grade_at(double t)
+{
+  return t < 2.0 ? 0.0 : t < 6.0 ? 0.10 : t < 10.0 ? 0.20 : 0.0;
+}
+
+static void gen_slope(double t, int side, tb_StationSample *x)
+{
+  (void)side;
+  x->speed_meas_rad_s = x->target_speed_rad_s = 5.0;
+  x->grade_rad = x->inclination_rad = grade_at(t);
+  /* road 6000 + 27640·grade per side; the load is 0.39 % above it everywhere */
+  x->road_torque_nm = 6000.0 + 27640.0 * x->grade_rad;
+  x->torque_meas_nm = x->road_torque_nm * (1.0 + 45.0 / 11528.0);
+  x->distance_m = 1.5 * t;
+}
+
+static void test_slope_test(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/slope.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "slope-1",
+                                  .rate_hz = 1000,
+                                  .duration_s = 12,
+                                  .gen = gen_slope,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --analysis slope_test --json", db), 0);
+  /* two areas of constant grade, 2.5..5.5 s and 6.5..9.5 s (0.5 s trimmed): mean road
+   * torque 2·(6000 + 27640·0.15) = 20292 Nm in all; the error is the constant 45/11528 */
+  assert_non_null(strstr(out, "\"areas\": [{"));
+  assert_true(fabs(json_number("\"areas\"", "t0_s") - 2.5) < 1e-9);
+  assert_true(fabs(json_number("\"areas\"", "t1_s") - 5.5) <= 1e-3 + 1e-9); /* last sample */
+  assert_true(fabs(json_number("], \"road_torque_nm\"", "duration_s") - 6.0) <= 2e-3 + 1e-9);
+  const char *tail = strstr(out, "], \"road_torque_nm\"");
+  assert_non_null(tail);
+  assert_true(fabs(strtod(tail + strlen("], \"road_torque_nm\": "), NULL) - 20292.0) < 1e-6);
+  assert_true(fabs(json_number("], \"road_torque_nm\"", "deviation") - 45.0 / 11528.0) < 1e-9);
+  /* by distance: 3.75..7.5 m is 2.5..5 s, all at grade 0.1: 2·(6000 + 2764) */
+  assert_int_equal(run("--db %s --analysis slope_test --slope-distance 3.75:7.5 --json", db), 0);
+  assert_true(fabs(json_number("\"areas\"", "road_torque_nm") - 2.0 * (6000.0 + 2764.0)) < 1e-6);
+  assert_int_equal(run("--db %s --analysis slope_test --slope-distance 100:200", db), 2);
+  assert_non_null(strstr(out, "not covered (the run covers 0.0..18.0 m)"));
+}
+
+/* ---- gear shifts and response time --------------------------------------------------- */
+
+#define SHIFT_T  3.0
+#define SHIFT_E  1.8 /* km/h */
+#define SHIFT_TC 0.2 /* s */
+
+static void gen_shift(double t, int side, tb_StationSample *x)
+{
+  (void)side;
+  double tgt = 20.0 + 1.0 * t; /* km/h */
+  double e = t >= SHIFT_T ? SHIFT_E * exp(-(t - SHIFT_T) / SHIFT_TC) : 0.0;
+  x->target_speed_rad_s = tgt / KMH;
+  x->speed_meas_rad_s = (tgt - e) / KMH;
+  /* the power is released for 0.2 s: the target decelerates */
+  x->target_accel_rad_s2 = (t >= SHIFT_T && t < SHIFT_T + 0.2) ? -1.0 : 1.0 / 3.6 / (KMH / 3.6);
+  x->road_torque_nm = x->torque_meas_nm = 500.0;
+}
+
+static void test_gear_shift(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/shift.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "shift-1",
+                                  .rate_hz = 1000,
+                                  .duration_s = 8,
+                                  .gen = gen_shift,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --analysis gear_shift --json --shift-tol-kmh 0.1", db), 0);
+  /* one shift detected at 3 s (within a sample); max error E; converged within 0.1 km/h
+   * τ ln(E / 0.1) after it, to a 1 ms sample */
+  assert_true(fabs(json_number("\"shifts\"", "t_shift_s") - SHIFT_T) <= 1e-3 + 1e-9);
+  assert_true(fabs(json_number("\"shifts\"", "max_error_kmh") - SHIFT_E) < 1e-6);
+  assert_true(fabs(json_number("\"shifts\"", "converge_time_s") - SHIFT_TC * log(SHIFT_E / 0.1)) <=
+              2e-3);
+  assert_int_equal(run("--db %s --analysis gear_shift --max-shift-error-kmh 1.5", db), 1);
+  assert_int_equal(run("--db %s --analysis gear_shift --shift 3:4 --max-shift-settle-s 0.2", db),
+                   1);
+  assert_non_null(strstr(out, "Gear shifts"));
+}
+
+/* ---- sampling, latest run, missing parameters, plots -------------------------------- */
+
+static void test_sampling_gap_fails(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/gap.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "gap-1",
+                                  .rate_hz = 1000,
+                                  .duration_s = 10,
+                                  .gen = gen_load,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10,
+                                  .drop_from = 4000,
+                                  .drop_to = 4010});
+  assert_int_equal(run("--db %s --analysis load_test --json --rate-hz 1000", db), 1);
+  assert_true(json_number("\"left\": {\"count\"", "seq_missing") == 10.0);
+  assert_true(json_number("\"left\": {\"count\"", "gap_rows") == 1.0);
+  assert_true(json_number("\"right\": {\"count\"", "seq_missing") == 0.0);
+  assert_non_null(strstr(out, "\"pass\": false\n}"));
+  /* the load test itself still passes on the cycles present on both sides */
+  assert_non_null(strstr(out, "\"load_test\": {\"status\": \"evaluated\", \"pass\": true"));
+}
+
+static void test_latest_params_and_one_side(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/multi.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "old",
+                                  .rate_hz = 200,
+                                  .duration_s = 10,
+                                  .gen = gen_load,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  make_run(db, &(struct run_spec){.run_id = "new",
+                                  .rate_hz = 200,
+                                  .duration_s = 10,
+                                  .gen = gen_load,
+                                  .sides = 1,
+                                  .params = false,
+                                  .started_ns = 100000000000LL});
+  /* the newest run has no parameters: bad input until they are given */
+  assert_int_equal(run("--db %s --latest --analysis load_test", db), 2);
+  assert_non_null(strstr(out, "run 'new' has no recorded vehicle parameters"));
+  /* one side only: the vehicle totals are the left's, with its share 0.5 of J_e */
+  assert_int_equal(run("--db %s --analysis load_test --inertia-kgm2 2723.6 --json", db), 1);
+  assert_non_null(strstr(out, "\"run_id\": \"new\""));
+  assert_non_null(strstr(out, "only the left side is recorded"));
+  assert_true(fabs(json_number("\"load_test\"", "inertia_kgm2") - 0.5 * J_E) < 1e-9);
+  assert_true(fabs(json_number("\"load_test\"", "theoretical_torque_nm") - 0.5 * 5928.03) < 1e-6);
+  /* the left measures 60 % of 5957.2 against half of 5928.03: 20.6 % off, a failure */
+  assert_true(json_number("\"load_test\"", "deviation") > 0.2);
+  assert_int_equal(run("--db %s --run old --analysis load_test", db), 0);
+  assert_int_equal(run("--db %s --run old --latest", db), 2);
+}
+
+static void test_plots(void **state)
+{
+  (void)state;
+  char db[128], png[192];
+  snprintf(db, sizeof db, "%s/load.db", dir);
+  assert_int_equal(
+      run("--db %s --run load-1 --analysis load_test,response_time --out %s/plots", db, dir), 0);
+  static const char *const names[] = {"speed.png", "torque.png", "tracking_error.png", "grade.png"};
+  for (size_t i = 0; i < 4; i++) {
+    snprintf(png, sizeof png, "%s/plots/%s", dir, names[i]);
+    FILE *f = fopen(png, "rb");
+    assert_non_null(f);
+    unsigned char magic[8] = {0};
+    assert_int_equal(fread(magic, 1, 8, f), 8);
+    fclose(f);
+    assert_memory_equal(magic, "\x89PNG\r\n\x1a\n", 8);
+  }
+  snprintf(png, sizeof png, "%s/plots/report.gp", dir);
+  struct stat st;
+  assert_int_equal(stat(png, &st), 0);
+}
+
+static void test_usage(void **state)
+{
+  (void)state;
+  assert_int_equal(run("--help"), 0);
+  assert_non_null(strstr(out, "--load-window T0:T1"));
+  assert_int_equal(run("%s", ""), 2);
+  assert_non_null(strstr(out, "--db FILE is required"));
+  assert_int_equal(run("--db x --bogus"), 2);
+  assert_int_equal(run("--db x --max-load-error-pct abc"), 2);
+  assert_non_null(strstr(out, "--max-load-error-pct: 'abc' is not a number (allowed 0..100)"));
+  assert_int_equal(run("--db x --slip 1.5"), 2);
+  assert_non_null(strstr(out, "--slip: 1.5 is above 0.99 (allowed 0..0.99)"));
+  assert_int_equal(run("--db x --load-window 5:3"), 2);
+  assert_int_equal(run("--db x --analysis nope"), 2);
+  assert_int_equal(run("--db %s/does-not-exist.db", dir), 2);
+  assert_non_null(strstr(out, "cannot open"));
+  /* a file that is not a recorder database */
+  char path[128];
+  snprintf(path, sizeof path, "%s/empty.db", dir);
+  char err[128];
+  (void)err;
+  FILE *f = fopen(path, "w");
+  assert_non_null(f);
+  fclose(f);
+  assert_int_equal(run("--db %s", path), 2);
+  assert_non_null(strstr(out, "not a trackbench recorder database"));
+}
+
+int main(int argc, char **argv)
+{
+  if (argc < 2) {
+    fprintf(stderr, "usage: test_tb_report PATH-OF-tb-report\n");
+    return 2;
+  }
+  prog = argv[1];
+  snprintf(dir, sizeof dir, "/tmp/test_tb_report_XXXXXX");
+  if (!mkdtemp(dir))
+    return 2;
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_usage),
+      cmocka_unit_test(test_load_test),
+      cmocka_unit_test(test_acceleration_bands),
+      cmocka_unit_test(test_slope_test),
+      cmocka_unit_test(test_gear_shift),
+      cmocka_unit_test(test_sampling_gap_fails),
+      cmocka_unit_test(test_latest_params_and_one_side),
+      cmocka_unit_test(test_plots),
+  };
+  int rc = cmocka_run_group_tests(tests, NULL, NULL);
+  if (rc == 0) {
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+      fprintf(stderr, "could not remove %s\n", dir);
+  }
+  return rc;
+}
