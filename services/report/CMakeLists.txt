@@ -2,6 +2,15 @@
 # tb-report: paper-style results (text, JSON) and gnuplot PNG plots of a recorded run.
 tb_add_program(tb-report SOURCES main.c options.c rundata.c analyze.c output.c plot.c scenario.c
   DEPS tb_analysis tb_error PkgConfig::SQLITE3 m)
+# --scenario needs tb_scenario (common/scenario); a TB_ONLY build without it still builds
+# tb-report, whose --scenario then says so.
+if(TARGET tb_scenario)
+  target_link_libraries(tb-report PRIVATE tb_scenario)
+  target_compile_definitions(tb-report PRIVATE TB_REPORT_HAVE_SCENARIO)
+endif()
 tb_add_test(test_tb_report SOURCES tests/test_tb_report.c DEPS tb_store tb_idl tb_error
   LABELS unit TIMEOUT 60 ARGS $<TARGET_FILE:tb-report>)
 add_dependencies(test_tb_report tb-report)
+if(TARGET tb_scenario)
+  target_compile_definitions(test_tb_report PRIVATE TB_REPORT_HAVE_SCENARIO)
+endif()

@@ -168,7 +168,9 @@ static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct 
     if (tb_an_window_by_distance(v->t_s, v->dist, v->n, o->slope_d[i][0], o->slope_d[i][1], &w) <
             0 ||
         check_window(v, "--slope-distance", w, err, len) < 0)
-      return fail(err, len, "--slope-distance %g:%g m: not covered (the run covers %.1f..%.1f m)",
+      return fail(err, len,
+                  "slope-test area %g:%g m (--slope-distance or the scenario): not covered (the "
+                  "run covers %.1f..%.1f m)",
                   o->slope_d[i][0], o->slope_d[i][1], v->dist[0], v->dist[v->n - 1]);
     res->slope_w[n++] = w;
   }
@@ -282,21 +284,31 @@ static int gear_shift(const struct rep_opts *o, const struct rep_run *r, struct 
   }
   if (n == 0) {
     double t[REP_MAX_WINDOWS];
+    size_t found = 0;
     int ret = tb_an_detect_shifts(v->t_s, v->taccel, v->n, o->min_accel, o->min_accel, 1.0, t,
-                                  REP_MAX_WINDOWS, &n);
+                                  REP_MAX_WINDOWS, &found);
     if (ret < 0 && ret != TB_ENOSPC)
-      n = 0;
-    if (n > REP_MAX_WINDOWS)
-      n = REP_MAX_WINDOWS;
-    for (size_t i = 0; i < n; i++) {
+      found = 0;
+    if (found > REP_MAX_WINDOWS)
+      found = REP_MAX_WINDOWS;
+    for (size_t i = 0; i < found; i++) {
+      /* judged until the next shift, shift_window_s, or the end of its range */
       double end = fmin(t[i] + o->shift_window_s, t_end);
-      if (i + 1 < n)
+      if (i + 1 < found)
         end = fmin(end, t[i + 1]);
-      w[i] = (struct tb_an_window){t[i], end};
+      bool keep = o->n_shift_range == 0;
+      for (size_t k = 0; k < o->n_shift_range; k++)
+        if (t[i] >= o->shift_range[k].t0_s && t[i] <= o->shift_range[k].t1_s) {
+          keep = true;
+          end = fmin(end, o->shift_range[k].t1_s);
+        }
+      if (keep)
+        w[n++] = (struct tb_an_window){t[i], end};
     }
   }
   if (n == 0) {
-    skip(res, REP_GEAR_SHIFT, "no gear shift found (target deceleration after acceleration)");
+    skip(res, REP_GEAR_SHIFT, "no gear shift found (target deceleration after acceleration%s)",
+         o->n_shift_range ? " in the given ranges" : "");
     return 0;
   }
   struct tb_an_series sv;
@@ -333,7 +345,7 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
                     double *alpha, char *err, size_t len)
 {
   const struct rep_series *v = &r->veh;
-  if (tb_an_derivative(v->t_s, v->speed, v->n, o->fit_window_s, alpha) < 0)
+  if (tb_an_derivative(v->t_s, v->speed, v->n, o->resp_fit_window_s, alpha) < 0)
     return fail(err, len, "cannot differentiate the measured speed");
   bool pass = true;
   /* step test (§4.4, Figure 25) */

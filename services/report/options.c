@@ -40,6 +40,7 @@ static const char usage_text[] =
     "                         (default: every accelerating stretch)\n"
     "  --shift T0[:T1]        gear shift starting at T0, judged until T1\n"
     "                         (default: detected from the target acceleration)\n"
+    "  --shift-range T0:T1    judge only the detected shifts that start in this range\n"
     "  --step-time T          response step test at T (default: the largest target step)\n"
     "\n"
     "Thresholds (defaults from the paper):\n"
@@ -60,6 +61,8 @@ static const char usage_text[] =
     "  --shift-window-s S     a detected shift is judged for this long (5)\n"
     "  --step-min-rad-s W     smallest target jump taken as a step (0.5)\n"
     "  --step-window-s S      step test looks this long after the step (1)\n"
+    "  --resp-fit-window-s S  window of the measured acceleration for the response time\n"
+    "                         (0.01; the §4.4 times are tens of ms)\n"
     "  --resp-tol F           continuous test: |a_r - a_t| / |a_r| below this (0.01)\n"
     "  --event-delta A        continuous test: new event when a_t moved by this (0.05)\n"
     "  --resp-max-s S         continuous test: unresolved after this (0.5)\n"
@@ -95,6 +98,7 @@ void rep_opts_defaults(struct rep_opts *o)
   o->shift_window_s = 5.0;
   o->step_min_rad_s = 0.5;
   o->step_window_s = 1.0;
+  o->resp_fit_window_s = 0.01;
   o->resp_tol = 0.01; /* §4.4: 1 % */
   o->event_delta = 0.05;
   o->resp_max_s = 0.5;
@@ -219,6 +223,7 @@ enum {
   O_BAND_W,
   O_BAND_V,
   O_SHIFT,
+  O_SHIFT_RANGE,
   O_STEP_T,
   O_NUM_FIRST /* numeric settings from here on, in the table below */
 };
@@ -249,6 +254,7 @@ static const struct num_opt num_opts[] = {
     NUM("shift-window-s", shift_window_s, 0.01, 3600, 1),
     NUM("step-min-rad-s", step_min_rad_s, 1e-6, 1000, 1),
     NUM("step-window-s", step_window_s, 0.001, 3600, 1),
+    NUM("resp-fit-window-s", resp_fit_window_s, 1e-5, 10, 1),
     NUM("resp-tol", resp_tol, 1e-6, 1, 1),
     NUM("event-delta", event_delta, 1e-6, 1000, 1),
     NUM("resp-max-s", resp_max_s, 1e-4, 60, 1),
@@ -286,6 +292,7 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
       {"band-window", required_argument, NULL, O_BAND_W},
       {"band-speed", required_argument, NULL, O_BAND_V},
       {"shift", required_argument, NULL, O_SHIFT},
+      {"shift-range", required_argument, NULL, O_SHIFT_RANGE},
       {"step-time", required_argument, NULL, O_STEP_T},
   };
   enum { N_BASE = sizeof base / sizeof base[0] };
@@ -369,6 +376,12 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
       if (room("shift", o->n_shift) < 0 || pair("shift", optarg, 0, 1e6, true, &a, &b) < 0)
         return -1;
       o->shift[o->n_shift++] = (struct tb_an_window){a, b};
+      break;
+    case O_SHIFT_RANGE:
+      if (room("shift-range", o->n_shift_range) < 0 ||
+          pair("shift-range", optarg, 0, 1e6, false, &a, &b) < 0)
+        return -1;
+      o->shift_range[o->n_shift_range++] = (struct tb_an_window){a, b};
       break;
     case O_STEP_T:
       if (number("step-time", optarg, 0, 1e6, &o->step_time_s) < 0)

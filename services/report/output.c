@@ -84,6 +84,8 @@ static void text_load(FILE *f, const struct rep_opts *o, const struct rep_result
       fprintf(f, " %11.2f%%", s[k].deviation * 100.0);
     else
       fprintf(f, " %12s", "-");
+  if (!isnan(o->load_expected_nm))
+    fprintf(f, "\n  expected theoretical torque (scenario) %.2f Nm", o->load_expected_nm);
   fprintf(f, "\n  limit %.2f %%: %s\n\n", o->max_load_dev * 100.0,
           verdict(res->an_pass[REP_LOAD_TEST]));
 }
@@ -322,6 +324,7 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       jnum(f, "measured_torque_nm", l->measured_torque_nm, true);
       jnum(f, "deviation", l->deviation, true);
       jnum(f, "max_deviation", o->max_load_dev, true);
+      jnum(f, "expected_torque_nm", o->load_expected_nm, true);
       fprintf(f, "\"sides\": {");
       for (int s = 0; s < 2; s++) {
         fprintf(f, "\"%s\": ", side_name[s]);

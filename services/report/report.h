@@ -59,14 +59,16 @@ struct rep_opts {
   struct rep_speed_band band_v[REP_MAX_WINDOWS];
   size_t n_shift;
   struct tb_an_window shift[REP_MAX_WINDOWS]; /* t0: shift start, t1: end of its window */
-  double step_time_s;                         /* NAN: find the target step */
+  size_t n_shift_range;
+  struct tb_an_window shift_range[REP_MAX_WINDOWS]; /* detected shifts are kept in these */
+  double step_time_s;                               /* NAN: find the target step */
 
   /* thresholds */
   double max_load_dev, max_slope_dev, max_shift_kmh, max_shift_settle_s, max_settle_s, max_resp_s,
       max_band_time_dev, max_band_accel_dev;
   /* analysis settings */
   double fit_window_s, min_accel, min_band_s, shift_tol_kmh, shift_window_s, step_min_rad_s,
-      step_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;
+      step_window_s, resp_fit_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;
 };
 
 /** One station's samples, or the vehicle's (speeds averaged, torques summed, by seq). */

@@ -305,7 +305,8 @@ static void test_slope_test(void **state)
   assert_int_equal(run("--db %s --analysis slope_test --slope-distance 3.75:7.5 --json", db), 0);
   assert_true(fabs(json_number("\"areas\"", "road_torque_nm") - 2.0 * (6000.0 + 2764.0)) < 1e-6);
   assert_int_equal(run("--db %s --analysis slope_test --slope-distance 100:200", db), 2);
-  assert_non_null(strstr(out, "not covered (the run covers 0.0..18.0 m)"));
+  assert_non_null(strstr(out, "slope-test area 100:200 m (--slope-distance or the scenario): not "
+                              "covered (the run covers 0.0..18.0 m)"));
 }
 
 /* ---- gear shifts and response time --------------------------------------------------- */
@@ -432,6 +433,187 @@ static void test_plots(void **state)
   assert_int_equal(stat(png, &st), 0);
 }
 
+/* ---- response time: §4.4 ------------------------------------------------------------ */
+
+/* Continuous test: α_t steps every 0.2 s through these levels; the measured acceleration
+ * follows with a first-order lag τc, the speed is its exact integral. */
+static const double resp_lv[] = {1.0, 1.5, 0.8, 1.2, 2.0, 0.6, 1.1, 1.6};
+#define RESP_NL  (sizeof resp_lv / sizeof resp_lv[0])
+#define RESP_TC  0.01
+#define RESP_SEG 0.2
+static double resp_a0[RESP_NL], resp_w0[RESP_NL]; /* α_r and ω at each segment start */
+
+static void resp_init(void)
+{
+  double a = resp_lv[0], w = 5.0;
+  for (size_t k = 0; k < RESP_NL; k++) {
+    resp_a0[k] = a;
+    resp_w0[k] = w;
+    double L = resp_lv[k], e = exp(-RESP_SEG / RESP_TC);
+    w += L * RESP_SEG + (a - L) * RESP_TC * (1.0 - e);
+    a = L + (a - L) * e;
+  }
+}
+
+static void gen_resp(double t, int side, tb_StationSample *x)
+{
+  (void)side;
+  size_t k = (size_t)(t / RESP_SEG + 1e-9);
+  if (k >= RESP_NL)
+    k = RESP_NL - 1;
+  double L = resp_lv[k], u = t - RESP_SEG * (double)k;
+  x->speed_meas_rad_s = resp_w0[k] + L * u + (resp_a0[k] - L) * RESP_TC * (1.0 - exp(-u / RESP_TC));
+  x->target_accel_rad_s2 = L;
+  x->target_speed_rad_s = x->speed_meas_rad_s;
+  x->road_torque_nm = x->torque_meas_nm = 100.0;
+}
+
+/* Step test: the target speed jumps by 10 r/min at 1 s; the measured acceleration rises
+ * to A after a 2 ms dead time with a time constant τ. */
+#define STEP_T    1.0
+#define STEP_A    0.8
+#define STEP_DEAD 0.002
+#define STEP_TAU  0.02
+
+static void gen_step(double t, int side, tb_StationSample *x)
+{
+  (void)side;
+  double u = t - STEP_T - STEP_DEAD;
+  x->speed_meas_rad_s = 3.0 + (u > 0 ? STEP_A * (u - STEP_TAU * (1.0 - exp(-u / STEP_TAU))) : 0);
+  x->target_speed_rad_s = 3.0 + (t >= STEP_T - 1e-9 ? 10.0 * 2.0 * M_PI / 60.0 : 0.0);
+  x->road_torque_nm = x->torque_meas_nm = 100.0;
+}
+
+static void test_response_time(void **state)
+{
+  (void)state;
+  char db[128];
+  resp_init();
+  snprintf(db, sizeof db, "%s/resp.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "resp-1",
+                                  .rate_hz = 10000,
+                                  .duration_s = 1.6,
+                                  .gen = gen_resp,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  /* a ±1 ms differentiator: on this data it is within ~1e-3 rad/s² of α_r near the 1 %
+   * crossings, which moves them by < 1 ms; 1.5 ms is allowed */
+  assert_int_equal(run("--db %s --analysis response_time --resp-fit-window-s 0.002 --json", db), 0);
+  double sum = 0.0, mx = 0.0;
+  for (size_t k = 1; k < RESP_NL; k++) {
+    double d = resp_lv[k] - resp_lv[k - 1];
+    double a_start = resp_a0[k]; /* the lag has not quite reached the old level */
+    double dd = resp_lv[k] - a_start;
+    double x = RESP_TC * log((dd > 0 ? 1.01 : 0.99) * fabs(dd) / (0.01 * resp_lv[k]));
+    (void)d;
+    sum += x;
+    mx = fmax(mx, x);
+  }
+  assert_true(json_number("\"continuous\"", "events") == (double)(RESP_NL - 1));
+  assert_true(json_number("\"continuous\"", "unresolved") == 0.0);
+  assert_true(fabs(json_number("\"continuous\"", "mean_s") - sum / (double)(RESP_NL - 1)) < 1.5e-3);
+  assert_true(fabs(json_number("\"continuous\"", "max_s") - mx) < 1.5e-3);
+  assert_non_null(strstr(out, "\"step\": null"));
+  /* the slowest event (from 2.0 down to 0.6 rad/s², 54 ms) above a 30 ms limit fails */
+  assert_int_equal(run("--db %s --analysis response_time --resp-fit-window-s 0.002 "
+                       "--max-response-s 0.03",
+                       db),
+                   1);
+
+  snprintf(db, sizeof db, "%s/step.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "step-1",
+                                  .rate_hz = 10000,
+                                  .duration_s = 2.5,
+                                  .gen = gen_step,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --analysis response_time --resp-fit-window-s 0.002 --json", db), 0);
+  assert_true(fabs(json_number("\"step\"", "t_step_s") - STEP_T) <= 1e-4 + 1e-9);
+  assert_true(fabs(json_number("\"step\"", "final_accel_rad_s2") - STEP_A) < 1e-6);
+  /* 40 CFR 1066.245: within ±10 % of A from dead + τ ln 10 = 48.05 ms; it starts to move
+   * (by 10 %) at dead + τ ln(1/0.9) = 4.1 ms. The ±1 ms window smooths the corner at the
+   * dead time and the crossings sit at 0.1 ms samples: 1 ms */
+  assert_true(fabs(json_number("\"step\"", "settle_s") - (STEP_DEAD + STEP_TAU * log(10.0))) <
+              1e-3);
+  assert_true(fabs(json_number("\"step\"", "respond_s") - (STEP_DEAD + STEP_TAU * log(1.0 / 0.9))) <
+              1e-3);
+  assert_int_equal(
+      run("--db %s --analysis response_time --resp-fit-window-s 0.002 --max-settle-s 0.04", db), 1);
+  assert_non_null(strstr(out, "40 CFR 1066.245"));
+}
+
+/* ---- a scenario's report: section ---------------------------------------------------- */
+
+static void test_scenario(void **state)
+{
+  (void)state;
+  char db[128], scn[128];
+  snprintf(db, sizeof db, "%s/scn.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "paper-r1",
+                                  .rate_hz = 1000,
+                                  .duration_s = 10,
+                                  .gen = gen_load,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  snprintf(scn, sizeof scn, "%s/load.yaml", dir);
+  FILE *f = fopen(scn, "w");
+  assert_non_null(f);
+  const char *src = getenv("TB_SOURCE_DIR");
+  assert_non_null(src);
+  fprintf(f,
+          "name: report-test\n"
+          "vehicle: %s/deploy/vehicles/tracked-30t.yaml\n"
+          "control_rate_hz: 1000\n"
+          "profiles:\n  flat: {segments: [{length_m: 1000, grade_deg: 0}]}\n"
+          "steps:\n"
+          "  - {kind: configure, profile: flat}\n"
+          "  - {kind: wait_ready, timeout_s: 10}\n"
+          "  - {kind: run, name: load, mode: road_load, duration_s: 10}\n"
+          "  - {kind: stop}\n"
+          "report:\n"
+          "  analysis: load_test\n"
+          "  windows:\n"
+          "    - {name: w, run: load, from_s: 3, to_s: 7, expected_torque_nm: 5928.03}\n"
+          "  thresholds: {max_error_pct: 0.4}\n",
+          src);
+  fclose(f);
+#ifdef TB_REPORT_HAVE_SCENARIO
+  /* the window and the 0.4 % limit come from the scenario: 0.49 % fails; the command line
+   * takes precedence over the scenario's threshold */
+  assert_int_equal(run("--db %s --scenario %s --json", db, scn), 1);
+  assert_true(fabs(json_number("\"load_test\"", "t0_s") - 3.0) < 1e-12);
+  assert_true(fabs(json_number("\"load_test\"", "t1_s") - 7.0) < 1e-12);
+  assert_true(fabs(json_number("\"load_test\"", "max_deviation") - 0.004) < 1e-12);
+  assert_true(fabs(json_number("\"load_test\"", "expected_torque_nm") - 5928.03) < 1e-9);
+  assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 1e-9);
+  assert_null(strstr(out, "\"slope_test\"")); /* only the scenario's analysis */
+  assert_int_equal(run("--db %s --scenario %s --max-load-error-pct 1", db, scn), 0);
+  /* a run of another run step has no window here */
+  make_run(db, &(struct run_spec){.run_id = "paper-r2",
+                                  .rate_hz = 1000,
+                                  .duration_s = 10,
+                                  .gen = gen_load,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 20});
+  assert_int_equal(run("--db %s --run paper-r2 --scenario %s", db, scn), 2);
+  assert_non_null(strstr(out, "no report window belongs to run 'paper-r2'"));
+  /* a broken scenario: its loader's message with file and line */
+  f = fopen(scn, "a");
+  assert_non_null(f);
+  fprintf(f, "bogus: 1\n");
+  fclose(f);
+  assert_int_equal(run("--db %s --scenario %s", db, scn), 2);
+  assert_non_null(strstr(out, "bogus"));
+#else
+  assert_int_equal(run("--db %s --scenario %s", db, scn), 2);
+  assert_non_null(strstr(out, "no tb_scenario library"));
+#endif
+}
+
 static void test_usage(void **state)
 {
   (void)state;
@@ -479,6 +661,8 @@ int main(int argc, char **argv)
       cmocka_unit_test(test_sampling_gap_fails),
       cmocka_unit_test(test_latest_params_and_one_side),
       cmocka_unit_test(test_plots),
+      cmocka_unit_test(test_response_time),
+      cmocka_unit_test(test_scenario),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   if (rc == 0) {
