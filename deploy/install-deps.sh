@@ -12,7 +12,7 @@ packages=(
   libsqlite3-dev sqlite3
   libcyaml-dev libyaml-dev
   libsystemd-dev
-  gnuplot-nox
+  gnuplot-nox libjansson-dev
   can-utils user-mode-linux iproute2
   python3
 )

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* tb-report: results as paper-style text tables and as JSON with stable keys. */
+#include <jansson.h>
 #include <math.h>
 #include <string.h>
 
@@ -204,245 +205,239 @@ void rep_print_text(FILE *f, const struct rep_opts *o, const struct rep_run *r,
   fprintf(f, "Result: %s\n", verdict(res->pass));
 }
 
-/* ---- JSON --------------------------------------------------------------------------- */
+/* ---- JSON (jansson) ------------------------------------------------------------------ */
 
-static void jnum(FILE *f, const char *key, double v, bool comma)
+/* A number, or null where it is not finite (JSON has no NaN; jansson refuses one). */
+static void jnum(json_t *o, const char *key, double v)
 {
-  if (isfinite(v))
-    fprintf(f, "\"%s\": %.10g%s", key, v, comma ? ", " : "");
-  else
-    fprintf(f, "\"%s\": null%s", key, comma ? ", " : "");
+  json_object_set_new(o, key, isfinite(v) ? json_real(v) : json_null());
 }
 
-static void jstr(FILE *f, const char *key, const char *s, bool comma)
+static void jint(json_t *o, const char *key, unsigned long long v)
 {
-  fprintf(f, "\"%s\": \"", key);
-  for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-    if (*p == '"' || *p == '\\')
-      fprintf(f, "\\%c", *p);
-    else if (*p < 0x20)
-      fprintf(f, "\\u%04x", *p);
-    else
-      fputc(*p, f);
-  }
-  fprintf(f, "\"%s", comma ? ", " : "");
+  json_object_set_new(o, key, json_integer((json_int_t)v));
 }
 
-static void jbool(FILE *f, const char *key, bool v, bool comma)
+static json_t *jwindow(struct tb_an_window w)
 {
-  fprintf(f, "\"%s\": %s%s", key, v ? "true" : "false", comma ? ", " : "");
+  json_t *o = json_object();
+  jnum(o, "t0_s", w.t0_s);
+  jnum(o, "t1_s", w.t1_s);
+  return o;
 }
 
-static void jload(FILE *f, const struct tb_an_load *l)
+static json_t *jload(const struct tb_an_load *l)
 {
-  fprintf(f, "{");
-  jnum(f, "inertia_kgm2", l->inertia_kgm2, true);
-  jnum(f, "accel_rad_s2", l->accel_rad_s2, true);
-  jnum(f, "inertia_torque_nm", l->inertia_torque_nm, true);
-  jnum(f, "road_torque_nm", l->road_torque_nm, true);
-  jnum(f, "theoretical_torque_nm", l->theoretical_torque_nm, true);
-  jnum(f, "measured_torque_nm", l->measured_torque_nm, true);
-  jnum(f, "deviation", l->deviation, true);
-  fprintf(f, "\"samples\": %zu}", l->n);
+  json_t *o = json_object();
+  jnum(o, "inertia_kgm2", l->inertia_kgm2);
+  jnum(o, "accel_rad_s2", l->accel_rad_s2);
+  jnum(o, "inertia_torque_nm", l->inertia_torque_nm);
+  jnum(o, "road_torque_nm", l->road_torque_nm);
+  jnum(o, "theoretical_torque_nm", l->theoretical_torque_nm);
+  jnum(o, "measured_torque_nm", l->measured_torque_nm);
+  jnum(o, "deviation", l->deviation);
+  jint(o, "samples", l->n);
+  return o;
 }
 
-static void jwindow(FILE *f, struct tb_an_window w)
+/* {"status": ..., ["reason": ...,] "pass": ...} of one analysis */
+static json_t *jhead(const struct rep_results *res, enum rep_analysis a)
 {
-  fprintf(f, "\"window\": {");
-  jnum(f, "t0_s", w.t0_s, true);
-  jnum(f, "t1_s", w.t1_s, false);
-  fprintf(f, "}, ");
-}
-
-/* "name": {"status": ..., "pass": ...; more: fields follow when it was evaluated */
-static void jhead(FILE *f, const struct rep_results *res, enum rep_analysis a, bool more)
-{
-  fprintf(f, ",\n  \"%s\": {", rep_analysis_name(a));
-  jstr(f, "status", res->state[a] == REP_DONE ? "evaluated" : "not_evaluated", true);
+  json_t *o = json_object();
+  json_object_set_new(o, "status",
+                      json_string(res->state[a] == REP_DONE ? "evaluated" : "not_evaluated"));
   if (res->state[a] == REP_SKIPPED)
-    jstr(f, "reason", res->reason[a], true);
-  jbool(f, "pass", res->an_pass[a], more && res->state[a] == REP_DONE);
+    json_object_set_new(o, "reason", json_string(res->reason[a]));
+  json_object_set_new(o, "pass", json_boolean(res->an_pass[a]));
+  return o;
+}
+
+static json_t *jsampling(const struct rep_run *r, const struct rep_results *res)
+{
+  static const char *const side_name[2] = {"left", "right"};
+  json_t *o = json_object();
+  for (int s = 0; s < 2; s++) {
+    const struct tb_an_sampling *m = &res->sampling[s];
+    if (!res->sampling_ok[s]) {
+      json_object_set_new(o, side_name[s], json_null());
+      continue;
+    }
+    json_t *x = json_object();
+    jint(x, "count", m->count);
+    jnum(x, "duration_s", m->duration_s);
+    jnum(x, "expected", m->expected);
+    jnum(x, "rate_hz", m->rate_hz);
+    jint(x, "seq_missing", m->seq_missing);
+    jint(x, "seq_gaps", m->seq_gaps);
+    jint(x, "seq_disorder", m->seq_disorder);
+    jint(x, "time_disorder", m->time_disorder);
+    jint(x, "gap_rows", r->gap_rows[s]);
+    jnum(x, "max_interval_s", m->max_interval_s);
+    json_object_set_new(o, side_name[s], x);
+  }
+  json_object_set_new(o, "pass", json_boolean(res->sampling_pass));
+  return o;
 }
 
 void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
                     const struct rep_results *res)
 {
-  static const char *const side_name[2] = {"left", "right"};
-  fprintf(f, "{\n  \"run\": {");
-  jstr(f, "run_id", r->run_id, true);
-  jstr(f, "scenario", r->scenario, true);
-  jstr(f, "vehicle_id", r->vehicle_id, true);
-  jstr(f, "end_command", r->end_command, true);
-  fprintf(f, "\"cycles_both_sides\": %zu, \"samples\": {\"left\": %zu, \"right\": %zu}, ", r->veh.n,
-          r->side[0].n, r->side[1].n);
-  jstr(f, "note", res->note, false);
-  fprintf(f, "},\n  \"params\": {");
-  jnum(f, "equivalent_inertia_kgm2", res->inertia_kgm2, true);
-  jnum(f, "sprocket_radius_m", res->radius_m, true);
-  jnum(f, "slip_ratio", res->slip, true);
-  jnum(f, "left_share", res->left_share, false);
-  fprintf(f, "},\n  \"sampling\": {");
-  for (int s = 0; s < 2; s++) {
-    const struct tb_an_sampling *m = &res->sampling[s];
-    if (!res->sampling_ok[s]) {
-      fprintf(f, "\"%s\": null, ", side_name[s]);
-      continue;
-    }
-    fprintf(f, "\"%s\": {\"count\": %zu, ", side_name[s], m->count);
-    jnum(f, "duration_s", m->duration_s, true);
-    jnum(f, "expected", m->expected, true);
-    jnum(f, "rate_hz", m->rate_hz, true);
-    fprintf(f,
-            "\"seq_missing\": %llu, \"seq_gaps\": %llu, \"seq_disorder\": %llu, "
-            "\"time_disorder\": %llu, \"gap_rows\": %llu, ",
-            (unsigned long long)m->seq_missing, (unsigned long long)m->seq_gaps,
-            (unsigned long long)m->seq_disorder, (unsigned long long)m->time_disorder,
-            (unsigned long long)r->gap_rows[s]);
-    jnum(f, "max_interval_s", m->max_interval_s, false);
-    fprintf(f, "}, ");
-  }
-  jbool(f, "pass", res->sampling_pass, false);
-  fprintf(f, "},\n  \"tracking\": {");
-  jnum(f, "mean_rad_s", res->tracking.mean_rad_s, true);
-  jnum(f, "rms_rad_s", res->tracking.rms_rad_s, true);
-  jnum(f, "max_abs_rad_s", res->tracking.max_abs_rad_s, true);
-  jnum(f, "t_max_abs_s", res->tracking.t_max_abs_s, true);
-  jnum(f, "rms_kmh", res->tracking.rms_rad_s * res->kmh_per_rad_s, true);
-  jnum(f, "max_abs_kmh", res->tracking.max_abs_rad_s * res->kmh_per_rad_s, false);
-  fprintf(f, "}");
+  json_t *root = json_object();
+  json_t *run = json_object();
+  json_object_set_new(run, "run_id", json_string(r->run_id));
+  json_object_set_new(run, "scenario", json_string(r->scenario));
+  json_object_set_new(run, "vehicle_id", json_string(r->vehicle_id));
+  json_object_set_new(run, "end_command", json_string(r->end_command));
+  jint(run, "cycles_both_sides", r->veh.n);
+  json_t *samples = json_object();
+  jint(samples, "left", r->side[0].n);
+  jint(samples, "right", r->side[1].n);
+  json_object_set_new(run, "samples", samples);
+  json_object_set_new(run, "note", json_string(res->note));
+  json_object_set_new(root, "run", run);
+
+  json_t *params = json_object();
+  jnum(params, "equivalent_inertia_kgm2", res->inertia_kgm2);
+  jnum(params, "sprocket_radius_m", res->radius_m);
+  jnum(params, "slip_ratio", res->slip);
+  jnum(params, "left_share", res->left_share);
+  json_object_set_new(root, "params", params);
+  json_object_set_new(root, "sampling", jsampling(r, res));
+
+  json_t *tr = json_object();
+  jnum(tr, "mean_rad_s", res->tracking.mean_rad_s);
+  jnum(tr, "rms_rad_s", res->tracking.rms_rad_s);
+  jnum(tr, "max_abs_rad_s", res->tracking.max_abs_rad_s);
+  jnum(tr, "t_max_abs_s", res->tracking.t_max_abs_s);
+  jnum(tr, "rms_kmh", res->tracking.rms_rad_s * res->kmh_per_rad_s);
+  jnum(tr, "max_abs_kmh", res->tracking.max_abs_rad_s * res->kmh_per_rad_s);
+  json_object_set_new(root, "tracking", tr);
 
   if (o->want[REP_LOAD_TEST]) {
-    jhead(f, res, REP_LOAD_TEST, true);
+    json_t *x = jhead(res, REP_LOAD_TEST);
     if (res->state[REP_LOAD_TEST] == REP_DONE) {
-      jwindow(f, res->load_w);
-      const struct tb_an_load *l = &res->load;
-      jnum(f, "inertia_kgm2", l->inertia_kgm2, true);
-      jnum(f, "accel_rad_s2", l->accel_rad_s2, true);
-      jnum(f, "inertia_torque_nm", l->inertia_torque_nm, true);
-      jnum(f, "road_torque_nm", l->road_torque_nm, true);
-      jnum(f, "theoretical_torque_nm", l->theoretical_torque_nm, true);
-      jnum(f, "measured_torque_nm", l->measured_torque_nm, true);
-      jnum(f, "deviation", l->deviation, true);
-      jnum(f, "max_deviation", o->max_load_dev, true);
-      jnum(f, "expected_torque_nm", o->load_expected_nm, true);
-      fprintf(f, "\"sides\": {");
-      for (int s = 0; s < 2; s++) {
-        fprintf(f, "\"%s\": ", side_name[s]);
-        if (res->load_side_ok[s])
-          jload(f, &res->load_side[s]);
-        else
-          fprintf(f, "null");
-        fprintf(f, "%s", s == 0 ? ", " : "");
-      }
-      fprintf(f, "}");
+      json_object_set_new(x, "window", jwindow(res->load_w));
+      json_t *l = jload(&res->load);
+      json_object_update(x, l); /* the vehicle's figures at the top: load_test.deviation */
+      json_decref(l);
+      jnum(x, "max_deviation", o->max_load_dev);
+      jnum(x, "expected_torque_nm", o->load_expected_nm);
+      json_t *sides = json_object();
+      json_object_set_new(sides, "left",
+                          res->load_side_ok[0] ? jload(&res->load_side[0]) : json_null());
+      json_object_set_new(sides, "right",
+                          res->load_side_ok[1] ? jload(&res->load_side[1]) : json_null());
+      json_object_set_new(x, "sides", sides);
     }
-    fprintf(f, "}");
+    json_object_set_new(root, "load_test", x);
   }
   if (o->want[REP_SLOPE_TEST]) {
-    jhead(f, res, REP_SLOPE_TEST, true);
+    json_t *x = jhead(res, REP_SLOPE_TEST);
     if (res->state[REP_SLOPE_TEST] == REP_DONE) {
-      fprintf(f, "\"areas\": [");
+      json_t *areas = json_array();
       for (size_t i = 0; i < res->n_slope; i++) {
         const struct tb_an_slope *s = &res->slope[i];
-        fprintf(f, "%s{", i ? ", " : "");
-        jnum(f, "t0_s", res->slope_w[i].t0_s, true);
-        jnum(f, "t1_s", res->slope_w[i].t1_s, true);
-        jnum(f, "road_torque_nm", s->road_torque_nm, true);
-        jnum(f, "measured_torque_nm", s->measured_torque_nm, true);
-        jnum(f, "inertia_torque_nm", s->inertia_torque_nm, true);
-        jnum(f, "deviation", s->deviation, true);
-        jnum(f, "deviation_inertia", s->deviation_inertia, false);
-        fprintf(f, "}");
+        json_t *a = json_object();
+        jnum(a, "t0_s", res->slope_w[i].t0_s);
+        jnum(a, "t1_s", res->slope_w[i].t1_s);
+        jnum(a, "road_torque_nm", s->road_torque_nm);
+        jnum(a, "measured_torque_nm", s->measured_torque_nm);
+        jnum(a, "inertia_torque_nm", s->inertia_torque_nm);
+        jnum(a, "deviation", s->deviation);
+        jnum(a, "deviation_inertia", s->deviation_inertia);
+        json_array_append_new(areas, a);
       }
-      fprintf(f, "], ");
-      jnum(f, "road_torque_nm", res->slope_total.road_torque_nm, true);
-      jnum(f, "measured_torque_nm", res->slope_total.measured_torque_nm, true);
-      jnum(f, "deviation", res->slope_total.deviation, true);
-      jnum(f, "duration_s", res->slope_total.duration_s, true);
-      jnum(f, "max_deviation", o->max_slope_dev, false);
+      json_object_set_new(x, "areas", areas);
+      jnum(x, "road_torque_nm", res->slope_total.road_torque_nm);
+      jnum(x, "measured_torque_nm", res->slope_total.measured_torque_nm);
+      jnum(x, "deviation", res->slope_total.deviation);
+      jnum(x, "duration_s", res->slope_total.duration_s);
+      jnum(x, "max_deviation", o->max_slope_dev);
     }
-    fprintf(f, "}");
+    json_object_set_new(root, "slope_test", x);
   }
   if (o->want[REP_BANDS]) {
     /* acceleration_bands is the list of Table 2 rows; its verdict sits beside it */
-    fprintf(f, ",\n  \"acceleration_bands\": [");
+    json_t *rows = json_array();
     for (size_t i = 0; i < res->n_bands; i++) {
       const struct tb_an_band *b = &res->band[i];
-      fprintf(f, "%s\n    {\"number\": %zu, ", i ? "," : "", i + 1);
-      jnum(f, "t0_s", b->window.t0_s, true);
-      jnum(f, "t1_s", b->window.t1_s, true);
-      jnum(f, "min_speed_kmh", b->min_speed_kmh, true);
-      jnum(f, "max_speed_kmh", b->max_speed_kmh, true);
-      jnum(f, "accel_time_s", b->accel_time_s, true);
-      jnum(f, "avg_accel_m_s2", b->avg_accel_m_s2, true);
-      jnum(f, "lsq_accel_m_s2", b->lsq_accel_m_s2, true);
-      jnum(f, "expected_time_s", res->band_expected_time[i], true);
-      jnum(f, "expected_accel_m_s2", res->band_expected_accel[i], false);
-      fprintf(f, "}");
+      json_t *a = json_object();
+      jint(a, "number", i + 1);
+      jnum(a, "t0_s", b->window.t0_s);
+      jnum(a, "t1_s", b->window.t1_s);
+      jnum(a, "min_speed_kmh", b->min_speed_kmh);
+      jnum(a, "max_speed_kmh", b->max_speed_kmh);
+      jnum(a, "accel_time_s", b->accel_time_s);
+      jnum(a, "avg_accel_m_s2", b->avg_accel_m_s2);
+      jnum(a, "lsq_accel_m_s2", b->lsq_accel_m_s2);
+      jnum(a, "expected_time_s", res->band_expected_time[i]);
+      jnum(a, "expected_accel_m_s2", res->band_expected_accel[i]);
+      json_array_append_new(rows, a);
     }
-    fprintf(f, "]");
-    fprintf(f, ",\n  \"acceleration_bands_result\": {");
-    jstr(f, "status", res->state[REP_BANDS] == REP_DONE ? "evaluated" : "not_evaluated", true);
-    if (res->state[REP_BANDS] == REP_SKIPPED)
-      jstr(f, "reason", res->reason[REP_BANDS], true);
-    jbool(f, "pass", res->an_pass[REP_BANDS], false);
-    fprintf(f, "}");
+    json_object_set_new(root, "acceleration_bands", rows);
+    json_t *x = jhead(res, REP_BANDS);
+    jnum(x, "max_time_deviation", o->max_band_time_dev);
+    jnum(x, "max_accel_deviation", o->max_band_accel_dev);
+    json_object_set_new(root, "acceleration_bands_result", x);
   }
   if (o->want[REP_GEAR_SHIFT]) {
-    jhead(f, res, REP_GEAR_SHIFT, true);
+    json_t *x = jhead(res, REP_GEAR_SHIFT);
     if (res->state[REP_GEAR_SHIFT] == REP_DONE) {
-      fprintf(f, "\"shifts\": [");
+      json_t *shifts = json_array();
       for (size_t i = 0; i < res->n_shifts; i++) {
         const struct tb_an_shift *s = &res->shift[i];
-        fprintf(f, "%s{", i ? ", " : "");
-        jnum(f, "t_shift_s", s->t_shift_s, true);
-        jnum(f, "t_end_s", res->shift_w[i].t1_s, true);
-        jnum(f, "max_error_kmh", s->max_error_kmh, true);
-        jnum(f, "t_max_error_s", s->t_max_error_s, true);
-        jnum(f, "converge_time_s", s->converge_time_s, true);
-        jbool(f, "converged", s->converged, false);
-        fprintf(f, "}");
+        json_t *a = json_object();
+        jnum(a, "t_shift_s", s->t_shift_s);
+        jnum(a, "t_end_s", res->shift_w[i].t1_s);
+        jnum(a, "max_error_kmh", s->max_error_kmh);
+        jnum(a, "t_max_error_s", s->t_max_error_s);
+        jnum(a, "converge_time_s", s->converge_time_s);
+        json_object_set_new(a, "converged", json_boolean(s->converged));
+        json_array_append_new(shifts, a);
       }
-      fprintf(f, "], ");
-      jnum(f, "max_error_kmh", res->shift_max_kmh, true);
-      jnum(f, "max_converge_time_s", res->shift_max_settle_s, true);
-      jnum(f, "limit_kmh", o->max_shift_kmh, true);
-      jnum(f, "tolerance_kmh", o->shift_tol_kmh, false);
+      json_object_set_new(x, "shifts", shifts);
+      jnum(x, "max_error_kmh", res->shift_max_kmh);
+      jnum(x, "max_converge_time_s", res->shift_max_settle_s);
+      jnum(x, "limit_kmh", o->max_shift_kmh);
+      jnum(x, "limit_converge_s", o->max_shift_settle_s);
+      jnum(x, "tolerance_kmh", o->shift_tol_kmh);
     }
-    fprintf(f, "}");
+    json_object_set_new(root, "gear_shift", x);
   }
   if (o->want[REP_RESPONSE]) {
-    jhead(f, res, REP_RESPONSE, true);
+    json_t *x = jhead(res, REP_RESPONSE);
     if (res->state[REP_RESPONSE] == REP_DONE) {
-      fprintf(f, "\"step\": ");
+      json_t *step = json_null();
       if (res->have_step) {
-        fprintf(f, "{");
-        jnum(f, "t_step_s", res->step_t_s, true);
-        jnum(f, "final_accel_rad_s2", res->step_final, true);
-        jnum(f, "respond_s", res->step_respond_s, true);
-        jnum(f, "settle_s", res->step_settle_s, true);
-        jbool(f, "settled", res->step_settled, true);
-        jnum(f, "limit_s", o->max_settle_s, false);
-        fprintf(f, "}, ");
-      } else {
-        fprintf(f, "null, ");
+        step = json_object();
+        jnum(step, "t_step_s", res->step_t_s);
+        jnum(step, "final_accel_rad_s2", res->step_final);
+        jnum(step, "respond_s", res->step_respond_s);
+        jnum(step, "settle_s", res->step_settle_s);
+        json_object_set_new(step, "settled", json_boolean(res->step_settled));
+        jnum(step, "limit_s", o->max_settle_s);
       }
+      json_object_set_new(x, "step", step);
       const struct tb_an_resp *c = &res->cont;
-      fprintf(f, "\"continuous\": {\"events\": %zu, \"unresolved\": %zu, ", c->events,
-              c->unresolved);
-      jnum(f, "mean_s", c->mean_s, true);
-      jnum(f, "max_s", c->max_s, true);
-      jnum(f, "limit_s", o->max_resp_s, true);
-      fprintf(f, "\"histogram\": {");
-      jnum(f, "bin_s", o->hist_bin_s, true);
-      fprintf(f, "\"counts\": [");
+      json_t *cont = json_object();
+      jint(cont, "events", c->events);
+      jint(cont, "unresolved", c->unresolved);
+      jnum(cont, "mean_s", c->mean_s);
+      jnum(cont, "max_s", c->max_s);
+      jnum(cont, "limit_s", o->max_resp_s);
+      json_t *hist = json_object(), *counts = json_array();
+      jnum(hist, "bin_s", o->hist_bin_s);
       for (int b = 0; b < REP_HIST_BINS; b++)
-        fprintf(f, "%s%u", b ? ", " : "", res->hist[b]);
-      fprintf(f, "]}}");
+        json_array_append_new(counts, json_integer(res->hist[b]));
+      json_object_set_new(hist, "counts", counts);
+      json_object_set_new(cont, "histogram", hist);
+      json_object_set_new(x, "continuous", cont);
     }
-    fprintf(f, "}");
+    json_object_set_new(root, "response_time", x);
   }
-  fprintf(f, ",\n  ");
-  jbool(f, "pass", res->pass, false);
-  fprintf(f, "\n}\n");
+  json_object_set_new(root, "pass", json_boolean(res->pass));
+  /* one line, ", " and ": " separators, keys in insertion order, 10 significant digits */
+  if (json_dumpf(root, f, JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10)) == 0)
+    fputc('\n', f);
+  json_decref(root);
 }

@@ -177,7 +177,7 @@ static void test_load_test(void **state)
    * 2964.015) / 2964.015 */
   double left_dev = json_number("\"sides\": {\"left\"", "deviation");
   assert_true(fabs(left_dev - fabs(0.6 * 5957.2 - 2964.015) / 2964.015) < 1e-9);
-  assert_non_null(strstr(out, "\"pass\": true\n}"));
+  assert_non_null(strstr(out, "\"pass\": true}\n"));
 
   /* a tighter limit fails (0.49 % > 0.4 %); an explicit window gives the same numbers */
   assert_int_equal(run("--db %s --analysis load_test --max-load-error-pct 0.4", db), 1);
@@ -372,7 +372,7 @@ static void test_sampling_gap_fails(void **state)
   assert_true(json_number("\"left\": {\"count\"", "seq_missing") == 10.0);
   assert_true(json_number("\"left\": {\"count\"", "gap_rows") == 1.0);
   assert_true(json_number("\"right\": {\"count\"", "seq_missing") == 0.0);
-  assert_non_null(strstr(out, "\"pass\": false\n}"));
+  assert_non_null(strstr(out, "\"pass\": false}\n"));
   /* the load test itself still passes on the cycles present on both sides */
   assert_non_null(strstr(out, "\"load_test\": {\"status\": \"evaluated\", \"pass\": true"));
 }
