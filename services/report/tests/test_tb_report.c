@@ -14,6 +14,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <jansson.h>
+
 #include "tb/store.h"
 
 static const char *prog; /* path of tb-report, from argv[1] */
@@ -43,6 +45,22 @@ static int run(const char *fmt, ...)
   int st = pclose(p);
   assert_true(WIFEXITED(st));
   return WEXITSTATUS(st);
+}
+
+/* The output parses as one JSON object (jansson) whose top-level pass is want_pass. */
+static void assert_json(bool want_pass)
+{
+  json_error_t e;
+  json_t *root = json_loads(out, 0, &e);
+  if (!root) {
+    print_error("not JSON (line %d: %s): %s\n", e.line, e.text, out);
+    fail();
+  }
+  assert_true(json_is_object(root));
+  json_t *pass = json_object_get(root, "pass");
+  assert_true(json_is_boolean(pass));
+  assert_int_equal(json_is_true(pass), want_pass);
+  json_decref(root);
 }
 
 /* The number after "key": that follows the text section (raw) in the JSON output. */
@@ -163,6 +181,7 @@ static void test_load_test(void **state)
                                   .params = true,
                                   .started_ns = 10});
   assert_int_equal(run("--db %s --run load-1 --analysis load_test --json", db), 0);
+  assert_json(true);
   /* T_th = 2723.6 α + 4204 = 5928.03 Nm, measured 5957.2 Nm (§5.2): exact data, so only
    * rounding in the LSQ and the means: 1e-6 */
   assert_true(fabs(json_number("\"load_test\"", "theoretical_torque_nm") - 5928.03) < 1e-6);
@@ -186,6 +205,7 @@ static void test_load_test(void **state)
   assert_non_null(strstr(out, "0.49%"));
   assert_non_null(strstr(out, "FAIL"));
   assert_int_equal(run("--db %s --analysis load_test --load-window 3:7 --json", db), 0);
+  assert_json(true);
   assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 1e-9);
 
   /* bad input: a window outside the run, an unknown run */
@@ -237,6 +257,7 @@ static void test_acceleration_bands(void **state)
                                   .params = true,
                                   .started_ns = 10});
   assert_int_equal(run("--db %s --analysis acceleration_bands --json", db), 0);
+  assert_json(true);
   /* two rows, each within the detector's 2 ms corner error of the ramps (2 ms of ramp is
    * < 0.004 km/h, so 0.01 km/h; times 0.005 s; averages 0.5 %) */
   assert_null(strstr(out, "\"number\": 3"));
@@ -250,6 +271,7 @@ static void test_acceleration_bands(void **state)
   assert_true(fabs(json_number("\"number\": 2", "accel_time_s") - 5.93) < 0.005);
   /* bands by speed, with Table 2's time as expected: 5.15 s passes, a wrong 6 s fails */
   assert_int_equal(run("--db %s --analysis acceleration_bands --band-speed 3.4:9.0 --json", db), 0);
+  assert_json(true);
   double t = (9.0 - 3.4) / (9.08 - 3.32) * 5.15; /* part of the ramp between the speeds */
   assert_true(fabs(json_number("\"number\": 1", "accel_time_s") - t) < 2.0 / 500 + 1e-9);
   assert_int_equal(run("--db %s --analysis acceleration_bands --band-speed 20:30", db), 1);
@@ -291,6 +313,7 @@ static void test_slope_test(void **state)
                                   .params = true,
                                   .started_ns = 10});
   assert_int_equal(run("--db %s --analysis slope_test --json", db), 0);
+  assert_json(true);
   /* two areas of constant grade, 2.5..5.5 s and 6.5..9.5 s (0.5 s trimmed): mean road
    * torque 2·(6000 + 27640·0.15) = 20292 Nm in all; the error is the constant 45/11528 */
   assert_non_null(strstr(out, "\"areas\": [{"));
@@ -303,6 +326,7 @@ static void test_slope_test(void **state)
   assert_true(fabs(json_number("], \"road_torque_nm\"", "deviation") - 45.0 / 11528.0) < 1e-9);
   /* by distance: 3.75..7.5 m is 2.5..5 s, all at grade 0.1: 2·(6000 + 2764) */
   assert_int_equal(run("--db %s --analysis slope_test --slope-distance 3.75:7.5 --json", db), 0);
+  assert_json(true);
   assert_true(fabs(json_number("\"areas\"", "road_torque_nm") - 2.0 * (6000.0 + 2764.0)) < 1e-6);
   assert_int_equal(run("--db %s --analysis slope_test --slope-distance 100:200", db), 2);
   assert_non_null(strstr(out, "slope-test area 100:200 m (--slope-distance or the scenario): not "
@@ -340,6 +364,7 @@ static void test_gear_shift(void **state)
                                   .params = true,
                                   .started_ns = 10});
   assert_int_equal(run("--db %s --analysis gear_shift --json --shift-tol-kmh 0.1", db), 0);
+  assert_json(true);
   /* one shift detected at 3 s (within a sample); max error E; converged within 0.1 km/h
    * τ ln(E / 0.1) after it, to a 1 ms sample */
   assert_true(fabs(json_number("\"shifts\"", "t_shift_s") - SHIFT_T) <= 1e-3 + 1e-9);
@@ -369,6 +394,7 @@ static void test_sampling_gap_fails(void **state)
                                   .drop_from = 4000,
                                   .drop_to = 4010});
   assert_int_equal(run("--db %s --analysis load_test --json --rate-hz 1000", db), 1);
+  assert_json(false);
   assert_true(json_number("\"left\": {\"count\"", "seq_missing") == 10.0);
   assert_true(json_number("\"left\": {\"count\"", "gap_rows") == 1.0);
   assert_true(json_number("\"right\": {\"count\"", "seq_missing") == 0.0);
@@ -401,6 +427,7 @@ static void test_latest_params_and_one_side(void **state)
   assert_non_null(strstr(out, "run 'new' has no recorded vehicle parameters"));
   /* one side only: the vehicle totals are the left's, with its share 0.5 of J_e */
   assert_int_equal(run("--db %s --analysis load_test --inertia-kgm2 2723.6 --json", db), 1);
+  assert_json(false);
   assert_non_null(strstr(out, "\"run_id\": \"new\""));
   assert_non_null(strstr(out, "only the left side is recorded"));
   assert_true(fabs(json_number("\"load_test\"", "inertia_kgm2") - 0.5 * J_E) < 1e-9);
@@ -500,6 +527,7 @@ static void test_response_time(void **state)
   /* a ±1 ms differentiator: on this data it is within ~1e-3 rad/s² of α_r near the 1 %
    * crossings, which moves them by < 1 ms; 1.5 ms is allowed */
   assert_int_equal(run("--db %s --analysis response_time --resp-fit-window-s 0.002 --json", db), 0);
+  assert_json(true);
   double sum = 0.0, mx = 0.0;
   for (size_t k = 1; k < RESP_NL; k++) {
     double d = resp_lv[k] - resp_lv[k - 1];
@@ -530,6 +558,7 @@ static void test_response_time(void **state)
                                   .params = true,
                                   .started_ns = 10});
   assert_int_equal(run("--db %s --analysis response_time --resp-fit-window-s 0.002 --json", db), 0);
+  assert_json(true);
   assert_true(fabs(json_number("\"step\"", "t_step_s") - STEP_T) <= 1e-4 + 1e-9);
   assert_true(fabs(json_number("\"step\"", "final_accel_rad_s2") - STEP_A) < 1e-6);
   /* 40 CFR 1066.245: within ±10 % of A from dead + τ ln 10 = 48.05 ms; it starts to move
@@ -584,6 +613,7 @@ static void test_scenario(void **state)
   /* the window and the 0.4 % limit come from the scenario: 0.49 % fails; the command line
    * takes precedence over the scenario's threshold */
   assert_int_equal(run("--db %s --scenario %s --json", db, scn), 1);
+  assert_json(false);
   assert_true(fabs(json_number("\"load_test\"", "t0_s") - 3.0) < 1e-12);
   assert_true(fabs(json_number("\"load_test\"", "t1_s") - 7.0) < 1e-12);
   assert_true(fabs(json_number("\"load_test\"", "max_deviation") - 0.004) < 1e-12);
