@@ -302,6 +302,46 @@ static void test_2dof_saturation_flags(void **state)
   assert_true(fabs(c.pi.integ - integ0) < 1e-12); /* no wind-up while held at the limit */
 }
 
+static void test_inertia_simulation_matches_flywheel(void **state)
+{
+  (void)state;
+  /* Paper §4.1: a flywheel of 2227.84 kg·m² driven by 3140.09 N·m. The station simulates
+   * that inertia electrically on the bench (J 507, B 24, drive lag of eq. 39), which here
+   * is the exact ZOH discretisation of eq. 39-41, split by superposition into the command
+   * path G_n(s) and the driving-torque path J(s) (exact for piecewise-constant inputs). */
+  const double dt = 1e-3, j_sim = 2227.84, torque = 3140.09;
+  const struct tb_ctl_model m = tb_ctl_model_station();
+  struct tb_ctl_tf gn, jt;
+  assert_int_equal(tb_ctl_model_tf(&gn, &m), TB_OK);
+  const double one = 1.0, mech[2] = {m.damping_nms, m.inertia_kgm2};
+  assert_int_equal(tb_ctl_tf_set(&jt, &one, 1, mech, 2), TB_OK);
+  struct tb_ctl_dss pu, pt;
+  assert_int_equal(tb_ctl_dss_init_zoh(&pu, &gn, dt), TB_OK);
+  assert_int_equal(tb_ctl_dss_init_zoh(&pt, &jt, dt), TB_OK);
+
+  struct tb_ctl_2dof_cfg cfg = tb_ctl_2dof_defaults(dt);
+  struct tb_ctl_inertia c;
+  assert_int_equal(tb_ctl_inertia_init(&c, &cfg, j_sim, NULL, 0), TB_OK);
+  tb_ctl_inertia_reset(&c, 0.0, 0.0);
+  double u = 0.0, w = 0.0, w2 = 0.0, w4 = 0.0;
+  for (int k = 0; k <= 4000; k++) {
+    w = tb_ctl_dss_step(&pu, u) + tb_ctl_dss_step(&pt, torque);
+    if (k == 2000)
+      w2 = w;
+    if (k == 4000)
+      w4 = w;
+    struct tb_ctl_2dof_out out;
+    assert_int_equal(tb_ctl_inertia_step(&c, w, torque, 0.0, dt, &out), TB_OK);
+    u = out.torque_cmd;
+  }
+  /* Mean acceleration over 2-4 s against T/J: the loop's start-up transient has decayed
+   * (slowest closed-loop mode ~0.1 s), so the deviation is far below the 0.19 % the paper
+   * measured on its bench; allow 0.1 %. */
+  const double alpha = (w4 - w2) / 2.0;
+  assert_true(fabs(alpha / (torque / j_sim) - 1.0) < 1e-3);
+  assert_true(fabs(c.speed_target_rad_s - w) < 0.01 * w); /* and it tracks the target */
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -313,6 +353,7 @@ int main(void)
       cmocka_unit_test(test_rate_limiter),
       cmocka_unit_test(test_2dof_bumpless_reset_and_errors),
       cmocka_unit_test(test_2dof_saturation_flags),
+      cmocka_unit_test(test_inertia_simulation_matches_flywheel),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
