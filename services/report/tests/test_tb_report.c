@@ -638,6 +638,27 @@ static void test_scenario(void **state)
   fclose(f);
   assert_int_equal(run("--db %s --scenario %s", db, scn), 2);
   assert_non_null(strstr(out, "bogus"));
+
+  /* the project's Table 2 scenario: run -r2 is its band-2 (4.65 → 13.52 km/h, 5.93 s
+   * expected, 10 % allowed); the synthetic run has that ramp from 16 s, at the scenario's
+   * 1 kHz (another rate would fail the sampling check against control_rate_hz) */
+  char acc[1024];
+  snprintf(acc, sizeof acc, "%s/deploy/scenarios/paper-5.4-acceleration.yaml", src);
+  snprintf(db, sizeof db, "%s/acc.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "acc-r2",
+                                  .rate_hz = 1000,
+                                  .duration_s = 25,
+                                  .gen = gen_bands,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --scenario %s --json", db, acc), 0);
+  assert_json(true);
+  assert_true(fabs(json_number("\"number\": 1", "accel_time_s") - 5.93) < 2e-3 + 1e-9);
+  assert_true(fabs(json_number("\"number\": 1", "expected_time_s") - 5.93) < 1e-12);
+  assert_null(strstr(out, "\"number\": 2"));
+  assert_true(fabs(json_number("\"acceleration_bands_result\"", "max_time_deviation") - 0.10) <
+              1e-12);
 #else
   assert_int_equal(run("--db %s --scenario %s", db, scn), 2);
   assert_non_null(strstr(out, "no tb_scenario library"));
