@@ -10,6 +10,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <jansson.h>
+
 #include "tb/control.h"
 #include "tb/ctl_sim.h"
 #include "tb/error.h"
@@ -90,7 +92,8 @@ static void usage(FILE *f)
              "\n"
              "  --rate-hz HZ        control rate, 100..20000 (default 1000)\n"
              "  --duration-s S      simulated time, 1..600 (default 20)\n"
-             "  --seed N            seed of the random torque (default 1); same seed, same output\n"
+             "  --seed N            seed of the random torque, 0..2^63-1 (default 1); same seed,\n"
+             "                      same output\n"
              "  --noise-rad-s X     RMS noise on the measured speed, 0..1 (default 0)\n"
              "  --delay-samples N   unmodelled command delay to the drive, 0..8 (default 0)\n"
              "  --no-robust         skip the runs over the paper's plant uncertainty\n"
@@ -151,6 +154,11 @@ static int parse_args(int argc, char **argv, struct opts *o)
       const unsigned long long s = strtoull(optarg, &end, 0);
       if (errno || end == optarg || *end != '\0' || optarg[0] == '-') {
         fprintf(stderr, "tb-ctlsim: --seed: '%s' is not a non-negative integer\n", optarg);
+        return TB_EINVAL;
+      }
+      if (s > (unsigned long long)INT64_MAX) { /* JSON integers are signed 64-bit */
+        fprintf(stderr, "tb-ctlsim: --seed: %llu is outside the allowed range [0, %lld]\n", s,
+                (long long)INT64_MAX);
         return TB_EINVAL;
       }
       o->seed = (uint64_t)s;
@@ -432,32 +440,55 @@ static void print_text(const struct opts *o, const struct tb_ctl_sim_result *r,
          1e3 * resp[0], 1e3 * resp[1], 1e3 * resp[2], 1e3 * resp[3]);
 }
 
-static void print_json(const struct opts *o, const struct tb_ctl_sim_result *r,
-                       const struct robust *rb, const struct noise_row *nr, const double *resp)
+/* JSON through jansson; returns TB_ENOMEM if a node cannot be built. */
+static int print_json(const struct opts *o, const struct tb_ctl_sim_result *r,
+                      const struct robust *rb, const struct noise_row *nr, const double *resp)
 {
-  printf("{\"rate_hz\": %.17g, \"duration_s\": %.17g, \"seed\": %llu, "
-         "\"noise_rad_s\": %.17g, \"delay_samples\": %u, \"mean_speed_rad_s\": %.17g,\n"
-         " \"controllers\": {",
-         o->rate_hz, o->duration_s, (unsigned long long)o->seed, o->noise_rad_s, o->delay_samples,
-         r[C_PI].mean_speed_rad_s);
-  for (int k = 0; k < N_CASES; k++)
-    printf("%s\n  \"%s\": {\"rms_error_rad_s\": %.17g, \"max_error_rad_s\": %.17g, "
-           "\"rms_error_pct\": %.17g, \"description\": \"%s\"}",
-           k ? "," : "", case_key[k], r[k].rms_error_rad_s, r[k].max_error_rad_s,
-           100.0 * r[k].rms_error_rad_s / r[k].mean_speed_rad_s, case_title[k]);
-  printf("},\n");
-  if (o->robust)
-    printf(" \"robust\": {\"pi\": {\"rms_error_rad_s\": %.17g, \"max_error_rad_s\": %.17g}, "
-           "\"pi_dob_ff\": {\"rms_error_rad_s\": %.17g, \"max_error_rad_s\": %.17g}, "
-           "\"worst_ratio\": %.17g},\n",
-           rb->worst_rms[0], rb->worst_max[0], rb->worst_rms[1], rb->worst_max[1], rb->worst_ratio);
-  printf(" \"noise\": [");
-  for (int i = 0; i < N_QTAU; i++)
-    printf("%s{\"q_tau_s\": %.17g, \"cmd_noise_nm\": %.17g, \"rms_error_rad_s\": %.17g}",
-           i ? ", " : "", nr[i].q_tau_s, nr[i].cmd_noise_nm, nr[i].rms_error_rad_s);
-  printf("],\n \"response_time_s\": {\"step_first\": %.17g, \"step_settled\": %.17g, "
-         "\"ramp_50ms_first\": %.17g, \"ramp_50ms_settled\": %.17g}}\n",
-         resp[0], resp[1], resp[2], resp[3]);
+  json_t *root = json_pack("{s:f, s:f, s:I, s:f, s:I, s:f}", "rate_hz", o->rate_hz, "duration_s",
+                           o->duration_s, "seed", (json_int_t)o->seed, "noise_rad_s",
+                           o->noise_rad_s, "delay_samples", (json_int_t)o->delay_samples,
+                           "mean_speed_rad_s", r[C_PI].mean_speed_rad_s);
+  json_t *ctl = json_object();
+  if (!root || !ctl || json_object_set_new(root, "controllers", ctl) != 0)
+    goto fail;
+  for (int k = 0; k < N_CASES; k++) {
+    json_t *c = json_pack("{s:f, s:f, s:f, s:s}", "rms_error_rad_s", r[k].rms_error_rad_s,
+                          "max_error_rad_s", r[k].max_error_rad_s, "rms_error_pct",
+                          100.0 * r[k].rms_error_rad_s / r[k].mean_speed_rad_s, "description",
+                          case_title[k]);
+    if (!c || json_object_set_new(ctl, case_key[k], c) != 0)
+      goto fail;
+  }
+  if (o->robust) {
+    json_t *rob = json_pack("{s:{s:f, s:f}, s:{s:f, s:f}, s:f}", "pi", "rms_error_rad_s",
+                            rb->worst_rms[0], "max_error_rad_s", rb->worst_max[0], "pi_dob_ff",
+                            "rms_error_rad_s", rb->worst_rms[1], "max_error_rad_s",
+                            rb->worst_max[1], "worst_ratio", rb->worst_ratio);
+    if (!rob || json_object_set_new(root, "robust", rob) != 0)
+      goto fail;
+  }
+  json_t *noise = json_array();
+  if (!noise || json_object_set_new(root, "noise", noise) != 0)
+    goto fail;
+  for (int i = 0; i < N_QTAU; i++) {
+    json_t *row = json_pack("{s:f, s:f, s:f}", "q_tau_s", nr[i].q_tau_s, "cmd_noise_nm",
+                            nr[i].cmd_noise_nm, "rms_error_rad_s", nr[i].rms_error_rad_s);
+    if (!row || json_array_append_new(noise, row) != 0)
+      goto fail;
+  }
+  json_t *rt = json_pack("{s:f, s:f, s:f, s:f}", "step_first", resp[0], "step_settled", resp[1],
+                         "ramp_50ms_first", resp[2], "ramp_50ms_settled", resp[3]);
+  if (!rt || json_object_set_new(root, "response_time_s", rt) != 0)
+    goto fail;
+  if (json_dumpf(root, stdout, JSON_INDENT(1) | JSON_REAL_PRECISION(17)) != 0)
+    goto fail;
+  putchar('\n');
+  json_decref(root);
+  return TB_OK;
+fail:
+  json_decref(root);
+  fprintf(stderr, "tb-ctlsim: cannot build the JSON output\n");
+  return TB_ENOMEM;
 }
 
 int main(int argc, char **argv)
@@ -512,7 +543,7 @@ int main(int argc, char **argv)
     goto remove_tmp;
 
   if (o.json)
-    print_json(&o, r, &rb, nr, resp);
+    ret = print_json(&o, r, &rb, nr, resp);
   else
     print_text(&o, r, &rb, nr, resp);
 

@@ -16,6 +16,7 @@ grep -q -- "--rate-hz: 50 is outside the allowed range \[100, 20000\]" "$tmp/err
 grep -q "'abc' is not a number" "$tmp/err" || fail "non-numeric message"
 "$bin" --bogus 2>"$tmp/err"; [ $? -eq 2 ] || fail "unknown option exit code"
 "$bin" --seed -3 2>"$tmp/err"; [ $? -eq 2 ] || fail "negative seed exit code"
+"$bin" --seed 18446744073709551615 2>"$tmp/err"; [ $? -eq 2 ] || fail "huge seed exit code"
 
 args=(--duration-s 2 --no-robust --seed 9 --json)
 "$bin" "${args[@]}" >"$tmp/a.json" || fail "run 1"
