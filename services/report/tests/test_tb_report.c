@@ -458,6 +458,12 @@ static void test_plots(void **state)
   snprintf(png, sizeof png, "%s/plots/report.gp", dir);
   struct stat st;
   assert_int_equal(stat(png, &st), 0);
+  /* a folder that cannot be made (below a file), a quote in its name: bad input */
+  assert_int_equal(run("--db %s --analysis load_test --out %s/load.db/plots", db, dir), 2);
+  assert_non_null(strstr(out, "tb-report: plots: --out"));
+  assert_non_null(strstr(out, "Not a directory"));
+  assert_int_equal(run("--db %s --analysis load_test --out \"%s/it's\"", db, dir), 2);
+  assert_non_null(strstr(out, "quotes and newlines are not allowed"));
 }
 
 /* ---- response time: §4.4 ------------------------------------------------------------ */

@@ -243,7 +243,7 @@ TB_MUST_CHECK int tb_an_detect_shifts(const double *t_s, const double *target_ac
 
 /**
  * Settling time of y after a step at t_step_s: the time from t_step_s to the first sample
- * after which |y − y_final| <= band up to the end of [i0 .. n), with band =
+ * after which |y − y_final| <= band up to the last sample (n), with band =
  * max(band_rel·|y_final|, band_abs). With band_rel = 0.1 and band_abs = 0 this is the
  * settling response time t_s of 40 CFR 1066.245 (no result more than 10 % above or below
  * the final equilibrium value; < 100 ms required); the paper's step test (§4.4: step at
