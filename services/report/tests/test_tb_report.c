@@ -215,6 +215,56 @@ static void test_load_test(void **state)
   assert_non_null(strstr(out, "run 'nope' has no samples"));
 }
 
+/* Deterministic uniform noise in [-1, 1] from a sample's time and side (the generators
+ * keep no state): a 64-bit mix of the sample number. */
+static double hash_noise(double t, int side, int channel)
+{
+  const uint64_t k1 = 0x9E3779B97F4A7C15u, k2 = 0xD1B54A32D192ED03u;
+  uint64_t n = (uint64_t)llround(t * 1e6), c = (uint64_t)(side * 2 + channel + 1);
+  uint64_t x = (n * k1) ^ (c * k2);
+  x ^= x >> 31;
+  x *= 0xBF58476D1CE4E5B9u;
+  x ^= x >> 29;
+  return (double)(x >> 11) / (double)(UINT64_C(1) << 52) - 1.0;
+}
+
+/* The §5.2 run with encoder noise of ±0.005 rad/s and torque-meter noise of ±50 Nm. */
+static void gen_load_noisy(double t, int side, tb_StationSample *x)
+{
+  gen_load(t, side, x);
+  x->speed_meas_rad_s += 0.005 * hash_noise(t, side, 0);
+  x->torque_meas_nm += 50.0 * hash_noise(t, side, 1);
+}
+
+static void test_load_test_noisy(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/noisy.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "noisy-1",
+                                  .rate_hz = 1000,
+                                  .duration_s = 10,
+                                  .gen = gen_load_noisy,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  assert_int_equal(run("--db %s --analysis load_test --json", db), 0);
+  assert_json(true);
+  /* the steady window is still found inside the ramp (noise on the 0.2 s slope:
+   * 0.0029·sqrt(12/(1000·0.2³)) = 0.0035 rad/s², well inside the 5 % = 0.032 band) */
+  double t0 = json_number("\"load_test\"", "t0_s"), t1 = json_number("\"load_test\"", "t1_s");
+  assert_true(t0 >= 2.0 && t0 <= 2.3 && t1 <= 8.0 && t1 >= 7.7);
+  /* α over ~5.7 s: σ = 0.0029·sqrt(12/(5700·5.7²)) = 2.3e-5 rad/s², 1e-4 is > 4σ; the
+   * summed torque's mean: σ = 41/sqrt(5700) = 0.5 Nm, so the deviation moves by < 1e-3
+   * of its 0.49 %: 5e-5 absolute covers 4σ of both */
+  assert_true(fabs(json_number("\"load_test\"", "accel_rad_s2") - ALPHA) < 1e-4);
+  assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 5e-5);
+  /* the noise is there: the vehicle speed averages two sides' uniform ±0.005 rad/s, so
+   * the tracking RMS is 0.00289/√2 = 0.00204 rad/s (10 000 samples: ±2 %) */
+  double rms = json_number("\"tracking\"", "rms_rad_s");
+  assert_true(rms > 0.0019 && rms < 0.0022);
+}
+
 /* ---- acceleration bands: Table 2 rows 1 and 2 --------------------------------------- */
 
 static double band_speed_kmh(double t)
@@ -712,6 +762,7 @@ int main(int argc, char **argv)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_usage),
       cmocka_unit_test(test_load_test),
+      cmocka_unit_test(test_load_test_noisy),
       cmocka_unit_test(test_acceleration_bands),
       cmocka_unit_test(test_slope_test),
       cmocka_unit_test(test_gear_shift),
