@@ -28,6 +28,8 @@ struct opts {
   int robust;
   double noise_rad_s;
   unsigned delay_samples;
+  double torque_rms_nm;
+  double torque_bw_hz;
 };
 
 /* Cases drawn in Fig. 12 style; the first two are the paper's continuous-time model. */
@@ -96,6 +98,8 @@ static void usage(FILE *f)
              "                      same output\n"
              "  --noise-rad-s X     RMS noise on the measured speed, 0..1 (default 0)\n"
              "  --delay-samples N   unmodelled command delay to the drive, 0..8 (default 0)\n"
+             "  --torque-rms-nm X   RMS of the random driving torque, 0..10000 (default 800)\n"
+             "  --torque-bw-hz F    its highest frequency, 0.1..50 (default 2)\n"
              "  --no-robust         skip the runs over the paper's plant uncertainty\n"
              "  --csv FILE          write the time series of every case\n"
              "  --png FILE          draw the Fig. 12 comparison with gnuplot\n"
@@ -122,7 +126,20 @@ static int parse_double(const char *opt, const char *s, double lo, double hi, do
 
 static int parse_args(int argc, char **argv, struct opts *o)
 {
-  enum { O_RATE = 256, O_DUR, O_SEED, O_CSV, O_PNG, O_JSON, O_NOROB, O_NOISE, O_DELAY, O_HELP };
+  enum {
+    O_RATE = 256,
+    O_DUR,
+    O_SEED,
+    O_CSV,
+    O_PNG,
+    O_JSON,
+    O_NOROB,
+    O_NOISE,
+    O_DELAY,
+    O_TRMS,
+    O_TBW,
+    O_HELP
+  };
   static const struct option lo[] = {{"rate-hz", required_argument, NULL, O_RATE},
                                      {"duration-s", required_argument, NULL, O_DUR},
                                      {"seed", required_argument, NULL, O_SEED},
@@ -132,9 +149,16 @@ static int parse_args(int argc, char **argv, struct opts *o)
                                      {"no-robust", no_argument, NULL, O_NOROB},
                                      {"noise-rad-s", required_argument, NULL, O_NOISE},
                                      {"delay-samples", required_argument, NULL, O_DELAY},
+                                     {"torque-rms-nm", required_argument, NULL, O_TRMS},
+                                     {"torque-bw-hz", required_argument, NULL, O_TBW},
                                      {"help", no_argument, NULL, O_HELP},
                                      {NULL, 0, NULL, 0}};
-  *o = (struct opts){.rate_hz = 1000.0, .duration_s = 20.0, .seed = 1, .robust = 1};
+  *o = (struct opts){.rate_hz = 1000.0,
+                     .duration_s = 20.0,
+                     .seed = 1,
+                     .robust = 1,
+                     .torque_rms_nm = 800.0,
+                     .torque_bw_hz = 2.0};
   opterr = 0;
   int c;
   double v;
@@ -181,6 +205,14 @@ static int parse_args(int argc, char **argv, struct opts *o)
       }
       o->delay_samples = (unsigned)v;
       break;
+    case O_TRMS:
+      if (parse_double("--torque-rms-nm", optarg, 0.0, 10000.0, &o->torque_rms_nm) != TB_OK)
+        return TB_EINVAL;
+      break;
+    case O_TBW:
+      if (parse_double("--torque-bw-hz", optarg, 0.1, 50.0, &o->torque_bw_hz) != TB_OK)
+        return TB_EINVAL;
+      break;
     case O_HELP: usage(stdout); exit(0);
     default:
       fprintf(stderr, "tb-ctlsim: unknown or incomplete option '%s' (see --help)\n",
@@ -201,6 +233,8 @@ static struct tb_ctl_sim_cfg base_cfg(const struct opts *o)
   c.duration_s = o->duration_s;
   c.noise_speed_rad_s = o->noise_rad_s;
   c.plant_delay_samples = o->delay_samples;
+  c.torque.rms = o->torque_rms_nm;
+  c.torque.bandwidth_hz = o->torque_bw_hz;
   return c;
 }
 

@@ -15,6 +15,8 @@ grep -q -- "--rate-hz: 50 is outside the allowed range \[100, 20000\]" "$tmp/err
 "$bin" --duration-s abc 2>"$tmp/err"; [ $? -eq 2 ] || fail "non-numeric exit code"
 grep -q "'abc' is not a number" "$tmp/err" || fail "non-numeric message"
 "$bin" --bogus 2>"$tmp/err"; [ $? -eq 2 ] || fail "unknown option exit code"
+"$bin" --torque-bw-hz 0 2>"$tmp/err"; [ $? -eq 2 ] || fail "bad --torque-bw-hz exit code"
+grep -q -- "--torque-bw-hz: 0 is outside the allowed range \[0.1, 50\]" "$tmp/err" || fail "bad --torque-bw-hz message: $(cat "$tmp/err")"
 "$bin" --seed -3 2>"$tmp/err"; [ $? -eq 2 ] || fail "negative seed exit code"
 "$bin" --seed 18446744073709551615 2>"$tmp/err"; [ $? -eq 2 ] || fail "huge seed exit code"
 
