@@ -233,8 +233,8 @@ static dds_entity_t make_writer(dds_entity_t pub, dds_entity_t pp, enum tb_topic
   return w;
 }
 
-static dds_entity_t make_reader(struct master *m, dds_entity_t sub, enum tb_topic t,
-                                int keep_all, uint32_t status_mask)
+static dds_entity_t make_reader(struct master *m, dds_entity_t sub, enum tb_topic t, int keep_all,
+                                uint32_t status_mask)
 {
   dds_entity_t topic = tb_topic_create(m->participant, t);
   dds_qos_t *qos = tb_topic_qos(t);
@@ -292,13 +292,13 @@ fail:
 
 static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
 {
-  static const char *const codes[] = {
-      "NONE",        "PARAM_REJECTED",  "OVERSPEED",     "OVERTORQUE",
-      "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE", "DRIVE_FAULT", "HEARTBEAT_LOST",
-      "BUS_OFF",     "CYCLE_OVERRUN",   "MASTER_LOST",   "RING_OVERFLOW"};
+  static const char *const codes[] = {"NONE",          "PARAM_REJECTED", "OVERSPEED",
+                                      "OVERTORQUE",    "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE",
+                                      "DRIVE_FAULT",   "HEARTBEAT_LOST", "BUS_OFF",
+                                      "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW"};
   memset(out, 0, sizeof *out);
-  out->state = (unsigned)in->state < TB_SCN_ST_COUNT ? (enum tb_scn_state)in->state
-                                                     : TB_SCN_ST_FAULT;
+  out->state =
+      (unsigned)in->state < TB_SCN_ST_COUNT ? (enum tb_scn_state)in->state : TB_SCN_ST_FAULT;
   out->command_seq = in->command_seq;
   out->samples_published = in->samples_published;
   snprintf(out->run_id, sizeof out->run_id, "%s", in->run_id);
@@ -307,14 +307,13 @@ static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
   out->max_severity = TB_SCN_SEV_INFO;
   for (uint32_t i = 0; i < in->alarms._length; i++) {
     const tb_Alarm *a = &in->alarms._buffer[i];
-    enum tb_scn_sev sev = (unsigned)a->severity <= TB_SCN_SEV_ESTOP ? (enum tb_scn_sev)a->severity
-                                                                    : TB_SCN_SEV_ESTOP;
+    enum tb_scn_sev sev =
+        (unsigned)a->severity <= TB_SCN_SEV_ESTOP ? (enum tb_scn_sev)a->severity : TB_SCN_SEV_ESTOP;
     if (i == 0 || sev > out->max_severity) {
       out->max_severity = sev;
       unsigned c = (unsigned)a->code;
       snprintf(out->alarm_text, sizeof out->alarm_text, "ALARM_%s (%s): %s",
-               c < sizeof codes / sizeof codes[0] ? codes[c] : "?", tb_scn_sev_name(sev),
-               a->text);
+               c < sizeof codes / sizeof codes[0] ? codes[c] : "?", tb_scn_sev_name(sev), a->text);
     }
   }
 }
@@ -515,9 +514,9 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
   m.seq = &seq;
   /* The durable status read during discovery is fed again: read the latest per side. */
   {
-    void *samples[2] = {NULL};
-    dds_sample_info_t infos[2];
-    int n = dds_read(m.r_status, samples, infos, 2, 2);
+    void *samples[TAKE_MAX] = {NULL};
+    dds_sample_info_t infos[TAKE_MAX];
+    int n = dds_read(m.r_status, samples, infos, TAKE_MAX, TAKE_MAX);
     for (int i = 0; i < n; i++) {
       const tb_StationStatus *st = samples[i];
       if (infos[i].valid_data && (unsigned)st->side <= tb_SIDE_RIGHT) {

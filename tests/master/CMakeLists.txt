@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: Apache-2.0
+# tb-master and tbctl integration tests against stand-in stations on loopback DDS.
+add_executable(standin_station standin_station.c)
+set_target_properties(standin_station PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(standin_station PRIVATE tb_topics tb_wire tb_warnings tb_sanitizers m)
+add_test(NAME master_scenarios
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_master.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/tests/standin_station)
+set_tests_properties(master_scenarios PROPERTIES LABELS integration TIMEOUT 180)
