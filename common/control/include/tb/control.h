@@ -166,16 +166,20 @@ TB_MUST_CHECK int tb_ctl_model_tf(struct tb_ctl_tf *tf, const struct tb_ctl_mode
 /* ---------------------------------------------------------------------------------------
  * Disturbance observer (paper Fig. 11), sampled: with Q(s) = 1/(q_tau_s s + 1)^q_order,
  *   d̂[k] = (Q G_n⁻¹)(z) ω[k] − Q(z) u[k − delay_samples]
- * both discretised by Tustin. Q G_n⁻¹ is one proper block (order >= relative degree of
- * G_n is required: 3 with a motor lag, 1 without). The applied command is
+ * both discretised by Tustin. Q G_n⁻¹ is one proper block (q_order >= relative degree of
+ * G_n is required: 3 with a second-order lag, 2 with a first-order one, 1 with none; the
+ * default is 4 for a faster noise roll-off). The nominal model need not equal the real
+ * drive: the defaults damp its lag more, so that the DOB damps the drive. The applied
+ * command is
  * u = u_c − d̂. The u fed back must be the one actually applied (after limits), so the
  * estimate stays right while the output saturates.
  */
 struct tb_ctl_dob_cfg {
   struct tb_ctl_model model; /**< nominal plant */
   unsigned q_order;          /**< Q order, relative degree of G_n .. TB_CTL_MAX_ORDER */
-  double q_tau_s;            /**< Q time constant, > 0 (bandwidth about 1/q_tau_s rad/s) */
-  double dt_s;               /**< sample period, > 0 */
+  double q_tau_s;            /**< Q time constant, [dt_s/4, 10] s (−3 dB at
+                                  sqrt(2^(1/q_order) − 1)/q_tau_s rad/s) */
+  double dt_s;               /**< sample period, (0, 0.1] s */
   unsigned delay_samples;    /**< command-to-plant delay modelled in the Q·u path, 1..8 */
 };
 
