@@ -87,7 +87,7 @@ static void usage(FILE *out)
           "                        on a clock phase-locked to SYNC; a side whose SYNC is\n"
           "                        missing is stepped anyway and counted\n"
           "  --rate-hz HZ          control (SYNC) rate, 1..10000 (default 1000)\n"
-          "  --phase-us US         realtime: step this long after SYNC (default 100)\n"
+          "  --phase-us US         realtime: step this long after SYNC (default 250)\n"
           "  --faults F            fault schedule: a faults file (YAML, faults: [...]) or\n"
           "                        the text form, e.g. 't=1:silent-node:node=drive:dur=0.5;\n"
           "                        t=2:drive-fault:code=0x2310:side=left'; added to the\n"
@@ -400,6 +400,8 @@ struct app {
   uint64_t truth_every;
   char bench_id[33];
   int sfd;
+  bool done; /* lock-step: --duration-s of simulated time reached */
+  const char *stop_reason;
 };
 
 static int flush_tx(struct app *a, int64_t now)
@@ -448,6 +450,9 @@ static int do_step(struct app *a, int64_t now)
     return ret;
   }
   follow_bus_off(a);
+  if (a->opt->duration_s > 0 && a->opt->clock == TB_PLANT_CLOCK_LOCKSTEP &&
+      tb_bsim_outputs(a->sim)->t_s >= a->opt->duration_s - 1e-12)
+    a->done = true;
   struct tb_bsim_stats st;
   tb_bsim_stats(a->sim, &st);
   if (a->truth && st.steps % a->truth_every == 0) {
@@ -475,9 +480,17 @@ static int drain_rx(struct app *a, int64_t now, bool *stepped)
         fprintf(stderr, PROG ": %s bus: receive: %s\n", i ? "right" : "left", tb_strerror(ret));
         return ret;
       }
-      if (tb_bsim_rx(a->sim, i, &rx.frame, now) < 0)
+      /* Real time: the kernel's receive time stamp (CLOCK_REALTIME) on the monotonic
+       * clock, so that the loop's own wake-up latency stays out of the SYNC phase. */
+      int64_t t_rx = now;
+      if (a->opt->clock == TB_PLANT_CLOCK_REALTIME && rx.rx_time_ns > 0) {
+        t_rx = rx.rx_time_ns - (tb_real_ns() - tb_mono_ns());
+        if (t_rx > now)
+          t_rx = now;
+      }
+      if (tb_bsim_rx(a->sim, i, &rx.frame, t_rx) < 0)
         return TB_EINVAL;
-      while (tb_bsim_step_due(a->sim)) {
+      while (!a->done && tb_bsim_step_due(a->sim)) {
         if ((ret = do_step(a, now)))
           return ret;
         *stepped = true;
@@ -512,11 +525,13 @@ static void print_json(const struct app *a, const char *reason)
   printf("{\"stop\":\"%s\",\"clock\":\"%s\",\"steps\":%" PRIu64 ",\"sim_time_s\":%.9f,"
          "\"overruns\":%" PRIu64 ",\"phase_error_ns\":%" PRId64
          ",\"max_phase_error_locked_ns\":%" PRId64
-         ",\"locked\":%s,\"ref_side\":%d,\"truth_written\":%" PRIu64 ",\"truth_overflows\":%" PRIu64
+         ",\"locked\":%s,\"locked_syncs\":%" PRIu64 ",\"mean_abs_phase_error_ns\":%.1f,"
+         "\"phase_outliers\":%" PRIu64 ",\"ref_side\":%d,\"truth_written\":%" PRIu64 ",\"truth_overflows\":%" PRIu64
          ",\"sides\":{",
          reason, a->opt->clock == TB_PLANT_CLOCK_LOCKSTEP ? "lockstep" : "realtime", st.steps,
          st.sim_time_s, st.overruns, st.phase_error_ns, st.max_phase_error_ns,
-         st.locked ? "true" : "false", st.ref_side, a->truth ? a->truth->written : 0,
+         st.locked ? "true" : "false", st.locked_syncs, st.mean_abs_phase_error_ns,
+         st.phase_outliers, st.ref_side, a->truth ? a->truth->written : 0,
          a->truth ? tb_ring_overflows(&a->truth->ring) : 0);
   bool first = true;
   for (int i = 0; i < TB_PLANT_SIDES; i++) {
@@ -598,16 +613,12 @@ static int run(struct app *a)
       progress(a);
       last_progress = now;
     }
-    if (o->duration_s > 0) {
-      double t = rt ? (double)(now - t_start) * 1e-9 : tb_bsim_outputs(a->sim)->t_s;
-      if (t >= o->duration_s - 1e-12)
-        break;
-    }
+    if (a->done || (rt && o->duration_s > 0 && (double)(now - t_start) * 1e-9 >= o->duration_s))
+      break;
   }
   if (!o->quiet)
     progress(a);
-  if (o->json)
-    print_json(a, reason);
+  a->stop_reason = reason;
   return 0;
 }
 
@@ -615,7 +626,7 @@ int main(int argc, char **argv)
 {
   struct options o = {.clock = TB_PLANT_CLOCK_LOCKSTEP,
                       .rate_hz = 1000,
-                      .phase_us = 100,
+                      .phase_us = 250,
                       .partition = TB_DEFAULT_PARTITION,
                       .drive_node = 5,
                       .sensor_node = 6,
@@ -707,7 +718,9 @@ int main(int argc, char **argv)
             o.clock == TB_PLANT_CLOCK_LOCKSTEP ? "lock-step" : "real-time", o.rate_hz,
             o.bus_spec[0] ? o.bus_spec[0] : "-", o.bus_spec[1] ? o.bus_spec[1] : "-", cfg.faults.n);
   exit_code = run(&a);
-  truth_stop(&truth);
+  truth_stop(&truth); /* writes what is left in the ring */
+  if (exit_code == 0 && o.json)
+    print_json(&a, a.stop_reason);
 out_sfd:
   close(a.sfd);
 out_can:

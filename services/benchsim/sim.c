@@ -47,6 +47,8 @@ struct tb_bsim {
   uint64_t steps;
   uint64_t overruns;
   int ref_side;
+  uint64_t locked_syncs, phase_outliers;
+  double sum_abs_phase_ns;
 };
 
 static bool lockstep(const tb_bsim *s)
@@ -256,6 +258,13 @@ static void clock_sync(tb_bsim *s, int side, int64_t now_ns)
   s->ref_side = side;
   if (tb_plant_clock_on_sync(&s->clock, now_ns) < 0) /* real time: returns 0 */
     assert(!"clock refused a SYNC");
+  if (s->clock.locked) {
+    int64_t e = s->clock.last_error_ns < 0 ? -s->clock.last_error_ns : s->clock.last_error_ns;
+    s->locked_syncs++;
+    s->sum_abs_phase_ns += (double)e;
+    if (e > s->cfg.period_ns / 10)
+      s->phase_outliers++;
+  }
 }
 
 /* Hand one frame to a side's devices now. */
@@ -486,6 +495,10 @@ void tb_bsim_stats(const tb_bsim *s, struct tb_bsim_stats *st)
   st->max_phase_error_ns = s->clock.max_error_locked_ns;
   st->locked = s->clock.locked;
   st->ref_side = s->ref_side;
+  st->locked_syncs = s->locked_syncs;
+  st->mean_abs_phase_error_ns =
+      s->locked_syncs ? s->sum_abs_phase_ns / (double)s->locked_syncs : 0.0;
+  st->phase_outliers = s->phase_outliers;
   st->faults_active = s->fs.n_active;
 }
 

@@ -2,3 +2,22 @@
 # tb-benchsim tests: the core in one process (unit), the service with a CANopen test master
 # as separate processes on the udpbus (integration).
 tb_add_test(test_bsim SOURCES test_bsim.c DEPS tb_bsim tb_plant LABELS unit TIMEOUT 60)
+
+# The test master: tb_co_master over tb_can, one station's side of the bus.
+add_executable(tb-bsim-master co_master.c)
+set_target_properties(tb-bsim-master PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+target_link_libraries(tb-bsim-master PRIVATE tb_canopen tb_can tb_rt tb_warnings tb_sanitizers m)
+
+# Integration: the service and test masters as processes on the udpbus, one case each.
+foreach(case startup determinism silent-node frame-drop frame-delay stuck-sensor torque-spike
+        drive-fault bus-off bad-input dds-truth)
+  add_test(NAME benchsim_${case}
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
+            ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(benchsim_${case} PROPERTIES TIMEOUT 120 LABELS integration)
+endforeach()
+# Real time on wall-clock SYNC: its bounds assume a machine that is not overloaded.
+add_test(NAME benchsim_realtime
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
+          ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} realtime)
+set_tests_properties(benchsim_realtime PROPERTIES TIMEOUT 60 LABELS integration RUN_SERIAL TRUE)
