@@ -11,7 +11,8 @@ if(TARGET tb_scenario)
   target_compile_definitions(tb-report PRIVATE TB_REPORT_HAVE_SCENARIO)
 endif()
 tb_add_test(test_tb_report SOURCES tests/test_tb_report.c DEPS tb_store tb_idl tb_error PkgConfig::JANSSON
-  LABELS unit TIMEOUT 60 ARGS $<TARGET_FILE:tb-report>)
+  LABELS unit TIMEOUT 60
+  ARGS $<TARGET_FILE:tb-report> $<$<TARGET_EXISTS:tb-vehicle>:$<TARGET_FILE:tb-vehicle>>)
 add_dependencies(test_tb_report tb-report)
 if(TARGET tb_scenario)
   target_compile_definitions(test_tb_report PRIVATE TB_REPORT_HAVE_SCENARIO)

@@ -132,15 +132,18 @@ static int load_test(const struct rep_opts *o, const struct rep_run *r, struct r
   return 0;
 }
 
-/* Default slope-test areas: stretches of constant non-zero grade, 0.5 s trimmed at each end
- * (the adjustment area after a change of slope, §5.3). */
+/* Default slope-test areas: stretches where the grade under the centroid and the body
+ * inclination are both constant and the grade is not 0 (the inclination settles only once
+ * the whole track contact is on the new grade), 0.5 s trimmed at each end (the adjustment
+ * area after a change of slope, §5.3). */
 static size_t grade_stretches(const struct rep_series *v, struct tb_an_window *out, size_t cap)
 {
   const double trim = 0.5, min_grade = 0.005;
   size_t n = 0, i = 0;
   while (i < v->n && n < cap) {
     size_t j = i + 1;
-    while (j < v->n && fabs(v->grade[j] - v->grade[i]) < 1e-9)
+    while (j < v->n && fabs(v->grade[j] - v->grade[i]) < 1e-9 &&
+           fabs(v->incl[j] - v->incl[i]) < 1e-9)
       j++;
     double t0 = v->t_s[i] + trim, t1 = v->t_s[j - 1] - trim;
     if (fabs(v->grade[i]) >= min_grade && t1 - t0 >= 1.0)
@@ -192,7 +195,10 @@ static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct 
     return 0;
   }
   res->state[REP_SLOPE_TEST] = REP_DONE;
-  res->an_pass[REP_SLOPE_TEST] = res->slope_total.deviation <= o->max_slope_dev;
+  /* judged against T_road + J_e α: the paper's form (road alone) is printed too, and the
+   * two agree at steady speed, but only the first is the bench's error while the speed
+   * changes (an ideal bench fails the paper's form when it accelerates) */
+  res->an_pass[REP_SLOPE_TEST] = res->slope_total.deviation_inertia <= o->max_slope_dev;
   return 0;
 }
 
@@ -396,9 +402,14 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
   if (tb_an_response_continuous(v->t_s, alpha, v->taccel, v->n, &cfg, NULL, 0, res->hist,
                                 REP_HIST_BINS, &res->cont) < 0)
     return fail(err, len, "continuous response test: bad settings");
-  if (res->cont.events > 0 && (res->cont.unresolved > 0 || !(res->cont.max_s <= o->max_resp_s)))
+  /* resolved events within the limit; unresolved ones (the target was held but never met)
+   * at most max_unresolved of the events that were not superseded */
+  const size_t judged = res->cont.events - res->cont.superseded;
+  const size_t resolved = judged - res->cont.unresolved;
+  if (judged > 0 && ((double)res->cont.unresolved > o->max_unresolved * (double)judged ||
+                     (resolved > 0 && !(res->cont.max_s <= o->max_resp_s))))
     pass = false;
-  if (!res->have_step && res->cont.events == 0) {
+  if (!res->have_step && judged == 0) {
     skip(res, REP_RESPONSE, "no target step of %g rad/s and no change of target acceleration",
          o->step_min_rad_s);
     return 0;

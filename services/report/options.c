@@ -50,6 +50,7 @@ static const char usage_text[] =
     "  --max-shift-settle-s S     time until the shift error converges (no limit)\n"
     "  --max-settle-s S           step settling time, ±10 % rule of 40 CFR 1066.245 (0.1)\n"
     "  --max-response-s S         slowest continuous response event (0.1)\n"
+    "  --max-unresolved-pct P     continuous events never resolved (1)\n"
     "  --max-band-time-error-pct P, --max-band-accel-error-pct P\n"
     "                             bands against expected Table 2 values (5)\n"
     "\n"
@@ -90,6 +91,7 @@ void rep_opts_defaults(struct rep_opts *o)
   o->max_shift_settle_s = INFINITY;
   o->max_settle_s = 0.1; /* 40 CFR 1066.245: < 100 ms */
   o->max_resp_s = 0.1;   /* §4.4: 68 ms maximum observed */
+  o->max_unresolved = 0.01;
   o->max_band_time_dev = o->max_band_accel_dev = 0.05;
   o->fit_window_s = 0.2;
   o->min_accel = 0.02;
@@ -245,6 +247,7 @@ static const struct num_opt num_opts[] = {
     NUM("max-shift-settle-s", max_shift_settle_s, 0, 3600, 1),
     NUM("max-settle-s", max_settle_s, 0, 60, 1),
     NUM("max-response-s", max_resp_s, 0, 60, 1),
+    NUM("max-unresolved-pct", max_unresolved, 0, 100, 0.01),
     NUM("max-band-time-error-pct", max_band_time_dev, 0, 100, 0.01),
     NUM("max-band-accel-error-pct", max_band_accel_dev, 0, 100, 0.01),
     NUM("fit-window-s", fit_window_s, 1e-4, 60, 1),

@@ -103,10 +103,11 @@ static void text_slope(FILE *f, const struct rep_opts *o, const struct rep_resul
             s->deviation * 100.0, s->deviation_inertia * 100.0);
   }
   const struct tb_an_slope *t = &res->slope_total;
-  fprintf(f, "  %-26s %16.2f %16.2f %9.2f%%\n", "average (time-weighted)", t->road_torque_nm,
-          t->measured_torque_nm, t->deviation * 100.0);
-  fprintf(f, "  limit %.2f %%: %s\n\n", o->max_slope_dev * 100.0,
-          verdict(res->an_pass[REP_SLOPE_TEST]));
+  fprintf(f, "  %-26s %16.2f %16.2f %9.2f%% %11.2f%%\n", "average (time-weighted)",
+          t->road_torque_nm, t->measured_torque_nm, t->deviation * 100.0,
+          t->deviation_inertia * 100.0);
+  fprintf(f, "  mean J_e·α %.2f Nm; limit %.2f %% on the error against T_road + J_e·α: %s\n\n",
+          t->inertia_torque_nm, o->max_slope_dev * 100.0, verdict(res->an_pass[REP_SLOPE_TEST]));
 }
 
 static void text_bands(FILE *f, const struct rep_results *res)
@@ -156,12 +157,14 @@ static void text_response(FILE *f, const struct rep_opts *o, const struct rep_re
     fprintf(f, "  no target step\n");
   }
   const struct tb_an_resp *c = &res->cont;
-  fprintf(f, "  continuous: %zu events, %zu unresolved", c->events, c->unresolved);
-  if (c->events > c->unresolved)
-    fprintf(f, ", mean %.2f ms, max %.2f ms (limit %.0f ms)", c->mean_s * 1e3, c->max_s * 1e3,
-            o->max_resp_s * 1e3);
-  fprintf(f, "\n");
-  if (c->events > c->unresolved) {
+  fprintf(f, "  continuous: %zu events, %zu superseded (target turned back), %zu unresolved",
+          c->events, c->superseded, c->unresolved);
+  const size_t resolved = c->events - c->superseded - c->unresolved;
+  if (resolved > 0)
+    fprintf(f, ", mean %.2f ms, max %.2f ms", c->mean_s * 1e3, c->max_s * 1e3);
+  fprintf(f, " (limits: max %.0f ms, %.1f %% unresolved)\n", o->max_resp_s * 1e3,
+          o->max_unresolved * 100.0);
+  if (resolved > 0) {
     fprintf(f, "  histogram (ms):");
     for (int b = 0; b < REP_HIST_BINS; b++)
       if (res->hist[b])
@@ -351,6 +354,8 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       jnum(x, "road_torque_nm", res->slope_total.road_torque_nm);
       jnum(x, "measured_torque_nm", res->slope_total.measured_torque_nm);
       jnum(x, "deviation", res->slope_total.deviation);
+      jnum(x, "inertia_torque_nm", res->slope_total.inertia_torque_nm);
+      jnum(x, "deviation_inertia", res->slope_total.deviation_inertia);
       jnum(x, "duration_s", res->slope_total.duration_s);
       jnum(x, "max_deviation", o->max_slope_dev);
     }
@@ -422,6 +427,8 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       json_t *cont = json_object();
       jint(cont, "events", c->events);
       jint(cont, "unresolved", c->unresolved);
+      jint(cont, "superseded", c->superseded);
+      jnum(cont, "max_unresolved", o->max_unresolved);
       jnum(cont, "mean_s", c->mean_s);
       jnum(cont, "max_s", c->max_s);
       jnum(cont, "limit_s", o->max_resp_s);

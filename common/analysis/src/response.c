@@ -73,11 +73,12 @@ int tb_an_settling_time(const double *t_s, const double *y, size_t n, double t_s
 
 int tb_an_response_continuous(const double *t_s, const double *accel_meas_rad_s2,
                               const double *accel_target_rad_s2, size_t n,
-                              const struct tb_an_resp_cfg *cfg, double *times_out, size_t cap_times,
-                              uint32_t *hist, size_t n_bins, struct tb_an_resp *out)
+                              const struct tb_an_resp_cfg *cfg, struct tb_an_resp_event *events_out,
+                              size_t cap_events, uint32_t *hist, size_t n_bins,
+                              struct tb_an_resp *out)
 {
   if (!t_s || !accel_meas_rad_s2 || !accel_target_rad_s2 || !cfg || !out || (n_bins > 0 && !hist) ||
-      (cap_times > 0 && !times_out) || !(cfg->tol_rel > 0.0) || !(cfg->event_delta > 0.0) ||
+      (cap_events > 0 && !events_out) || !(cfg->tol_rel > 0.0) || !(cfg->event_delta > 0.0) ||
       !(cfg->min_accel >= 0.0) || !(cfg->max_time_s > 0.0) || !(cfg->hist_bin_s > 0.0))
     return TB_EINVAL;
   const double *ar = accel_meas_rad_s2, *at = accel_target_rad_s2;
@@ -97,6 +98,9 @@ int tb_an_response_continuous(const double *t_s, const double *accel_meas_rad_s2
       continue;
     out->events++;
     double tau = NAN, e_prev = ar[i] - target;
+    /* α_r approaches α_t(t0) from below (+1) or above (−1) */
+    const double dir = target > ar[i] ? 1.0 : -1.0;
+    bool superseded = false;
     size_t k = i;
     for (; k < n && t_s[k] - t0 <= cfg->max_time_s; k++) {
       const double e = ar[k] - target;
@@ -105,13 +109,24 @@ int tb_an_response_continuous(const double *t_s, const double *accel_meas_rad_s2
         tau = t_s[k] - t0;
         break;
       }
+      /* the target turned back towards α_r by more than event_delta (α_t(t0) was a peak):
+       * this event will not be reached and a new one starts here */
+      if (dir * (at[k] - target) < -cfg->event_delta) {
+        superseded = true;
+        break;
+      }
       e_prev = e;
+    }
+    if (out->events <= cap_events)
+      events_out[out->events - 1] = (struct tb_an_resp_event){t0, target, tau, superseded};
+    if (superseded) {
+      out->superseded++;
+      i = k - 1; /* k > i: the loop's i++ makes k the next event's start */
+      continue;
     }
     if (isnan(tau)) {
       out->unresolved++;
     } else {
-      if (resolved < cap_times)
-        times_out[resolved] = tau;
       resolved++;
       sum += tau;
       if (tau > out->max_s)

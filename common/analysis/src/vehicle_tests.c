@@ -49,7 +49,7 @@ int tb_an_slope_test(const struct tb_an_series *s, double inertia_kgm2,
   if (!s || !windows || n_windows == 0 || !total || !s->t_s || !s->speed_rad_s ||
       !s->torque_meas_nm || !s->road_torque_nm || !(inertia_kgm2 >= 0.0))
     return TB_EINVAL;
-  double sum_road = 0.0, sum_meas = 0.0, sum_dur = 0.0;
+  double sum_road = 0.0, sum_meas = 0.0, sum_inertia = 0.0, sum_dur = 0.0;
   size_t sum_n = 0;
   for (size_t k = 0; k < n_windows; k++) {
     size_t i0, i1;
@@ -58,18 +58,28 @@ int tb_an_slope_test(const struct tb_an_series *s, double inertia_kgm2,
       return ret;
     if (i1 - i0 < 2)
       return TB_ENOENT;
-    struct tb_an_line fit;
     double road, meas;
-    if ((ret = tb_an_lsq_line(s->t_s, s->speed_rad_s, i0, i1, &fit)) < 0 ||
-        (ret = tb_an_mean(s->road_torque_nm, i0, i1, &road)) < 0 ||
+    if ((ret = tb_an_mean(s->road_torque_nm, i0, i1, &road)) < 0 ||
         (ret = tb_an_mean(s->torque_meas_nm, i0, i1, &meas)) < 0)
       return ret;
     const double dur = windows[k].t1_s - windows[k].t0_s;
+    /* mean α over the area: Δω/Δt between the means of its first and last 1 % of samples.
+     * mean(J_e α) is J_e times this for any shape of α(t) (the torque may ramp inside an
+     * area), where an LSQ slope is right only for constant or linear α; averaging the ends
+     * keeps encoder noise down. */
+    const size_t m = (i1 - i0) / 100 > 0 ? (i1 - i0) / 100 : 1;
+    double wa, wb, ta, tb;
+    if ((ret = tb_an_mean(s->speed_rad_s, i0, i0 + m, &wa)) < 0 ||
+        (ret = tb_an_mean(s->speed_rad_s, i1 - m, i1, &wb)) < 0 ||
+        (ret = tb_an_mean(s->t_s, i0, i0 + m, &ta)) < 0 ||
+        (ret = tb_an_mean(s->t_s, i1 - m, i1, &tb)) < 0)
+      return ret;
+    const double alpha = tb > ta ? (wb - wa) / (tb - ta) : 0.0;
     if (per_window) {
       struct tb_an_slope *r = &per_window[k];
       r->road_torque_nm = road;
       r->measured_torque_nm = meas;
-      r->inertia_torque_nm = inertia_kgm2 * fit.slope;
+      r->inertia_torque_nm = inertia_kgm2 * alpha;
       const double with_j = road + r->inertia_torque_nm;
       r->deviation = road != 0.0 ? fabs(meas - road) / fabs(road) : NAN;
       r->deviation_inertia = with_j != 0.0 ? fabs(meas - with_j) / fabs(with_j) : NAN;
@@ -78,6 +88,7 @@ int tb_an_slope_test(const struct tb_an_series *s, double inertia_kgm2,
     }
     sum_road += road * dur;
     sum_meas += meas * dur;
+    sum_inertia += inertia_kgm2 * alpha * dur;
     sum_dur += dur;
     sum_n += i1 - i0;
   }
@@ -85,7 +96,7 @@ int tb_an_slope_test(const struct tb_an_series *s, double inertia_kgm2,
     return TB_ENOENT;
   total->road_torque_nm = sum_road / sum_dur;
   total->measured_torque_nm = sum_meas / sum_dur;
-  total->inertia_torque_nm = 0.0;
+  total->inertia_torque_nm = sum_inertia / sum_dur;
   total->duration_s = sum_dur;
   total->n = sum_n;
   if (total->road_torque_nm == 0.0) {
@@ -95,7 +106,9 @@ int tb_an_slope_test(const struct tb_an_series *s, double inertia_kgm2,
   /* §5.3: |11 573 − 11 528| / 11 528 = 0.39 % */
   total->deviation =
       fabs(total->measured_torque_nm - total->road_torque_nm) / fabs(total->road_torque_nm);
-  total->deviation_inertia = total->deviation;
+  const double with_j = total->road_torque_nm + total->inertia_torque_nm;
+  total->deviation_inertia =
+      with_j != 0.0 ? fabs(total->measured_torque_nm - with_j) / fabs(with_j) : NAN;
   return TB_OK;
 }
 

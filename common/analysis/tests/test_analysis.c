@@ -293,6 +293,9 @@ static void test_slope_test_paper(void **state)
   assert_int_equal(tb_an_slope_test(&s, 2723.6, w, 5, per, &tot), TB_OK);
   assert_true(fabs(per[2].inertia_torque_nm - 27.236) < 1e-6);
   assert_true(fabs(per[2].deviation_inertia - (45.0 - 27.236) / (11528.0 + 27.236)) < 1e-9);
+  assert_true(fabs(tot.inertia_torque_nm - 27.236) < 1e-6);
+  assert_true(fabs(tot.deviation_inertia - (45.0 - 27.236) / (11528.0 + 27.236)) < 1e-9);
+  assert_true(fabs(tot.deviation - 45.0 / 11528.0) < 1e-10); /* the paper form ignores J α */
   w[4] = (struct tb_an_window){100.0, 101.0};
   assert_int_equal(tb_an_slope_test(&s, 2723.6, w, 5, per, &tot), TB_ENOENT);
   assert_int_equal(tb_an_slope_test(&s, 2723.6, w, 0, per, &tot), TB_EINVAL);
@@ -404,10 +407,18 @@ static void test_response_continuous(void **state)
                                .min_accel = 0.1,
                                .max_time_s = 0.15,
                                .hist_bin_s = 0.005};
-  double times[16];
+  struct tb_an_resp_event ev[16];
   uint32_t hist[10];
   struct tb_an_resp r;
-  assert_int_equal(tb_an_response_continuous(T, W, TGT, n, &cfg, times, 16, hist, 10, &r), TB_OK);
+  assert_int_equal(tb_an_response_continuous(T, W, TGT, n, &cfg, ev, 16, hist, 10, &r), TB_OK);
+  for (size_t k = 1; k < nl; k++) {
+    /* each event: where the target stepped, with the new level, at its analytic time */
+    double d = lv[k] - lv[k - 1];
+    double x = tc * log((d > 0 ? 1.01 : 0.99) * fabs(d) / (0.01 * lv[k]));
+    assert_true(fabs(ev[k - 1].t0_s - 0.2 * (double)k) <= dt + 1e-9);
+    assert_true(ev[k - 1].target_rad_s2 == lv[k]);
+    assert_true(fabs(ev[k - 1].response_s - x) <= 1e-4 + 1e-9);
+  }
   assert_int_equal(r.events, nl - 1);
   assert_int_equal(r.unresolved, 0);
   /* each time is the first sample past the analytic crossing: within one 0.1 ms step */
@@ -419,6 +430,27 @@ static void test_response_continuous(void **state)
   assert_int_equal(total, nl - 1);
   /* all times are 10..25 ms: bins 2..4 */
   assert_int_equal(hist[0] + hist[1], 0);
+  assert_int_equal(r.superseded, 0);
+  /* a peak: α_t rises to 1.0 for 1 ms and falls back to 0.5 while α_r, lagging by τc,
+   * is still far below: that event is superseded and the fall is an event of its own */
+  for (size_t i = 0; i < n; i++) {
+    TGT[i] = T[i] < 0.1 ? 0.5 : (T[i] < 0.101 ? 1.0 : 0.5);
+    ar = i == 0 ? 0.5 : TGT[i] + (ar - TGT[i]) * exp(-dt / tc);
+    W[i] = ar;
+  }
+  assert_int_equal(tb_an_response_continuous(T, W, TGT, n, &cfg, ev, 16, NULL, 0, &r), TB_OK);
+  assert_int_equal(r.events, 2);
+  assert_int_equal(r.superseded, 1);
+  assert_true(ev[0].superseded && isnan(ev[0].response_s));
+  assert_true(fabs(ev[1].t0_s - 0.101) <= dt + 1e-9 && ev[1].target_rad_s2 == 0.5);
+  /* the second: α_r, a little above 0.5, crosses back within the tolerance at once */
+  assert_int_equal(r.unresolved, 0);
+  for (size_t i = 0; i < n; i++) { /* the steps again */
+    size_t k = (size_t)((T[i] + 0.5 * dt) / 0.2);
+    TGT[i] = lv[k < nl ? k : nl - 1];
+    ar = i == 0 ? lv[0] : TGT[i] + (ar - TGT[i]) * exp(-dt / tc);
+    W[i] = ar;
+  }
   /* a lag far too slow for max_time: all unresolved */
   cfg.max_time_s = 0.001;
   assert_int_equal(tb_an_response_continuous(T, W, TGT, n, &cfg, NULL, 0, NULL, 0, &r), TB_OK);

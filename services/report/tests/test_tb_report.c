@@ -18,7 +18,8 @@
 
 #include "tb/store.h"
 
-static const char *prog; /* path of tb-report, from argv[1] */
+static const char *prog;    /* path of tb-report, from argv[1] */
+static const char *vehprog; /* path of tb-vehicle, from argv[2] (may be absent) */
 static char out[1 << 20];
 static char dir[64]; /* a fresh folder per test binary run */
 
@@ -721,6 +722,143 @@ static void test_scenario(void **state)
 #endif
 }
 
+/* ---- the vehicle model's own §5.3 run through tb-report ------------------------------ */
+
+/* tb-vehicle simulate's CSV of the project's §5.3 profile and torque at 1 kHz: an ideal
+ * bench, whose sprockets measure exactly the model's driving torque. */
+#define SIM_MAX 200000
+static struct sim_row {
+  double t, d, grade, gamma, omega, alpha, torque, road;
+} sim[SIM_MAX];
+static size_t n_sim;
+
+static void gen_sim(double t, int side, tb_StationSample *x)
+{
+  (void)side;
+  size_t i = (size_t)llround(t * 1000.0);
+  if (i >= n_sim)
+    i = n_sim - 1;
+  const struct sim_row *r = &sim[i];
+  x->speed_meas_rad_s = x->target_speed_rad_s = r->omega;
+  x->target_accel_rad_s2 = r->alpha;
+  x->torque_meas_nm = 0.5 * r->torque; /* left_share 0.5 */
+  x->road_torque_nm = 0.5 * r->road;
+  x->distance_m = r->d;
+  x->grade_rad = r->grade;
+  x->inclination_rad = r->gamma;
+}
+
+static void test_vehicle_model_slope(void **state)
+{
+  (void)state;
+  const char *src = getenv("TB_SOURCE_DIR");
+  if (!vehprog || !vehprog[0] || access(vehprog, X_OK) != 0 || !src)
+    skip(); /* needs tb-vehicle (services/vehicle) and the source tree */
+  char csv[128], cmd[4096], line[512], db[128];
+  snprintf(csv, sizeof csv, "%s/sim.csv", dir);
+  snprintf(cmd, sizeof cmd,
+           "'%s' simulate --vehicle '%s/deploy/vehicles/tracked-30t.yaml' --profile "
+           "'%s/deploy/profiles/paper-5.3-slope.yaml' --torque "
+           "'%s/deploy/profiles/torque-paper-5.3.yaml' --duration-s 180 --until-end --every 1 "
+           "--output '%s'",
+           vehprog, src, src, src, csv);
+  assert_int_equal(system(cmd), 0);
+  FILE *f = fopen(csv, "r");
+  assert_non_null(f);
+  assert_non_null(fgets(line, sizeof line, f)); /* header */
+  n_sim = 0;
+  while (n_sim < SIM_MAX && fgets(line, sizeof line, f)) {
+    struct sim_row *r = &sim[n_sim];
+    double v, slope, rolling, air;
+    int rest;
+    assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%d", &r->t,
+                            &r->d, &r->grade, &r->gamma, &r->omega, &v, &r->alpha, &r->torque,
+                            &slope, &rolling, &air, &r->road, &rest),
+                     13);
+    n_sim++;
+  }
+  fclose(f);
+  assert_true(n_sim > 50000); /* the 360 m road takes about 80 s */
+  snprintf(db, sizeof db, "%s/sim.db", dir);
+  make_run(db, &(struct run_spec){.run_id = "sim-r1",
+                                  .rate_hz = 1000,
+                                  .duration_s = (double)(n_sim - 1) / 1000.0,
+                                  .gen = gen_sim,
+                                  .sides = 2,
+                                  .params = true,
+                                  .started_ns = 10});
+  /* the project's §5.3 scenario (its five areas by distance), with the model's J_e */
+  assert_int_equal(run("--db %s --scenario %s/deploy/scenarios/paper-5.3-slope.yaml "
+                       "--inertia-kgm2 2723.5897236744395 --json",
+                       db, src),
+                   0);
+  assert_json(true);
+  /* the same figures computed here from the CSV: in each area (first sample at or past
+   * from_m to the last at or before to_m) the means of the road and driving torques,
+   * weighted by the area's duration */
+  static const double areas[5][2] = {{35, 50}, {60, 75}, {85, 100}, {110, 125}, {135, 150}};
+  double sum_road = 0, sum_meas = 0, sum_t = 0;
+  for (int a = 0; a < 5; a++) {
+    size_t i0 = 0, i1 = 0;
+    while (i0 < n_sim && sim[i0].d < areas[a][0])
+      i0++;
+    i1 = i0;
+    while (i1 < n_sim && sim[i1].d <= areas[a][1])
+      i1++;
+    assert_true(i1 > i0 + 100);
+    double road = 0, meas = 0;
+    for (size_t i = i0; i < i1; i++)
+      road += sim[i].road, meas += sim[i].torque;
+    double dur = sim[i1 - 1].t - sim[i0].t;
+    sum_road += road / (double)(i1 - i0) * dur;
+    sum_meas += meas / (double)(i1 - i0) * dur;
+    sum_t += dur;
+  }
+  const char *tail = strstr(out, "], \"road_torque_nm\": ");
+  assert_non_null(tail);
+  double road_nm = strtod(tail + strlen("], \"road_torque_nm\": "), NULL);
+  /* same data, same sums: only rounding (the CSV has 3 decimals of a Nm, so 1e-9 relative) */
+  assert_true(fabs(road_nm - sum_road / sum_t) < 1e-9 * fabs(road_nm));
+  assert_true(fabs(json_number("], \"road_torque_nm\"", "measured_torque_nm") - sum_meas / sum_t) <
+              1e-9 * fabs(road_nm));
+  /* the paper's form: the project's torque profile holds 300 Nm above the road torque, so
+   * the ideal bench is 1.26 % above the road torque alone */
+  double dev = json_number("], \"road_torque_nm\"", "deviation");
+  assert_true(fabs(dev - fabs(sum_meas - sum_road) / sum_road) < 1e-9);
+  assert_true(json_number("], \"road_torque_nm\"", "deviation_inertia") < 5e-4);
+  /* in every area the model's identity T_e = J_e α + T_road holds, so the error against
+   * road + J α is the rounding of the CSV and the LSQ α against the mean α (the speed is
+   * close to a parabola over 15 m): below 0.05 % */
+  const char *p = strstr(out, "\"areas\": [");
+  assert_non_null(p);
+  for (int a = 0; a < 5; a++) {
+    p = strstr(p, "\"deviation_inertia\": ");
+    assert_non_null(p);
+    p += strlen("\"deviation_inertia\": ");
+    dev = strtod(p, NULL);
+    if (!(dev < 5e-4)) {
+      print_error("area %d: deviation_inertia %g\n", a + 1, dev);
+      fail();
+    }
+  }
+  /* without the scenario: the ten areas of constant grade and inclination, climbing and
+   * descending; the driving torque ramps inside some of them, which the mean-α inertia
+   * term follows: the total against T_road + J_e ᾱ stays below 0.05 % */
+  assert_int_equal(
+      run("--db %s --analysis slope_test --inertia-kgm2 2723.5897236744395 --json", db), 0);
+  assert_json(true);
+  assert_null(strstr(out, "\"t0_s\": 0")); /* nothing on the flat run-in */
+  assert_true(json_number("], \"road_torque_nm\"", "deviation_inertia") < 5e-4);
+  /* an ideal bench: α_r (±5 ms centred window) is α_t but near kinks of α_t, so every
+   * resolved event takes at most the half window, and few events stay unresolved */
+  assert_int_equal(run("--db %s --analysis response_time --json", db), 0);
+  assert_json(true);
+  assert_true(json_number("\"continuous\"", "events") > 500);
+  assert_true(json_number("\"continuous\"", "max_s") <= 0.005 + 1e-9);
+  assert_true(json_number("\"continuous\"", "unresolved") <=
+              0.01 * json_number("\"continuous\"", "events"));
+}
+
 static void test_usage(void **state)
 {
   (void)state;
@@ -756,6 +894,7 @@ int main(int argc, char **argv)
     return 2;
   }
   prog = argv[1];
+  vehprog = argc > 2 ? argv[2] : NULL;
   snprintf(dir, sizeof dir, "/tmp/test_tb_report_XXXXXX");
   if (!mkdtemp(dir))
     return 2;
@@ -771,9 +910,12 @@ int main(int argc, char **argv)
       cmocka_unit_test(test_plots),
       cmocka_unit_test(test_response_time),
       cmocka_unit_test(test_scenario),
+      cmocka_unit_test(test_vehicle_model_slope),
   };
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
-  if (rc == 0) {
+  if (getenv("TB_TEST_KEEP")) /* keep the databases to look at */
+    fprintf(stderr, "test_tb_report: databases kept in %s\n", dir);
+  else if (rc == 0) {
     char cmd[128];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd) != 0)

@@ -166,7 +166,7 @@ TB_MUST_CHECK int tb_an_load_test(const struct tb_an_series *s, double inertia_k
 struct tb_an_slope {
   double road_torque_nm;     /**< mean road resistance torque (slope + rolling + air) */
   double measured_torque_nm; /**< mean measured load (driving torque) */
-  double inertia_torque_nm;  /**< J_e α with α the LSQ speed slope (0 for the total) */
+  double inertia_torque_nm;  /**< J_e ᾱ, ᾱ = Δω/Δt over the window (total: weighted mean) */
   double deviation;          /**< paper form |T_meas − T_road| / |T_road| */
   double deviation_inertia;  /**< |T_meas − (T_road + J α)| / |T_road + J α| */
   double duration_s;         /**< window length (sum for the total) */
@@ -176,7 +176,12 @@ struct tb_an_slope {
 /**
  * Slope test (§5.3: average road resistance 11 528 Nm against an average load of
  * 11 573 Nm, 0.39 %). For each window the means are taken; the total weights each
- * window's means by its duration (the paper averages over "five simulated areas").
+ * window's means by its duration (the paper averages over "five simulated areas"). The
+ * paper's form compares the load with the road torque alone, which holds only at steady
+ * speed; deviation_inertia compares it with T_road + J_e α, the load the bench should
+ * produce while the speed changes; ᾱ is Δω/Δt between the means of the window's first and
+ * last 1 % of samples, the mean of α for any shape of α(t) (the driving torque may ramp
+ * inside a window, where an LSQ slope would be wrong).
  * Needs t_s, speed_rad_s, torque_meas_nm, road_torque_nm of the vehicle series.
  * @param per_window n_windows results (may be NULL)
  * @return TB_OK, TB_EINVAL, TB_ENOENT (a window with < 2 samples), TB_ERANGE (zero road torque).
@@ -283,10 +288,19 @@ struct tb_an_resp_cfg {
   double hist_bin_s;  /**< histogram bin width (Figure 27), > 0 */
 };
 
+/** One event of the continuous response-time test. */
+struct tb_an_resp_event {
+  double t0_s;          /**< event start */
+  double target_rad_s2; /**< α_t(t0), held */
+  double response_s;    /**< response time, NAN when unresolved or superseded */
+  bool superseded;      /**< the target turned back before α_r reached it */
+};
+
 /** Continuous response-time statistics. */
 struct tb_an_resp {
   size_t events;     /**< events evaluated */
   size_t unresolved; /**< events that did not meet the tolerance within max_time_s */
+  size_t superseded; /**< events whose target turned back first (not failures) */
   double mean_s;     /**< (1/m) Σ t_i over resolved events (paper: 25.40 ms) */
   double max_s;      /**< slowest resolved event (paper: 68 ms) */
 };
@@ -298,16 +312,25 @@ struct tb_an_resp {
  * tol·|α_r(t0+τ)|, or where α_r crosses α_t(t0) between two samples (the paper's logical
  * judgment at the sampling step Δt). α_r: measured acceleration from tb_an_derivative(),
  * α_t: target acceleration, both at t_s. A new event starts only after the last one ended.
- * @param times_out response time of each resolved event (may be NULL; cap_times entries)
+ * When α_t(t0) is a peak, α_r (delayed, and smoothed by the differentiator) may never
+ * reach it: once α_t has turned back towards α_r by more than event_delta the event is
+ * counted as superseded (not resolved, not unresolved) and a new event starts there. On a
+ * monotone ramp the target keeps moving away from α_r, so delayed events still resolve.
+ * When α_t(t0) is a peak, α_r (delayed, and smoothed by the differentiator) may never
+ * reach it: once α_t has turned back towards α_r by more than event_delta the event is
+ * counted as superseded (not resolved, not unresolved) and a new event starts there. On a
+ * monotone ramp the target keeps moving away from α_r, so delayed events still resolve.
+ * @param events_out every evaluated event in order, resolved or not (may be NULL;
+ *        cap_events entries, the rest are counted but not stored)
  * @param hist histogram of resolved times, hist[k] counts [k·bin, (k+1)·bin), the last
  *        bin also takes everything above (may be NULL with n_bins 0)
  * @return TB_OK, TB_EINVAL.
  */
 TB_MUST_CHECK int tb_an_response_continuous(const double *t_s, const double *accel_meas_rad_s2,
                                             const double *accel_target_rad_s2, size_t n,
-                                            const struct tb_an_resp_cfg *cfg, double *times_out,
-                                            size_t cap_times, uint32_t *hist, size_t n_bins,
-                                            struct tb_an_resp *out);
+                                            const struct tb_an_resp_cfg *cfg,
+                                            struct tb_an_resp_event *events_out, size_t cap_events,
+                                            uint32_t *hist, size_t n_bins, struct tb_an_resp *out);
 
 /* ---- tracking and sampling ------------------------------------------------------------- */
 
