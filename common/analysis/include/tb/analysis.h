@@ -17,7 +17,8 @@
  *
  * Return codes: TB_OK, TB_EINVAL (NULL pointer, n too small, bad parameter),
  * TB_ENOENT (a window holds too few samples), TB_ENOSPC (an output buffer is full; what
- * fits is written and the count says how many were found in all).
+ * fits is written and the count says how many were found in all), TB_ERANGE (a relative
+ * error whose reference is 0), TB_ETIMEDOUT (a response that had not settled by the end).
  */
 
 #include <stdbool.h>
