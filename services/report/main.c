@@ -15,6 +15,13 @@ int main(int argc, char **argv)
   int p = rep_opts_parse(&opt, argc, argv);
   if (p != 0)
     return p > 0 ? REP_EXIT_PASS : REP_EXIT_BAD;
+  if (opt.list) {
+    if (rep_list_runs(opt.db_path, opt.json, stdout, err, sizeof err) < 0) {
+      fprintf(stderr, "tb-report: %s\n", err);
+      return REP_EXIT_BAD;
+    }
+    return REP_EXIT_PASS;
+  }
   if (rep_run_load(&run, opt.db_path, opt.run_id, err, sizeof err) < 0) {
     fprintf(stderr, "tb-report: %s\n", err);
     return REP_EXIT_BAD;

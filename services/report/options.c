@@ -18,6 +18,7 @@ static const char usage_text[] =
     "\n"
     "  --db FILE              recorder database (required)\n"
     "  --run ID | --latest    the run (default: the latest)\n"
+    "  --list                 list the runs of the database (with --json as JSON) and exit\n"
     "  --analysis LIST        comma list of load_test, slope_test, acceleration_bands,\n"
     "                         gear_shift, response_time, all (default all)\n"
     "  --scenario FILE        windows and thresholds from the scenario's report: section\n"
@@ -209,6 +210,7 @@ enum {
   O_DB = 256,
   O_RUN,
   O_LATEST,
+  O_LIST,
   O_ANALYSIS,
   O_SCENARIO,
   O_JSON,
@@ -279,6 +281,7 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
       {"db", required_argument, NULL, O_DB},
       {"run", required_argument, NULL, O_RUN},
       {"latest", no_argument, NULL, O_LATEST},
+      {"list", no_argument, NULL, O_LIST},
       {"analysis", required_argument, NULL, O_ANALYSIS},
       {"scenario", required_argument, NULL, O_SCENARIO},
       {"json", no_argument, NULL, O_JSON},
@@ -316,6 +319,7 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
     case O_DB: o->db_path = optarg; break;
     case O_RUN: o->run_id = optarg; break;
     case O_LATEST: latest = true; break;
+    case O_LIST: o->list = true; break;
     case O_ANALYSIS:
       if (parse_analyses(o, optarg, &first_analysis) < 0)
         return -1;

@@ -39,6 +39,7 @@ struct rep_opts {
   const char *scenario_path;
   const char *out_dir; /* NULL: no plots */
   bool json;
+  bool list; /* --list: print the runs and exit */
   bool want[REP_N_ANALYSES];
   bool explicit_analysis; /* --analysis named them (not "all") */
   unsigned long num_set;  /* bit i: numeric setting i of the option table was given */
@@ -145,6 +146,8 @@ int rep_scenario_apply(struct rep_opts *o, const char *run_id);
 int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, char *err, size_t len);
 void rep_run_free(struct rep_run *r);
 void rep_series_view(const struct rep_series *s, struct tb_an_series *v);
+/* The runs of a database, oldest first, as text or JSON. 0, or -1 with the reason in err. */
+int rep_list_runs(const char *db_path, bool json, FILE *out, char *err, size_t len);
 
 /* analyze.c: returns 0, or -1 on bad input (message in err) */
 int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,

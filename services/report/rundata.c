@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* tb-report: one run read from the recorder's SQLite database (schema in common/store). */
+#include <jansson.h>
 #include <math.h>
 #include <sqlite3.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "report.h"
 
@@ -308,6 +310,86 @@ err_query:
   if (ret < 0)
     rep_run_free(r);
 err_open:
+  sqlite3_close(db);
+  return ret;
+}
+
+/* The runs: those in the runs table, and any others that only have samples. */
+static const char list_sql[] =
+    "SELECT run_id, scenario, vehicle_id, started_realtime_ns, end_command,"
+    " (SELECT count(*) FROM samples s WHERE s.run_id = r.run_id AND s.side = 0),"
+    " (SELECT count(*) FROM samples s WHERE s.run_id = r.run_id AND s.side = 1)"
+    " FROM (SELECT run_id, scenario, vehicle_id, started_realtime_ns, end_command FROM runs"
+    "  UNION ALL SELECT DISTINCT run_id, NULL, NULL, NULL, NULL FROM samples"
+    "  WHERE run_id NOT IN (SELECT run_id FROM runs)) r"
+    " ORDER BY started_realtime_ns IS NULL, started_realtime_ns, run_id";
+
+int rep_list_runs(const char *db_path, bool json, FILE *out, char *err, size_t len)
+{
+  sqlite3 *db = NULL;
+  sqlite3_stmt *st = NULL;
+  int ret = -1;
+  json_t *list = NULL;
+  if (sqlite3_open_v2(db_path, &db, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
+    fail(err, len, "%s: cannot open: %s", db_path, db ? sqlite3_errmsg(db) : "no memory");
+    goto out;
+  }
+  if (sqlite3_prepare_v2(db, list_sql, -1, &st, NULL) != SQLITE_OK) {
+    fail(err, len, "%s: not a trackbench recorder database (%s)", db_path, sqlite3_errmsg(db));
+    goto out;
+  }
+  if (json)
+    list = json_array();
+  else
+    fprintf(out, "%-32s %-24s %-16s %-20s %-8s %10s %10s\n", "run", "scenario", "vehicle",
+            "started (UTC)", "end", "left", "right");
+  int rc;
+  while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
+    char id[64], scn[96], veh[64], end[32], when[32] = "-";
+    copy_text(id, sizeof id, st, 0);
+    copy_text(scn, sizeof scn, st, 1);
+    copy_text(veh, sizeof veh, st, 2);
+    copy_text(end, sizeof end, st, 4);
+    bool have_t = sqlite3_column_type(st, 3) != SQLITE_NULL;
+    int64_t t_ns = sqlite3_column_int64(st, 3);
+    if (have_t) {
+      time_t secs = (time_t)(t_ns / 1000000000);
+      struct tm tm;
+      if (gmtime_r(&secs, &tm))
+        strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    }
+    long long n0 = sqlite3_column_int64(st, 5), n1 = sqlite3_column_int64(st, 6);
+    if (json) {
+      json_t *o = json_object();
+      json_object_set_new(o, "run_id", json_string(id));
+      json_object_set_new(o, "scenario", json_string(scn));
+      json_object_set_new(o, "vehicle_id", json_string(veh));
+      json_object_set_new(o, "started_realtime_ns", have_t ? json_integer(t_ns) : json_null());
+      json_object_set_new(o, "end_command", json_string(end));
+      json_object_set_new(o, "samples_left", json_integer(n0));
+      json_object_set_new(o, "samples_right", json_integer(n1));
+      json_array_append_new(list, o);
+    } else {
+      fprintf(out, "%-32s %-24s %-16s %-20s %-8s %10lld %10lld\n", id, scn[0] ? scn : "-",
+              veh[0] ? veh : "-", when, end[0] ? end : "-", n0, n1);
+    }
+  }
+  if (rc != SQLITE_DONE) {
+    fail(err, len, "%s: %s", db_path, sqlite3_errmsg(db));
+    goto out;
+  }
+  if (json) {
+    json_t *root = json_object();
+    json_object_set_new(root, "runs", list);
+    list = NULL;
+    if (json_dumpf(root, out, JSON_PRESERVE_ORDER) == 0)
+      fputc('\n', out);
+    json_decref(root);
+  }
+  ret = 0;
+out:
+  json_decref(list);
+  sqlite3_finalize(st);
   sqlite3_close(db);
   return ret;
 }

@@ -486,6 +486,13 @@ static void test_latest_params_and_one_side(void **state)
   /* the left measures 60 % of 5957.2 against half of 5928.03: 20.6 % off, a failure */
   assert_true(json_number("\"load_test\"", "deviation") > 0.2);
   assert_int_equal(run("--db %s --run old --analysis load_test", db), 0);
+  /* the list: oldest first, with the sample counts per side */
+  assert_int_equal(run("--db %s --list", db), 0);
+  const char *o1 = strstr(out, "old "), *o2 = strstr(out, "new ");
+  assert_true(o1 && o2 && o1 < o2);
+  assert_int_equal(run("--db %s --list --json", db), 0);
+  assert_non_null(strstr(out, "{\"run_id\": \"new\", \"scenario\": \"synthetic\""));
+  assert_non_null(strstr(out, "\"samples_left\": 2001, \"samples_right\": 0}"));
   assert_int_equal(run("--db %s --run old --latest", db), 2);
 }
 
