@@ -524,10 +524,10 @@ static void print_json(const struct app *a, const char *reason)
   tb_bsim_stats(a->sim, &st);
   printf("{\"stop\":\"%s\",\"clock\":\"%s\",\"steps\":%" PRIu64 ",\"sim_time_s\":%.9f,"
          "\"overruns\":%" PRIu64 ",\"phase_error_ns\":%" PRId64
-         ",\"max_phase_error_locked_ns\":%" PRId64
-         ",\"locked\":%s,\"locked_syncs\":%" PRIu64 ",\"mean_abs_phase_error_ns\":%.1f,"
-         "\"phase_outliers\":%" PRIu64 ",\"ref_side\":%d,\"truth_written\":%" PRIu64 ",\"truth_overflows\":%" PRIu64
-         ",\"sides\":{",
+         ",\"max_phase_error_locked_ns\":%" PRId64 ",\"locked\":%s,\"locked_syncs\":%" PRIu64
+         ",\"mean_abs_phase_error_ns\":%.1f,"
+         "\"phase_outliers\":%" PRIu64 ",\"ref_side\":%d,\"truth_written\":%" PRIu64
+         ",\"truth_overflows\":%" PRIu64 ",\"sides\":{",
          reason, a->opt->clock == TB_PLANT_CLOCK_LOCKSTEP ? "lockstep" : "realtime", st.steps,
          st.sim_time_s, st.overruns, st.phase_error_ns, st.max_phase_error_ns,
          st.locked ? "true" : "false", st.locked_syncs, st.mean_abs_phase_error_ns,

@@ -312,10 +312,10 @@ static void summary(const struct tmaster *tm, unsigned long ran)
          st.faults & TB_CO_FAULT_DRIVE_HB ? "true" : "false",
          st.faults & TB_CO_FAULT_SENSOR_HB ? "true" : "false",
          st.faults & TB_CO_FAULT_DRIVE_EMCY ? "true" : "false",
-         st.faults & TB_CO_FAULT_DRIVE_STATE ? "true" : "false", st.drive_emcy_code,
-         tm->drive_pdos, tm->sensor_pdos, tm->emcys, st.drive_pdo_missed, st.sensor_pdo_missed,
-         st.hb_timeouts, st.sync_late, st.drive_torque_nm, tm->last_shaft_torque, tm->last_speed,
-         alpha, st.startup_error);
+         st.faults & TB_CO_FAULT_DRIVE_STATE ? "true" : "false", st.drive_emcy_code, tm->drive_pdos,
+         tm->sensor_pdos, tm->emcys, st.drive_pdo_missed, st.sensor_pdo_missed, st.hb_timeouts,
+         st.sync_late, st.drive_torque_nm, tm->last_shaft_torque, tm->last_speed, alpha,
+         st.startup_error);
   fflush(stdout);
 }
 

@@ -259,6 +259,13 @@ static void test_flywheel_startup_alpha(void **state)
   assert_int_equal(st.faults, 0);
   assert_int_equal(st.drive_pdo_missed, 0);
   assert_int_equal(st.sensor_pdo_missed, 0);
+  /* The TPDOs of a SYNC carry the values after that period's step (the contract), not
+   * those from before it: the last sensor TPDO is the plant's reading now, to its
+   * object resolution (1e-4 rad/s, 1e-3 N*m). */
+  const struct tb_plant_reading *rd = &tb_bsim_outputs(r.sim)->reading[0];
+  assert_true(fabs(r.st[0].shaft_speed_rad_s - rd->speed_rad_s) <= 0.5e-4 + 1e-12);
+  assert_true(fabs(r.st[0].shaft_torque_nm - rd->torque_nm) <= 0.5e-3 + 1e-12);
+  assert_true(rd->torque_new && rd->encoder_new);
   /* One step per SYNC. */
   struct tb_bsim_stats bs;
   tb_bsim_stats(r.sim, &bs);
