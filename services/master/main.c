@@ -309,6 +309,8 @@ static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
     const tb_Alarm *a = &in->alarms._buffer[i];
     enum tb_scn_sev sev =
         (unsigned)a->severity <= TB_SCN_SEV_ESTOP ? (enum tb_scn_sev)a->severity : TB_SCN_SEV_ESTOP;
+    if (a->code == tb_ALARM_PARAM_REJECTED)
+      out->param_rejected = 1;
     if (i == 0 || sev > out->max_severity) {
       out->max_severity = sev;
       unsigned c = (unsigned)a->code;

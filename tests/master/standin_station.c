@@ -29,6 +29,7 @@ struct opts {
   double speed_error;   /* measured = target - this */
   double lifetime_s;    /* exit after this long (0: until SIGTERM) */
   int reject;           /* reject every configure */
+  int auto_ready;       /* start READY, as if configured (for tbctl start) */
 };
 
 static const char *const state_names[] = {"idle",     "configured", "ready", "running",
@@ -245,17 +246,11 @@ static void publish_batch(struct station *s, int64_t t_run_ns)
 
 int main(int argc, char **argv)
 {
-  static const struct option lo[] = {{"domain", 1, NULL, 'D'},
-                                     {"partition", 1, NULL, 'p'},
-                                     {"side", 1, NULL, 's'},
-                                     {"rate", 1, NULL, 'r'},
-                                     {"fault-after", 1, NULL, 'f'},
-                                     {"die-after", 1, NULL, 'd'},
-                                     {"warn-after", 1, NULL, 'w'},
-                                     {"speed-error", 1, NULL, 'e'},
-                                     {"lifetime", 1, NULL, 'l'},
-                                     {"reject", 0, NULL, 'j'},
-                                     {NULL, 0, NULL, 0}};
+  static const struct option lo[] = {
+      {"domain", 1, NULL, 'D'},     {"partition", 1, NULL, 'p'},   {"side", 1, NULL, 's'},
+      {"rate", 1, NULL, 'r'},       {"fault-after", 1, NULL, 'f'}, {"die-after", 1, NULL, 'd'},
+      {"warn-after", 1, NULL, 'w'}, {"speed-error", 1, NULL, 'e'}, {"lifetime", 1, NULL, 'l'},
+      {"reject", 0, NULL, 'j'},     {"auto-ready", 0, NULL, 'a'},  {NULL, 0, NULL, 0}};
   struct station s;
   memset(&s, 0, sizeof s);
   s.o.partition = TB_DEFAULT_PARTITION;
@@ -273,10 +268,11 @@ int main(int argc, char **argv)
     case 'e': s.o.speed_error = atof(optarg); break;
     case 'l': s.o.lifetime_s = atof(optarg); break;
     case 'j': s.o.reject = 1; break;
+    case 'a': s.o.auto_ready = 1; break;
     default:
       fprintf(stderr, "usage: standin_station --domain N --partition P --side left|right "
                       "[--rate HZ] [--fault-after S] [--die-after S] [--warn-after S] "
-                      "[--speed-error RAD_S] [--lifetime S] [--reject]\n");
+                      "[--speed-error RAD_S] [--lifetime S] [--reject] [--auto-ready]\n");
       return 2;
     }
   }
@@ -303,6 +299,8 @@ int main(int argc, char **argv)
     fprintf(stderr, "standin_station: cannot create readers/writers\n");
     return 1;
   }
+  if (s.o.auto_ready)
+    set_state(&s, tb_STATE_READY, "--auto-ready");
   int64_t t0 = mono_ns(), next = t0, next_status = t0, t_run = 0;
   int master_alive = 0;
   for (;;) {

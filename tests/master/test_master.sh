@@ -109,7 +109,40 @@ check "speed error: exit 1" [ $rc = 1 ]
 check "speed error: reason" jq_py "r=v['steps'][2]['reason']; assert 'left station: max speed error 0.3 rad/s above 0.2' in r, r"
 check "speed error: figures" jq_py "s=v['steps'][2]['sides']; assert abs(s[0]['max_speed_error_rad_s']-0.3)<1e-9 and s[1]['max_speed_error_rad_s']==0, s"
 
-# 7. Bad scenario file: exit 2 and file:line: field.
+# 7. tbctl: status finds both stations by discovery; start holds the run and stops it;
+# monitor shows them running; estop and reset; status with no stations fails.
+tb() { "$bin/tbctl" --domain $domain --partition "p7-$$" --timeout 3 "$@"; }
+start_stations "p7-$$" --auto-ready -- --auto-ready
+tb status --json > "$work/v.json"; rc=$?
+check "tbctl status: exit 0" [ $rc = 0 ]
+check "tbctl status: both ready" jq_py "assert [s['state'] for s in v['stations']]==['ready','ready'], v"
+check "tbctl status: loop and CAN" jq_py "s=v['stations'][0]; assert s['loop']['control_rate_hz']==1000 and s['can']['bus_load']==0.31, s"
+check "tbctl status: discovery" jq_py "t=v['discovery']['topics']; assert t['tb_station_status']['writers']==2 and v['discovery']['participants']==2, v['discovery']"
+tb start --duration-s 1.5 --run-id ctl-run 2> "$work/start.err" & spid=$!
+sleep 0.8
+tb monitor --count 2 --interval-s 0.2 > "$work/monitor.out"; rc=$?
+wait $spid; src=$?
+check "tbctl start: exit 0" [ $src = 0 ]
+check "tbctl start: ran and stopped" grep -q "running -> stopping: stop command" "$work/left.log"
+check "tbctl start: run id" grep -q "ready -> running: ctl-run" "$work/right.log"
+check "tbctl monitor: exit 0" [ $rc = 0 ]
+check "tbctl monitor: 2 lines per side" [ "$(grep -c ' running ' "$work/monitor.out")" = 4 ]
+tb estop 2> "$work/estop.err"; rc=$?
+check "tbctl estop: exit 0" [ $rc = 0 ]
+check "tbctl estop: estop" grep -q "left station estop" "$work/estop.err"
+tb reset 2> "$work/reset.err"; rc=$?
+check "tbctl reset: idle" grep -q "right station idle" "$work/reset.err"
+tb start 2> "$work/start2.err"; rc=$?
+check "tbctl start when idle: exit 1" [ $rc = 1 ]
+check "tbctl start when idle: says why" grep -q "left station is idle, not ready" "$work/start2.err"
+stop_stations
+"$bin/tbctl" --domain $domain --partition "none-$$" --timeout 0.5 status > "$work/none.out"; rc=$?
+check "tbctl status without stations: exit 1" [ $rc = 1 ]
+check "tbctl status without stations: not found" grep -q "left   not found" "$work/none.out"
+"$bin/tbctl" frobnicate 2> /dev/null; rc=$?
+check "tbctl bad command: exit 2" [ $rc = 2 ]
+
+# 8. Bad scenario file: exit 2 and file:line: field.
 sed 's/control_rate_hz: 1000/control_rate_hz: 1050/' "$scenario" > "$work/bad.yaml"
 sed -i "s#\.\./\.\./deploy#$src/deploy#g" "$work/bad.yaml"
 "$bin/tb-master" --scenario "$work/bad.yaml" 2> "$work/bad.err"; rc=$?

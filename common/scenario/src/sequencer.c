@@ -80,6 +80,7 @@ void tb_scn_seq_status(struct tb_scn_seq *q, int side, const struct tb_scn_statu
     say(q, "%s station: %s -> %s%s%s", side_name[side], tb_scn_state_name(s->prev_state),
         tb_scn_state_name(st->state), st->message[0] ? ": " : "", st->message);
   s->present = 1;
+  s->lost = 0;
   s->t_status_ns = now_ns;
   s->st = *st;
   s->have_state = 1;
@@ -285,7 +286,9 @@ static void wait_configured(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_
     const __typeof__(q->station[0]) *s = &q->station[k];
     if (!s->present || !seq_taken(s->st.command_seq, q->seq))
       continue;
-    if (s->st.state == TB_SCN_ST_IDLE) {
+    /* IDLE with the command taken is a rejection only once the station says so: it may
+     * still be waiting for the durable parameters, which come from other writers. */
+    if (s->st.state == TB_SCN_ST_IDLE && (s->st.param_rejected || s->st.message[0])) {
       fail(q, now_ns, cmd, "%s station rejected the parameters: %s", side_name[k],
            s->st.message[0] ? s->st.message : "(no message)");
       return;

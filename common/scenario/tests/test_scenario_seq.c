@@ -36,6 +36,8 @@ struct sim {
   uint64_t seq;
   int warn;
   int enabling;
+  int slow_configure_ms; /* stays IDLE, command taken, this long (waiting for parameters) */
+  int configuring;
   char run_id[TB_SCN_ID_MAX + 1];
 };
 
@@ -57,8 +59,9 @@ static void sim_command(struct sim *s, const struct tb_scn_command *c, int64_t n
   switch (c->kind) {
   case TB_SCN_CMD_CONFIGURE:
     if (s->state == TB_SCN_ST_IDLE || s->state == TB_SCN_ST_CONFIGURED)
-      s->state = s->reject ? TB_SCN_ST_IDLE : TB_SCN_ST_CONFIGURED;
+      s->state = s->reject || s->slow_configure_ms ? TB_SCN_ST_IDLE : TB_SCN_ST_CONFIGURED;
     s->enabling = !s->reject;
+    s->configuring = s->slow_configure_ms > 0;
     s->t_state_ns = now;
     break;
   case TB_SCN_CMD_START:
@@ -83,6 +86,11 @@ static void sim_command(struct sim *s, const struct tb_scn_command *c, int64_t n
 
 static void sim_tick(struct sim *s, int64_t now)
 {
+  if (s->configuring && now - s->t_state_ns >= s->slow_configure_ms * MS) {
+    s->configuring = 0;
+    s->state = TB_SCN_ST_CONFIGURED;
+    s->t_state_ns = now;
+  }
   /* drive enabled 200 ms after a configure (not after a stop) */
   if (s->state == TB_SCN_ST_CONFIGURED && s->enabling && now - s->t_state_ns >= 200 * MS) {
     s->state = TB_SCN_ST_READY;
@@ -117,8 +125,10 @@ static void world_status(struct world *w, int k)
 {
   struct sim *s = &w->st[k];
   struct tb_scn_status st = {.state = s->state, .command_seq = s->command_seq};
-  if (s->reject && s->state == TB_SCN_ST_IDLE && s->command_seq)
+  if (s->reject && s->state == TB_SCN_ST_IDLE && s->command_seq) {
     snprintf(st.message, sizeof st.message, "vehicle_params.mass_kg: -3 is below 100");
+    st.param_rejected = 1;
+  }
   if (s->warn) {
     st.n_alarms = 1;
     st.max_severity = TB_SCN_SEV_WARN;
@@ -267,6 +277,20 @@ static void test_rejected(void **state)
     assert_int_equal(w.q.results[i].result, TB_SCN_NOT_RUN);
 }
 
+/* A station that has taken the configure command but waits for the durable parameters
+ * (IDLE, no message, no alarm) is not a rejection. */
+static void test_slow_configure_is_no_rejection(void **state)
+{
+  (void)state;
+  static struct world w;
+  world_init(&w, load(scenario_text));
+  w.st[0].slow_configure_ms = 800;
+  assert_true(world_run(&w, 60));
+  assert_true(tb_scn_seq_passed(&w.q));
+  /* the configure step lasted at least the 800 ms the left station waited */
+  assert_true(w.q.results[0].t_end_ns - w.q.results[0].t_start_ns >= 800 * MS);
+}
+
 static void test_lost_station_stops_both(void **state)
 {
   (void)state;
@@ -412,6 +436,7 @@ int main(void)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_happy_path),
       cmocka_unit_test(test_rejected),
+      cmocka_unit_test(test_slow_configure_is_no_rejection),
       cmocka_unit_test(test_lost_station_stops_both),
       cmocka_unit_test(test_fault_stops_both),
       cmocka_unit_test(test_speed_error_fails),

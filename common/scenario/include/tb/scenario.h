@@ -226,6 +226,7 @@ struct tb_scn_status {
   uint32_t command_seq;
   enum tb_scn_sev max_severity; /**< highest severity among active alarms, INFO if none */
   int n_alarms;
+  int param_rejected; /**< an ALARM_PARAM_REJECTED is active */
   char run_id[TB_SCN_ID_MAX + 1];
   char message[TB_SCN_MSG_MAX];
   char alarm_text[TB_SCN_MSG_MAX]; /**< the most severe alarm, for the verdict */
