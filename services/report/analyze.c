@@ -404,7 +404,7 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
     return fail(err, len, "continuous response test: bad settings");
   /* resolved events within the limit; unresolved ones (the target was held but never met)
    * at most max_unresolved of the events that were not superseded */
-  const size_t judged = res->cont.events - res->cont.superseded;
+  const size_t judged = res->cont.events - res->cont.superseded - res->cont.truncated;
   const size_t resolved = judged - res->cont.unresolved;
   if (judged > 0 && ((double)res->cont.unresolved > o->max_unresolved * (double)judged ||
                      (resolved > 0 && !(res->cont.max_s <= o->max_resp_s))))

@@ -157,9 +157,11 @@ static void text_response(FILE *f, const struct rep_opts *o, const struct rep_re
     fprintf(f, "  no target step\n");
   }
   const struct tb_an_resp *c = &res->cont;
-  fprintf(f, "  continuous: %zu events, %zu superseded (target turned back), %zu unresolved",
-          c->events, c->superseded, c->unresolved);
-  const size_t resolved = c->events - c->superseded - c->unresolved;
+  fprintf(f,
+          "  continuous: %zu events, %zu superseded (target turned back), %zu cut by the end,"
+          " %zu unresolved",
+          c->events, c->superseded, c->truncated, c->unresolved);
+  const size_t resolved = c->events - c->superseded - c->truncated - c->unresolved;
   if (resolved > 0)
     fprintf(f, ", mean %.2f ms, max %.2f ms", c->mean_s * 1e3, c->max_s * 1e3);
   fprintf(f, " (limits: max %.0f ms, %.1f %% unresolved)\n", o->max_resp_s * 1e3,
@@ -428,6 +430,7 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       jint(cont, "events", c->events);
       jint(cont, "unresolved", c->unresolved);
       jint(cont, "superseded", c->superseded);
+      jint(cont, "truncated", c->truncated);
       jnum(cont, "max_unresolved", o->max_unresolved);
       jnum(cont, "mean_s", c->mean_s);
       jnum(cont, "max_s", c->max_s);

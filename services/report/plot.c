@@ -120,7 +120,8 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   if (fclose(f) != 0)
     return fail(err, len, "%s: write failed", data);
 
-  bool have_hist = res->cont.events > res->cont.unresolved + res->cont.superseded;
+  bool have_hist =
+      res->cont.events > res->cont.unresolved + res->cont.superseded + res->cont.truncated;
   if (have_hist) {
     if (!(f = fopen(hist, "w")))
       return fail(err, len, "%s: %s", hist, strerror(errno));
@@ -189,7 +190,8 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
             "set ylabel 'events'\n"
             "set style fill solid 0.5\nset boxwidth %g\n"
             "plot '%s' using 1:2 with boxes title 'events'\n",
-            dir, id, res->cont.events - res->cont.unresolved - res->cont.superseded,
+            dir, id,
+            res->cont.events - res->cont.unresolved - res->cont.superseded - res->cont.truncated,
             res->hist_bin_s * 1e3, hist);
   if (fclose(f) != 0)
     return fail(err, len, "%s: write failed", script);

@@ -117,8 +117,15 @@ int tb_an_response_continuous(const double *t_s, const double *accel_meas_rad_s2
       }
       e_prev = e;
     }
+    /* the data ended before the event was resolved or max_time_s had passed */
+    const bool truncated = !superseded && isnan(tau) && k >= n;
     if (out->events <= cap_events)
-      events_out[out->events - 1] = (struct tb_an_resp_event){t0, target, tau, superseded};
+      events_out[out->events - 1] =
+          (struct tb_an_resp_event){t0, target, tau, superseded, truncated};
+    if (truncated) {
+      out->truncated++;
+      break;
+    }
     if (superseded) {
       out->superseded++;
       i = k - 1; /* k > i: the loop's i++ makes k the next event's start */

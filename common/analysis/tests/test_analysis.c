@@ -431,6 +431,15 @@ static void test_response_continuous(void **state)
   /* all times are 10..25 ms: bins 2..4 */
   assert_int_equal(hist[0] + hist[1], 0);
   assert_int_equal(r.superseded, 0);
+  assert_int_equal(r.truncated, 0);
+  /* the data ends 2 ms after the last step: that event is truncated, not unresolved */
+  assert_int_equal(tb_an_response_continuous(T, W, TGT, (size_t)(0.2 * (double)(nl - 1) / dt) + 20,
+                                             &cfg, ev, 16, NULL, 0, &r),
+                   TB_OK);
+  assert_int_equal(r.events, nl - 1);
+  assert_int_equal(r.truncated, 1);
+  assert_int_equal(r.unresolved, 0);
+  assert_true(ev[nl - 2].truncated && isnan(ev[nl - 2].response_s));
   /* a peak: α_t rises to 1.0 for 1 ms and falls back to 0.5 while α_r, lagging by τc,
    * is still far below: that event is superseded and the fall is an event of its own */
   for (size_t i = 0; i < n; i++) {

@@ -295,6 +295,7 @@ struct tb_an_resp_event {
   double target_rad_s2; /**< α_t(t0), held */
   double response_s;    /**< response time, NAN when unresolved or superseded */
   bool superseded;      /**< the target turned back before α_r reached it */
+  bool truncated;       /**< the data ended before it was resolved or timed out */
 };
 
 /** Continuous response-time statistics. */
@@ -302,6 +303,7 @@ struct tb_an_resp {
   size_t events;     /**< events evaluated */
   size_t unresolved; /**< events that did not meet the tolerance within max_time_s */
   size_t superseded; /**< events whose target turned back first (not failures) */
+  size_t truncated;  /**< events cut by the end of the data (not failures) */
   double mean_s;     /**< (1/m) Σ t_i over resolved events (paper: 25.40 ms) */
   double max_s;      /**< slowest resolved event (paper: 68 ms) */
 };
@@ -317,10 +319,12 @@ struct tb_an_resp {
  * reach it: once α_t has turned back towards α_r by more than event_delta the event is
  * counted as superseded (not resolved, not unresolved) and a new event starts there. On a
  * monotone ramp the target keeps moving away from α_r, so delayed events still resolve.
+ * An event that the end of the data cuts short is counted as truncated.
  * When α_t(t0) is a peak, α_r (delayed, and smoothed by the differentiator) may never
  * reach it: once α_t has turned back towards α_r by more than event_delta the event is
  * counted as superseded (not resolved, not unresolved) and a new event starts there. On a
  * monotone ramp the target keeps moving away from α_r, so delayed events still resolve.
+ * An event that the end of the data cuts short is counted as truncated.
  * @param events_out every evaluated event in order, resolved or not (may be NULL;
  *        cap_events entries, the rest are counted but not stored)
  * @param hist histogram of resolved times, hist[k] counts [k·bin, (k+1)·bin), the last
