@@ -392,6 +392,14 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
         pass = false;
     }
   }
+  /* RMS of α_r − α_t over the run: noise of the differentiator plus the bench's real
+   * acceleration error; when it is large against 1 % of α_t the 1 % rule measures noise */
+  {
+    struct tb_an_series e = {
+        .n = v->n, .t_s = v->t_s, .speed_rad_s = alpha, .target_speed_rad_s = v->taccel};
+    struct tb_an_tracking tr;
+    res->accel_err_rms = tb_an_tracking(&e, 0, v->n, &tr) == TB_OK ? tr.rms_rad_s : NAN;
+  }
   /* continuous test (§4.4, Figures 26 and 27) */
   res->hist_bin_s = o->hist_bin_s;
   struct tb_an_resp_cfg cfg = {.tol_rel = o->resp_tol,

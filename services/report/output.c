@@ -166,6 +166,9 @@ static void text_response(FILE *f, const struct rep_opts *o, const struct rep_re
     fprintf(f, ", mean %.2f ms, max %.2f ms", c->mean_s * 1e3, c->max_s * 1e3);
   fprintf(f, " (limits: max %.0f ms, %.1f %% unresolved)\n", o->max_resp_s * 1e3,
           o->max_unresolved * 100.0);
+  fprintf(f,
+          "  RMS of measured − target acceleration %.4f rad/s² (measured: ±%.1f ms sliding LSQ)\n",
+          res->accel_err_rms, 0.5e3 * o->resp_fit_window_s);
   if (resolved > 0) {
     fprintf(f, "  histogram (ms):");
     for (int b = 0; b < REP_HIST_BINS; b++)
@@ -431,6 +434,8 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       jint(cont, "unresolved", c->unresolved);
       jint(cont, "superseded", c->superseded);
       jint(cont, "truncated", c->truncated);
+      jnum(cont, "accel_error_rms_rad_s2", res->accel_err_rms);
+      jnum(cont, "fit_window_s", o->resp_fit_window_s);
       jnum(cont, "max_unresolved", o->max_unresolved);
       jnum(cont, "mean_s", c->mean_s);
       jnum(cont, "max_s", c->max_s);

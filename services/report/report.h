@@ -127,6 +127,7 @@ struct rep_results {
   double step_t_s, step_size, step_final, step_settle_s, step_respond_s, step_settle_cfr_s;
   bool step_settled;
   struct tb_an_resp cont;
+  double accel_err_rms; /* RMS of α_r − α_t over the run: differentiator noise + errors */
   uint32_t hist[REP_HIST_BINS];
   double hist_bin_s;
 };

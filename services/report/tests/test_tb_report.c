@@ -64,6 +64,19 @@ static void assert_json(bool want_pass)
   json_decref(root);
 }
 
+/* The output parses as one JSON object (jansson), whatever its verdict. */
+static void assert_json_object(void)
+{
+  json_error_t e;
+  json_t *root = json_loads(out, 0, &e);
+  if (!root) {
+    print_error("not JSON (line %d: %s): %s\n", e.line, e.text, out);
+    fail();
+  }
+  assert_true(json_is_object(root));
+  json_decref(root);
+}
+
 /* The number after "key": that follows the text section (raw) in the JSON output. */
 static double json_number(const char *section, const char *key)
 {
@@ -264,6 +277,14 @@ static void test_load_test_noisy(void **state)
    * the tracking RMS is 0.00289/√2 = 0.00204 rad/s (10 000 samples: ±2 %) */
   double rms = json_number("\"tracking\"", "rms_rad_s");
   assert_true(rms > 0.0019 && rms < 0.0022);
+  /* what that noise does to the measured acceleration of the response test: the ±5 ms
+   * LSQ slope (11 samples, Σ(x − x̄)² = 110 ms²) of noise 0.00204 rad/s has σ = 0.00204 /
+   * sqrt(110e-6) = 0.195 rad/s², far above 1 % of α = 0.633; ±10 % (about 3σ of the
+   * estimate from ~900 independent windows) */
+  (void)run("--db %s --analysis response_time --json", db);
+  assert_json_object();
+  double arms = json_number("\"continuous\"", "accel_error_rms_rad_s2");
+  assert_true(fabs(arms - 0.195) < 0.0195);
 }
 
 /* ---- acceleration bands: Table 2 rows 1 and 2 --------------------------------------- */
