@@ -28,12 +28,13 @@
 #include "tb/rt.h"
 #include "tb/topics.h"
 
-#define PROG         "tb-benchsim"
-#define TRUTH_HZ     100
-#define TRUTH_RING   1024 /* records: 10 s of truth at 100 Hz */
-#define TX_BATCH     64
-#define RX_BATCH     256
-#define IDLE_WAIT_NS 100000000LL /* wake at least every 100 ms (progress, duration) */
+#define PROG            "tb-benchsim"
+#define TRUTH_HZ        100
+#define TRUTH_RING      1024 /* records: 10 s of truth at 100 Hz */
+#define TX_BATCH        64
+#define RX_BATCH        256
+#define IDLE_WAIT_NS    100000000LL /* wake at least every 100 ms (progress, duration) */
+#define RT_IDLE_WAIT_NS 1000000LL   /* real time before SYNC: 1 ms, for the heartbeats */
 
 struct options {
   const char *bench;
@@ -523,14 +524,13 @@ static void print_json(const struct app *a, const char *reason)
   struct tb_bsim_stats st;
   tb_bsim_stats(a->sim, &st);
   printf("{\"stop\":\"%s\",\"clock\":\"%s\",\"steps\":%" PRIu64 ",\"sim_time_s\":%.9f,"
-         "\"overruns\":%" PRIu64 ",\"phase_error_ns\":%" PRId64
-         ",\"max_phase_error_locked_ns\":%" PRId64 ",\"locked\":%s,\"locked_syncs\":%" PRIu64
-         ",\"mean_abs_phase_error_ns\":%.1f,"
+         "\"overruns\":%" PRIu64 ",\"phase_error_ns\":%" PRId64 ",\"max_phase_error_ns\":%" PRId64
+         ",\"locked\":%s,\"phase_syncs\":%" PRIu64 ",\"mean_abs_phase_error_ns\":%.1f,"
          "\"phase_outliers\":%" PRIu64 ",\"ref_side\":%d,\"truth_written\":%" PRIu64
          ",\"truth_overflows\":%" PRIu64 ",\"sides\":{",
          reason, a->opt->clock == TB_PLANT_CLOCK_LOCKSTEP ? "lockstep" : "realtime", st.steps,
          st.sim_time_s, st.overruns, st.phase_error_ns, st.max_phase_error_ns,
-         st.locked ? "true" : "false", st.locked_syncs, st.mean_abs_phase_error_ns,
+         st.locked ? "true" : "false", st.phase_syncs, st.mean_abs_phase_error_ns,
          st.phase_outliers, st.ref_side, a->truth ? a->truth->written : 0,
          a->truth ? tb_ring_overflows(&a->truth->ring) : 0);
   bool first = true;
@@ -557,15 +557,14 @@ static int run(struct app *a)
 {
   const struct options *o = a->opt;
   struct pollfd pfd[TB_PLANT_SIDES + 1];
-  int side_of[TB_PLANT_SIDES + 1];
   nfds_t nfd = 0;
   for (int i = 0; i < TB_PLANT_SIDES; i++)
     if (a->can[i]) {
       pfd[nfd] = (struct pollfd){.fd = tb_can_fd(a->can[i]), .events = POLLIN};
-      side_of[nfd++] = i;
+      nfd++;
     }
   pfd[nfd] = (struct pollfd){.fd = a->sfd, .events = POLLIN};
-  side_of[nfd++] = -1;
+  nfd++;
 
   const bool rt = o->clock == TB_PLANT_CLOCK_REALTIME;
   const int64_t t_start = tb_mono_ns();
@@ -573,7 +572,7 @@ static int run(struct app *a)
   const char *reason = "duration";
   for (;;) {
     int64_t now = tb_mono_ns();
-    int64_t wait_ns = IDLE_WAIT_NS, next_tick;
+    int64_t wait_ns = rt ? RT_IDLE_WAIT_NS : IDLE_WAIT_NS, next_tick;
     if (rt && tb_bsim_next_tick_ns(a->sim, &next_tick) == TB_OK)
       wait_ns = next_tick - now < 0
                     ? 0
@@ -593,7 +592,6 @@ static int run(struct app *a)
         break;
       }
     }
-    (void)side_of;
     bool stepped = false;
     if (drain_rx(a, now, &stepped))
       return 1;
@@ -641,7 +639,7 @@ int main(int argc, char **argv)
   int ret = tb_plant_bench_load(o.bench, &cfg.plant, &cfg.faults, err, sizeof err);
   if (ret) {
     fprintf(stderr, PROG ": %s\n", err[0] ? err : tb_strerror(ret));
-    return ret == TB_EIO || ret == TB_ENOMEM ? (ret == TB_EIO ? 2 : 1) : 2;
+    return ret == TB_ENOMEM ? 1 : 2; /* a file that cannot be read is bad input too */
   }
   if (o.faults && (ret = load_faults(o.faults, &cfg.faults, err, sizeof err))) {
     fprintf(stderr, PROG ": %s\n", err[0] ? err : tb_strerror(ret));

@@ -47,8 +47,10 @@ struct tb_bsim {
   uint64_t steps;
   uint64_t overruns;
   int ref_side;
-  uint64_t locked_syncs, phase_outliers;
+  bool ever_locked;
+  uint64_t phase_syncs, phase_outliers;
   double sum_abs_phase_ns;
+  int64_t max_abs_phase_ns;
 };
 
 static bool lockstep(const tb_bsim *s)
@@ -129,6 +131,7 @@ int tb_bsim_create(tb_bsim **out, const struct tb_bsim_cfg *cfg, char *err, size
   struct tb_plant_clock_cfg cc;
   tb_plant_clock_cfg_default(&cc, cfg->clock, cfg->period_ns);
   cc.phase_ns = cfg->phase_ns;
+  cc.lock_ns = cfg->period_ns / 10; /* "locked": 8 SYNCs in a row within a tenth of a period */
   ret = tb_plant_clock_init(&s->clock, &cc);
   if (ret) {
     fail(err, errlen, ret, "clock: bad configuration");
@@ -258,10 +261,16 @@ static void clock_sync(tb_bsim *s, int side, int64_t now_ns)
   s->ref_side = side;
   if (tb_plant_clock_on_sync(&s->clock, now_ns) < 0) /* real time: returns 0 */
     assert(!"clock refused a SYNC");
-  if (s->clock.locked) {
+  /* Phase statistics over every reference SYNC from the first lock on (outliers
+   * included: the loop's "locked" flag drops on each one). */
+  if (s->clock.locked)
+    s->ever_locked = true;
+  if (s->ever_locked) {
     int64_t e = s->clock.last_error_ns < 0 ? -s->clock.last_error_ns : s->clock.last_error_ns;
-    s->locked_syncs++;
+    s->phase_syncs++;
     s->sum_abs_phase_ns += (double)e;
+    if (e > s->max_abs_phase_ns)
+      s->max_abs_phase_ns = e;
     if (e > s->cfg.period_ns / 10)
       s->phase_outliers++;
   }
@@ -492,12 +501,11 @@ void tb_bsim_stats(const tb_bsim *s, struct tb_bsim_stats *st)
     st->side[i] = s->side[i].st;
   st->overruns = s->overruns;
   st->phase_error_ns = s->clock.last_error_ns;
-  st->max_phase_error_ns = s->clock.max_error_locked_ns;
+  st->max_phase_error_ns = s->max_abs_phase_ns;
   st->locked = s->clock.locked;
   st->ref_side = s->ref_side;
-  st->locked_syncs = s->locked_syncs;
-  st->mean_abs_phase_error_ns =
-      s->locked_syncs ? s->sum_abs_phase_ns / (double)s->locked_syncs : 0.0;
+  st->phase_syncs = s->phase_syncs;
+  st->mean_abs_phase_error_ns = s->phase_syncs ? s->sum_abs_phase_ns / (double)s->phase_syncs : 0.0;
   st->phase_outliers = s->phase_outliers;
   st->faults_active = s->fs.n_active;
 }

@@ -80,10 +80,11 @@ struct tb_bsim_stats {
   struct tb_bsim_side_stats side[TB_PLANT_SIDES];
   uint64_t overruns;              /**< real time: periods skipped (late wake-up) */
   int64_t phase_error_ns;         /**< real time: last SYNC phase error */
-  int64_t max_phase_error_ns;     /**< real time: largest |error| while locked */
-  bool locked;                    /**< real time: clock locked to SYNC */
-  uint64_t locked_syncs;          /**< real time: reference SYNCs seen while locked */
+  bool locked;                    /**< real time: clock locked to SYNC now (8 SYNCs in a row
+                                       within a tenth of a period) */
+  uint64_t phase_syncs;           /**< real time: reference SYNCs since the first lock */
   double mean_abs_phase_error_ns; /**< real time: mean |error| over those SYNCs */
+  int64_t max_phase_error_ns;     /**< real time: largest |error| over those SYNCs */
   uint64_t phase_outliers;        /**< real time: of those, |error| above a tenth of the period */
   int ref_side;                   /**< real time: side whose SYNC the clock follows (-1 none) */
   unsigned faults_active;         /**< schedule entries active now */

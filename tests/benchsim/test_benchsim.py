@@ -250,9 +250,9 @@ def case_realtime():
     # the master's clock_nanosleep reaches a few hundred microseconds.
     check(L["steps_no_sync"] + L["extra_syncs"] <= 0.05 * syncs,
           "one step per SYNC in at least 95 %% of periods (%d without, %d extra)" % (L["steps_no_sync"], L["extra_syncs"]))
-    check(s["locked_syncs"] >= 0.5 * syncs, "locked for most of the run (%d SYNCs)" % s["locked_syncs"])
-    check(s["mean_abs_phase_error_ns"] < 50000, "mean |phase error| %.1f us < 50 us (5 %% of the period)" % (s["mean_abs_phase_error_ns"] / 1e3))
-    check(s["phase_outliers"] <= 0.02 * syncs, "|phase error| above 100 us in at most 2 %% of SYNCs (%d)" % s["phase_outliers"])
+    check(s["phase_syncs"] >= 0.9 * syncs, "locked within the first 10 %% of the run (%d SYNCs after)" % s["phase_syncs"])
+    check(s["mean_abs_phase_error_ns"] < 50000, "mean |phase error| %.1f us < 50 us (5 %% of the period), largest %.1f us" % (s["mean_abs_phase_error_ns"] / 1e3, s["max_phase_error_ns"] / 1e3))
+    check(s["phase_outliers"] <= 0.05 * syncs, "|phase error| above 100 us in at most 5 %% of SYNCs (%d)" % s["phase_outliers"])
     check(m["drive_pdo_missed"] <= 0.05 * syncs, "master missed %d drive TPDOs (<= 5 %%)" % m["drive_pdo_missed"])
 
 
