@@ -248,6 +248,8 @@ static void discover(struct ctl *c)
 struct endpoint_count {
   int writers[TB_TOPIC_COUNT];
   int readers[TB_TOPIC_COUNT];
+  char type_name[TB_TOPIC_COUNT][64]; /**< as a remote endpoint announced it */
+  int type_info[TB_TOPIC_COUNT];      /**< it carried XTypes type information */
   int participants;
 };
 
@@ -288,9 +290,20 @@ static void count_endpoints(struct ctl *c, struct endpoint_count *ec)
           memcmp(&e->participant_key, &self, sizeof self) == 0 ||
           !in_partition(e->qos, c->opt->partition))
         continue;
-      for (int t = 0; t < TB_TOPIC_COUNT; t++)
-        if (strcmp(e->topic_name, tb_topic_name((enum tb_topic)t)) == 0)
-          (b == 0 ? ec->writers : ec->readers)[t]++;
+      for (int t = 0; t < TB_TOPIC_COUNT; t++) {
+        if (strcmp(e->topic_name, tb_topic_name((enum tb_topic)t)) != 0)
+          continue;
+        (b == 0 ? ec->writers : ec->readers)[t]++;
+        snprintf(ec->type_name[t], sizeof ec->type_name[t], "%s", e->type_name);
+#ifdef DDS_HAS_TYPE_DISCOVERY
+        /* What generic tools need to show typed data without our IDL. */
+        const dds_typeinfo_t *ti = NULL;
+        if (dds_builtintopic_get_endpoint_type_info((dds_builtintopic_endpoint_t *)e, &ti) ==
+                DDS_RETCODE_OK &&
+            ti)
+          ec->type_info[t] = 1;
+#endif
+      }
     }
     if (n > 0)
       dds_return_loan(r, buf, n);
@@ -385,8 +398,10 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
   }
   printf(", \"discovery\": {\"participants\": %d, \"topics\": {", ec->participants);
   for (int t = 0; t < TB_TOPIC_COUNT; t++)
-    printf("%s\"%s\": {\"writers\": %d, \"readers\": %d}", t ? ", " : "",
-           tb_topic_name((enum tb_topic)t), ec->writers[t], ec->readers[t]);
+    printf("%s\"%s\": {\"writers\": %d, \"readers\": %d, \"type\": \"%s\", "
+           "\"type_info\": %s}",
+           t ? ", " : "", tb_topic_name((enum tb_topic)t), ec->writers[t], ec->readers[t],
+           ec->type_name[t], ec->type_info[t] ? "true" : "false");
   /* The recorder publishes nothing about itself yet: its lag is unknown (docs/scenarios.md
    * proposes a recorder status topic). */
   printf("}}, \"recorder\": {\"sample_readers\": %d, \"lag_s\": null}}\n",

@@ -118,6 +118,8 @@ check "tbctl status: exit 0" [ $rc = 0 ]
 check "tbctl status: both ready" jq_py "assert [s['state'] for s in v['stations']]==['ready','ready'], v"
 check "tbctl status: loop and CAN" jq_py "s=v['stations'][0]; assert s['loop']['control_rate_hz']==1000 and s['can']['bus_load']==0.31, s"
 check "tbctl status: discovery" jq_py "t=v['discovery']['topics']; assert t['tb_station_status']['writers']==2 and v['discovery']['participants']==2, v['discovery']"
+# typed data for generic tools: the type name on the wire and XTypes type information
+check "tbctl status: typed topics" jq_py "t=v['discovery']['topics']['tb_station_samples']; assert t['type']=='tb::StationSampleBatch' and t['type_info'], t"
 tb start --duration-s 1.5 --run-id ctl-run 2> "$work/start.err" & spid=$!
 sleep 0.8
 tb monitor --count 2 --interval-s 0.2 > "$work/monitor.out"; rc=$?
