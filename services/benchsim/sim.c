@@ -31,7 +31,10 @@ struct bsim_side {
   struct out_item outbox[TB_BSIM_OUTBOX];
   size_t n_out;
   struct can_frame backlog[TB_BSIM_BACKLOG];
-  size_t bl_head, bl_n;
+  uint64_t bl_head; /* absolute index of the oldest held frame */
+  size_t bl_n;      /* frames held */
+  bool bl_has_sync; /* a SYNC is held (the station is one period ahead) */
+  int64_t bl_rpdo;  /* absolute index of the drive RPDO1 held after it, -1 none */
   struct tb_bsim_side_stats st;
 };
 
@@ -150,6 +153,8 @@ int tb_bsim_create(tb_bsim **out, const struct tb_bsim_cfg *cfg, char *err, size
       goto err_plant;
     }
   }
+  for (int i = 0; i < TB_PLANT_SIDES; i++)
+    s->side[i].bl_rpdo = -1;
   s->in.gear = (int)s->cfg.plant.vehicle.initial_gear;
   tb_plant_faults_eval(&s->cfg.faults, 0.0, &s->fs);
   *out = s;
@@ -313,12 +318,34 @@ int tb_bsim_rx(tb_bsim *s, int side, const struct can_frame *f, int64_t now_ns)
   if (f->can_id & CAN_ERR_FLAG)
     return 0;
   if (lockstep(s) && b->sync_pending) {
+    /* The station went on before its TPDOs came (its own timeout): keep it at most one
+     * period ahead. A further SYNC is ignored (it gets no TPDOs, which the station sees
+     * as missing), and a further RPDO1 replaces the held one (the drive takes only the
+     * last one before a SYNC anyway). So the backlog stays short however long the other
+     * side takes. */
+    bool sync = tb_co_sync_decode(f) == 0;
+    if (sync && b->bl_has_sync) {
+      b->st.syncs_ignored++;
+      return 0;
+    }
+    if ((f->can_id & CAN_SFF_MASK) == TB_CO_COB_RPDO1 + s->cfg.drive_node && b->bl_rpdo >= 0) {
+      b->backlog[(uint64_t)b->bl_rpdo % TB_BSIM_BACKLOG] = *f;
+      b->st.rpdo_replaced++;
+      return 0;
+    }
     if (b->bl_n == TB_BSIM_BACKLOG) {
       b->st.backlog_full++;
       return 0;
     }
-    b->backlog[(b->bl_head + b->bl_n) % TB_BSIM_BACKLOG] = *f;
+    uint64_t at = b->bl_head + b->bl_n;
+    b->backlog[at % TB_BSIM_BACKLOG] = *f;
     b->bl_n++;
+    if (sync) {
+      b->bl_has_sync = true;
+      b->bl_rpdo = -1; /* RPDOs from now on belong to the period after this SYNC */
+    } else if ((f->can_id & CAN_SFF_MASK) == TB_CO_COB_RPDO1 + s->cfg.drive_node) {
+      b->bl_rpdo = (int64_t)at;
+    }
     return 0;
   }
   return process_frame(s, side, f, now_ns);
@@ -435,9 +462,13 @@ int tb_bsim_step(tb_bsim *s, int64_t now_ns)
     for (int i = 0; i < TB_PLANT_SIDES; i++) {
       struct bsim_side *b = &s->side[i];
       while (b->bl_n > 0 && !b->sync_pending) {
-        struct can_frame f = b->backlog[b->bl_head];
-        b->bl_head = (b->bl_head + 1) % TB_BSIM_BACKLOG;
+        struct can_frame f = b->backlog[b->bl_head % TB_BSIM_BACKLOG];
+        if ((int64_t)b->bl_head == b->bl_rpdo)
+          b->bl_rpdo = -1;
+        b->bl_head++;
         b->bl_n--;
+        if (tb_co_sync_decode(&f) == 0)
+          b->bl_has_sync = false;
         (void)process_frame(s, i, &f, now_ns);
       }
     }

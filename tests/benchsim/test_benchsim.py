@@ -215,7 +215,11 @@ def case_torque_spike():
 
 
 def case_drive_fault():
-    m, s, rows = run_one("flywheel.yaml", FAULT_MASTER, ["--faults", "t=0.3:drive-fault:code=0x2310:side=left"], tag="df")
+    # From a faults file this time (--faults FILE), as tb_plant_faults_load reads it.
+    ff = os.path.join(TMP, "faults.yaml")
+    with open(ff, "w") as f:
+        f.write("faults:\n  - t=0.3:drive-fault:code=0x2310:side=left\n")
+    m, s, rows = run_one("flywheel.yaml", FAULT_MASTER, ["--faults", ff], tag="df")
     check(m["drive_emcy"] and m["drive_emcy_code"] == 0x2310, "EMCY 0x2310 seen: %s" % m["drive_emcy_code"])
     check(m["drive_fault_state"] and m["drive_state"] == "fault", "statusword says fault: %s" % m["drive_state"])
     emcy = [(k, d) for k, cob, d in rows if cob == 0x85]
@@ -269,6 +273,11 @@ def case_bad_input():
     check(rc == 2 and "no right station" in err, "flywheel has no right side (%d, %s)" % (rc, err.strip()))
     rc, err = run(["--bench", os.path.join(BENCHES, "flywheel.yaml"), "--bus", "left=udpbus:x", "--faults", "t=1:frame-drop:rate=1.5"])
     check(rc == 2 and "rate" in err, "bad fault text (%d, %s)" % (rc, err.strip()))
+    badf = os.path.join(TMP, "badfaults.yaml")
+    with open(badf, "w") as f:
+        f.write("faults:\n  - t=1:frame-drop:rate=0.1\n  - t=2:no-such-kind\n")
+    rc, err = run(["--bench", os.path.join(BENCHES, "flywheel.yaml"), "--bus", "left=udpbus:x", "--faults", badf, "--no-dds"])
+    check(rc == 2 and "badfaults.yaml:3" in err, "bad faults file names file:line (%d, %s)" % (rc, err.strip()))
     rc, err = run(["--bench", os.path.join(BENCHES, "flywheel.yaml"), "--bus", "left=bogus:x", "--no-dds"])
     check(rc == 2 and "bogus" in err, "bad bus spec (%d, %s)" % (rc, err.strip()))
     rc, err = run(["--bench", os.path.join(BENCHES, "flywheel.yaml")])

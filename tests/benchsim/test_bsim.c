@@ -306,6 +306,28 @@ static void test_two_sides_lockstep(void **state)
   tb_bsim_stats(r.sim, &bs);
   assert_int_equal(bs.steps, bs.side[0].syncs);
   assert_int_equal(bs.steps, bs.side[1].syncs);
+
+  /* The left station runs ahead (as after a timeout of its own) for four periods while the
+   * right one is silent: its first SYNC waits for the step, the second is held, the third
+   * and fourth are ignored; of the RPDO1s after the held SYNC only the last is kept. */
+  steps = bs.steps;
+  for (int i = 0; i < 4; i++)
+    station_cycle(&r, 0);
+  tb_bsim_stats(r.sim, &bs);
+  assert_int_equal(bs.steps, steps);
+  assert_int_equal(bs.side[0].syncs_ignored, 2);
+  assert_int_equal(bs.side[0].rpdo_replaced, 1);
+  station_cycle(&r, 1); /* pairs with the left's first SYNC */
+  station_cycle(&r, 1); /* and with the held one */
+  tb_bsim_stats(r.sim, &bs);
+  assert_int_equal(bs.steps, steps + 2);
+  assert_false(tb_bsim_step_due(r.sim));
+  deliver_down(&r);
+  run(&r, 100);
+  tb_bsim_stats(r.sim, &bs);
+  assert_int_equal(bs.steps, bs.side[0].syncs);
+  assert_int_equal(bs.steps, bs.side[1].syncs);
+  assert_int_equal(bs.side[0].backlog_full, 0);
   rig_fini(&r);
 }
 
