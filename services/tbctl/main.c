@@ -178,7 +178,8 @@ static void poll_bench(struct ctl *c)
     c->have[k] = 1;
     c->status[k] = *s;
     uint32_t na = s->alarms._length > 16 ? 16 : s->alarms._length;
-    memcpy(c->alarm_buf[k], s->alarms._buffer, na * sizeof(tb_Alarm));
+    if (na > 0)
+      memcpy(c->alarm_buf[k], s->alarms._buffer, na * sizeof(tb_Alarm));
     c->status[k].alarms._buffer = c->alarm_buf[k];
     c->status[k].alarms._length = na;
   }
