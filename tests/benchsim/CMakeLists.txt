@@ -21,3 +21,9 @@ add_test(NAME benchsim_realtime
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
           ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} realtime)
 set_tests_properties(benchsim_realtime PROPERTIES TIMEOUT 60 LABELS integration RUN_SERIAL TRUE)
+
+# Benchmark: 60 s of the vehicle bench in lock-step, printed as a figure.
+add_test(NAME bench_benchsim
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
+          ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} speed)
+set_tests_properties(bench_benchsim PROPERTIES TIMEOUT 300 LABELS bench)

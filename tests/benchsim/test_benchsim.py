@@ -317,7 +317,24 @@ def case_dds_truth():
           "100 truth samples written, none lost (%d, %d)" % (j["truth_written"], j["truth_overflows"]))
 
 
+def case_speed():
+    # Benchmark (label bench): 60 s of the vehicle bench at 1 kHz in lock-step, both sides,
+    # two test masters over the udpbus. A figure, not a pass/fail on speed.
+    specs = {"left": bus("spL"), "right": bus("spR")}
+    sim = start_sim("vehicle.yaml", specs)
+    t0 = time.monotonic()
+    ms = [master(specs[side], "--periods", "60000", "--torque-nm", "500") for side in specs]
+    res = [master_result(p) for p in ms]
+    wall = time.monotonic() - t0
+    s = stop_sim(sim)
+    check(s["steps"] == 60000, "60000 steps (%d)" % s["steps"])
+    print("BENCH tb-benchsim lock-step, vehicle bench, 2 buses, 1 kHz: 60 s simulated in "
+          "%.2f s wall (%.1fx real time, %.1f us per period incl. CAN round trips)"
+          % (wall, 60.0 / wall, wall / 60000 * 1e6))
+
+
 CASES = {
+    "speed": case_speed,
     "dds-truth": case_dds_truth,
     "startup": case_startup, "determinism": case_determinism, "silent-node": case_silent_node,
     "frame-drop": case_frame_drop, "frame-delay": case_frame_delay,

@@ -27,6 +27,7 @@ struct station {
   size_t n_trace;
   unsigned emcy;
   uint16_t last_emcy_code;
+  unsigned drive_hbs; /* heartbeats (not boot-up) of the drive */
   bool got_drive_pdo, got_sensor_pdo;
   double shaft_torque_nm, shaft_speed_rad_s;
 };
@@ -35,6 +36,7 @@ struct rig {
   tb_bsim *sim;
   struct tb_bsim_cfg cfg;
   struct station st[TB_PLANT_SIDES];
+  bool cut_master_hb; /* the stations' heartbeats do not reach the bench */
 };
 
 static struct tb_co_master_cfg master_cfg(void)
@@ -125,6 +127,8 @@ static void station_rx(struct station *s, const struct can_frame *f)
       s->got_sensor_pdo = true;
     }
   }
+  if (id == TB_CO_COB_HB + DRIVE_ID && f->can_dlc == 1 && f->data[0] != 0)
+    s->drive_hbs++;
   if (id == TB_CO_COB_EMCY + DRIVE_ID && f->can_dlc == 8) {
     s->emcy++;
     s->last_emcy_code = (uint16_t)(f->data[0] | (f->data[1] << 8));
@@ -158,6 +162,8 @@ static void station_cycle(struct rig *r, int side)
   for (size_t k = 0; k < n; k++) {
     if (tb_co_sync_decode(&out[k]) == 0)
       s->k++;
+    if (r->cut_master_hb && (out[k].can_id & CAN_SFF_MASK) == TB_CO_COB_HB + 1)
+      continue;
     assert_true(tb_bsim_rx(r->sim, side, &out[k], 0) >= 0);
     while (tb_bsim_step_due(r->sim))
       assert_int_equal(tb_bsim_step(r->sim, 0), 0);
@@ -266,6 +272,11 @@ static void test_flywheel_startup_alpha(void **state)
   assert_true(fabs(r.st[0].shaft_speed_rad_s - rd->speed_rad_s) <= 0.5e-4 + 1e-12);
   assert_true(fabs(r.st[0].shaft_torque_nm - rd->torque_nm) <= 0.5e-3 + 1e-12);
   assert_true(rd->torque_new && rd->encoder_new);
+  /* The drive's heartbeat (20 ms, written by the master) runs on simulated time: 1000
+   * periods give 50 of them, however fast the loop ran. */
+  unsigned hb0 = r.st[0].drive_hbs;
+  run(&r, 1000);
+  assert_in_range(r.st[0].drive_hbs - hb0, 49, 51);
   /* One step per SYNC. */
   struct tb_bsim_stats bs;
   tb_bsim_stats(r.sim, &bs);
@@ -543,6 +554,31 @@ static void test_fault_bus_off(void **state)
   rig_fini(&r);
 }
 
+/* The station's heartbeat stops (SYNC and RPDOs go on): the drive goes to its safe state by
+ * itself (tb_co_drive: EMCY 0x8130, quick stop, switch on disabled) and the master never
+ * re-enables it. */
+static void test_master_heartbeat_lost(void **state)
+{
+  (void)state;
+  static struct rig r;
+  fault_rig(&r, "t=100:torque-spike:torque=1"); /* no fault in the run */
+  start_and_enable(&r, 3000.0);
+  run(&r, 100);
+  assert_true(tb_bsim_inputs(r.sim)->drive_enabled[0]);
+  r.cut_master_hb = true;
+  run(&r, 200); /* consumer time 60 ms, quick stop ramp 20 ms */
+  assert_int_equal(r.st[0].last_emcy_code, TB_CO_EMCY_HEARTBEAT);
+  /* Quick stop, then switch on disabled; the master, told to disable by the dropout, then
+   * sends shutdown: ready to switch on, never operation enabled. */
+  enum tb_co402_state ds = tb_co_drive_state(tb_bsim_drive(r.sim, 0));
+  assert_true(ds == TB_CO402_SWITCH_ON_DISABLED || ds == TB_CO402_READY_TO_SWITCH_ON);
+  assert_false(tb_bsim_inputs(r.sim)->drive_enabled[0]);
+  struct tb_co_master_status st = mstatus(&r, 0);
+  assert_true(st.drive_dropouts >= 1);
+  assert_int_not_equal(st.drive_state, TB_CO402_OPERATION_ENABLED);
+  rig_fini(&r);
+}
+
 /* Real time on made-up clock times: steps come from the clock; a side that stops sending
  * SYNC does not stall the other, and its missing SYNCs are counted. */
 static void test_realtime_missing_side(void **state)
@@ -617,6 +653,7 @@ int main(void)
       cmocka_unit_test(test_fault_torque_spike),
       cmocka_unit_test(test_fault_drive_fault),
       cmocka_unit_test(test_fault_bus_off),
+      cmocka_unit_test(test_master_heartbeat_lost),
       cmocka_unit_test(test_realtime_missing_side),
       cmocka_unit_test(test_config_errors),
   };
