@@ -10,7 +10,6 @@
 #include <poll.h>
 #include <pthread.h>
 #include <signal.h>
-#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,14 +18,13 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <dds/dds.h>
 
 #include "sim.h"
 #include "tb/can.h"
 #include "tb/plant_bench.h"
-#include "tb/ring.h"
 #include "tb/rt.h"
 #include "tb/topics.h"
+#include "truth.h"
 
 #define PROG            "tb-benchsim"
 #define TRUTH_HZ        100
@@ -53,15 +51,6 @@ struct options {
   unsigned drive_node, sensor_node;
   double rated_torque_nm;
   double quick_stop_ms;
-};
-
-struct truth_pub {
-  tb_ring ring;
-  tb_BenchTruth storage[TRUTH_RING];
-  dds_entity_t participant, writer;
-  pthread_t thread;
-  atomic_bool stop;
-  uint64_t written, write_errors;
 };
 
 static void usage(FILE *out)
@@ -286,109 +275,6 @@ static int load_faults(const char *arg, struct tb_plant_faults *f, char *err, si
   return ret;
 }
 
-/* ---- truth topic: the loop pushes into a ring, this thread writes to DDS ------------- */
-
-static void *truth_thread(void *arg)
-{
-  struct truth_pub *tp = arg;
-  tb_BenchTruth rec;
-  for (;;) {
-    bool stopping = atomic_load(&tp->stop);
-    while (tb_ring_pop(&tp->ring, &rec) == TB_OK) {
-      if (dds_write(tp->writer, &rec) < 0)
-        tp->write_errors++;
-      else
-        tp->written++;
-    }
-    if (stopping)
-      break;
-    struct timespec ts = {0, 5000000};
-    nanosleep(&ts, NULL);
-  }
-  return NULL;
-}
-
-static int truth_start(struct truth_pub *tp, const struct options *o)
-{
-  if (tb_ring_init(&tp->ring, tp->storage, TRUTH_RING, sizeof tp->storage[0]))
-    return TB_EINVAL;
-  tp->participant = dds_create_participant((dds_domainid_t)o->domain, NULL, NULL);
-  if (tp->participant < 0) {
-    fprintf(stderr, PROG ": cannot create DDS participant on domain %d: %s\n", o->domain,
-            dds_strretcode(tp->participant));
-    return TB_EIO;
-  }
-  dds_entity_t topic = tb_topic_create(tp->participant, TB_TOPIC_BENCH_TRUTH);
-  dds_entity_t pub = tb_topic_publisher(tp->participant, o->partition);
-  dds_qos_t *qos = tb_topic_qos(TB_TOPIC_BENCH_TRUTH);
-  if (topic < 0 || pub < 0 || !qos) {
-    fprintf(stderr, PROG ": cannot create the tb_bench_truth topic\n");
-    dds_delete_qos(qos);
-    goto err_dds;
-  }
-  tp->writer = dds_create_writer(pub, topic, qos, NULL);
-  dds_delete_qos(qos);
-  if (tp->writer < 0) {
-    fprintf(stderr, PROG ": cannot create the truth writer: %s\n", dds_strretcode(tp->writer));
-    goto err_dds;
-  }
-  atomic_store(&tp->stop, false);
-  int perr = pthread_create(&tp->thread, NULL, truth_thread, tp);
-  if (perr) {
-    fprintf(stderr, PROG ": pthread_create: %s\n", strerror(perr));
-    goto err_dds;
-  }
-  return TB_OK;
-err_dds:
-  dds_delete(tp->participant);
-  tp->participant = 0;
-  return TB_EIO;
-}
-
-static void truth_stop(struct truth_pub *tp)
-{
-  if (tp->participant <= 0)
-    return;
-  atomic_store(&tp->stop, true);
-  pthread_join(tp->thread, NULL);
-  dds_delete(tp->participant);
-  tp->participant = 0;
-}
-
-static void truth_fill(const tb_bsim *sim, const char *bench_id, tb_BenchTruth *t)
-{
-  const struct tb_plant_outputs *out = tb_bsim_outputs(sim);
-  const struct tb_plant_inputs *in = tb_bsim_inputs(sim);
-  const struct tb_plant_cfg *pc = &tb_bsim_config(sim)->plant;
-  struct tb_bsim_stats st;
-  tb_bsim_stats(sim, &st);
-  memset(t, 0, sizeof *t);
-  snprintf(t->bench_id, sizeof t->bench_id, "%s", bench_id);
-  t->sim_time_s = out->t_s;
-  t->steps = st.steps;
-  double per_side_gear = 0.0;
-  if (pc->rig == TB_PLANT_RIG_VEHICLE && out->gear >= 1 && (size_t)out->gear <= pc->vehicle.n_gears)
-    per_side_gear = 0.5 * pc->vehicle.gear_ratio[out->gear - 1] * pc->vehicle.final_drive_ratio;
-  for (int i = 0; i < TB_PLANT_SIDES; i++) {
-    const struct tb_plant_truth *tr = &out->truth[i];
-    tb_BenchSide *b = &t->side[i];
-    b->speed_rad_s = tr->load_speed_rad_s;
-    b->shaft_torque_nm = tr->shaft_torque_nm;
-    b->motor_torque_nm = tr->motor_torque_nm * pc->station[i].reducer_ratio;
-    if (pc->rig == TB_PLANT_RIG_VEHICLE)
-      b->vehicle_torque_nm = pc->vehicle.drive == TB_PLANT_DRIVE_ENGINE
-                                 ? per_side_gear * out->clutch_torque_nm
-                                 : in->drive_torque_nm[i];
-    b->temperature_c = tr->temperature_c;
-    b->drive_enabled = in->drive_enabled[i];
-  }
-  t->engine_speed_rad_s = out->engine_speed_rad_s;
-  t->gear = out->gear;
-  t->energy_in_j = out->energy_in_j;
-  t->energy_stored_j = out->energy_stored_j;
-  t->energy_lost_j = out->energy_dissipated_j;
-}
-
 /* ---- the loop -------------------------------------------------------------------------- */
 
 struct app {
@@ -397,7 +283,7 @@ struct app {
   tb_can *can[TB_PLANT_SIDES];
   bool bus_off_injected[TB_PLANT_SIDES];
   uint64_t send_refused[TB_PLANT_SIDES]; /* tb_can_send failed (bus-off, queue full) */
-  struct truth_pub *truth;
+  struct tb_bsim_truth *truth;
   uint64_t truth_every;
   char bench_id[33];
   int sfd;
@@ -458,7 +344,7 @@ static int do_step(struct app *a, int64_t now)
   tb_bsim_stats(a->sim, &st);
   if (a->truth && st.steps % a->truth_every == 0) {
     tb_BenchTruth t;
-    truth_fill(a->sim, a->bench_id, &t);
+    tb_bsim_truth_fill(a->sim, a->bench_id, &t);
     if (tb_ring_push(&a->truth->ring, &t) != TB_OK) {
       /* full: counted by the ring and reported in --json */
     }
@@ -666,7 +552,7 @@ int main(int argc, char **argv)
     fprintf(stderr, PROG ": %s: %s\n", o.bench, err[0] ? err : tb_strerror(ret));
     return ret == TB_EINVAL ? 2 : 1;
   }
-  a.truth_every = (uint64_t)llround(o.rate_hz / TRUTH_HZ);
+  a.truth_every = (uint64_t)llround(o.rate_hz / TB_BSIM_TRUTH_HZ);
   if (a.truth_every == 0)
     a.truth_every = 1;
 
@@ -698,9 +584,9 @@ int main(int argc, char **argv)
     goto out_can;
   }
 
-  static struct truth_pub truth;
+  static struct tb_bsim_truth truth;
   if (!o.no_dds) {
-    if (truth_start(&truth, &o))
+    if (tb_bsim_truth_start(&truth, o.domain, o.partition))
       goto out_sfd;
     a.truth = &truth;
   }
@@ -716,7 +602,7 @@ int main(int argc, char **argv)
             o.clock == TB_PLANT_CLOCK_LOCKSTEP ? "lock-step" : "real-time", o.rate_hz,
             o.bus_spec[0] ? o.bus_spec[0] : "-", o.bus_spec[1] ? o.bus_spec[1] : "-", cfg.faults.n);
   exit_code = run(&a);
-  truth_stop(&truth); /* writes what is left in the ring */
+  tb_bsim_truth_stop(&truth); /* writes what is left in the ring */
   if (exit_code == 0 && o.json)
     print_json(&a, a.stop_reason);
 out_sfd:

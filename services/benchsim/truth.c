@@ -1,0 +1,111 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-benchsim's truth topic: ring hand-off from the stepping loop, DDS writer thread. */
+#include "truth.h"
+
+#include <stdbool.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+static void *truth_thread(void *arg)
+{
+  struct tb_bsim_truth *tp = arg;
+  tb_BenchTruth rec;
+  for (;;) {
+    bool stopping = atomic_load(&tp->stop);
+    while (tb_ring_pop(&tp->ring, &rec) == TB_OK) {
+      if (dds_write(tp->writer, &rec) < 0)
+        tp->write_errors++;
+      else
+        tp->written++;
+    }
+    if (stopping)
+      break;
+    struct timespec ts = {0, 5000000};
+    nanosleep(&ts, NULL);
+  }
+  return NULL;
+}
+
+int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partition)
+{
+  if (!tp || !partition ||
+      tb_ring_init(&tp->ring, tp->storage, TB_BSIM_TRUTH_RING, sizeof tp->storage[0]))
+    return TB_EINVAL;
+  tp->participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  if (tp->participant < 0) {
+    fprintf(stderr, "tb-benchsim: cannot create DDS participant on domain %d: %s\n", domain,
+            dds_strretcode(tp->participant));
+    return TB_EIO;
+  }
+  dds_entity_t topic = tb_topic_create(tp->participant, TB_TOPIC_BENCH_TRUTH);
+  dds_entity_t pub = tb_topic_publisher(tp->participant, partition);
+  dds_qos_t *qos = tb_topic_qos(TB_TOPIC_BENCH_TRUTH);
+  if (topic < 0 || pub < 0 || !qos) {
+    fprintf(stderr, "tb-benchsim: cannot create the tb_bench_truth topic\n");
+    dds_delete_qos(qos);
+    goto err_dds;
+  }
+  tp->writer = dds_create_writer(pub, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (tp->writer < 0) {
+    fprintf(stderr, "tb-benchsim: cannot create the truth writer: %s\n",
+            dds_strretcode(tp->writer));
+    goto err_dds;
+  }
+  atomic_store(&tp->stop, false);
+  int perr = pthread_create(&tp->thread, NULL, truth_thread, tp);
+  if (perr) {
+    fprintf(stderr, "tb-benchsim: pthread_create: %s\n", strerror(perr));
+    goto err_dds;
+  }
+  return TB_OK;
+err_dds:
+  dds_delete(tp->participant);
+  tp->participant = 0;
+  return TB_EIO;
+}
+
+void tb_bsim_truth_stop(struct tb_bsim_truth *tp)
+{
+  if (tp->participant <= 0)
+    return;
+  atomic_store(&tp->stop, true);
+  pthread_join(tp->thread, NULL);
+  dds_delete(tp->participant);
+  tp->participant = 0;
+}
+
+void tb_bsim_truth_fill(const tb_bsim *sim, const char *bench_id, tb_BenchTruth *t)
+{
+  const struct tb_plant_outputs *out = tb_bsim_outputs(sim);
+  const struct tb_plant_inputs *in = tb_bsim_inputs(sim);
+  const struct tb_plant_cfg *pc = &tb_bsim_config(sim)->plant;
+  struct tb_bsim_stats st;
+  tb_bsim_stats(sim, &st);
+  memset(t, 0, sizeof *t);
+  snprintf(t->bench_id, sizeof t->bench_id, "%s", bench_id);
+  t->sim_time_s = out->t_s;
+  t->steps = st.steps;
+  double per_side_gear = 0.0;
+  if (pc->rig == TB_PLANT_RIG_VEHICLE && out->gear >= 1 && (size_t)out->gear <= pc->vehicle.n_gears)
+    per_side_gear = 0.5 * pc->vehicle.gear_ratio[out->gear - 1] * pc->vehicle.final_drive_ratio;
+  for (int i = 0; i < TB_PLANT_SIDES; i++) {
+    const struct tb_plant_truth *tr = &out->truth[i];
+    tb_BenchSide *b = &t->side[i];
+    b->speed_rad_s = tr->load_speed_rad_s;
+    b->shaft_torque_nm = tr->shaft_torque_nm;
+    b->motor_torque_nm = tr->motor_torque_nm * pc->station[i].reducer_ratio;
+    if (pc->rig == TB_PLANT_RIG_VEHICLE)
+      b->vehicle_torque_nm = pc->vehicle.drive == TB_PLANT_DRIVE_ENGINE
+                                 ? per_side_gear * out->clutch_torque_nm
+                                 : in->drive_torque_nm[i];
+    b->temperature_c = tr->temperature_c;
+    b->drive_enabled = in->drive_enabled[i];
+  }
+  t->engine_speed_rad_s = out->engine_speed_rad_s;
+  t->gear = out->gear;
+  t->energy_in_j = out->energy_in_j;
+  t->energy_stored_j = out->energy_stored_j;
+  t->energy_lost_j = out->energy_dissipated_j;
+}

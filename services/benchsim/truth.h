@@ -1,0 +1,47 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-benchsim's truth topic: the stepping loop fills a ring, a thread writes it to DDS. */
+#ifndef TB_BSIM_TRUTH_H
+#define TB_BSIM_TRUTH_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdint.h>
+
+#include <dds/dds.h>
+
+#include "sim.h"
+#include "tb/error.h"
+#include "tb/ring.h"
+#include "tb/topics.h"
+
+/** Truth samples per second of simulated time. */
+#define TB_BSIM_TRUTH_HZ 100
+/** Ring records: 10 s of truth at 100 Hz. */
+#define TB_BSIM_TRUTH_RING 1024
+
+/** Caller-owned publisher (large: keep it static). Fields are read after stop. */
+struct tb_bsim_truth {
+  tb_ring ring; /**< the loop pushes (tb_ring_push), the thread pops */
+  tb_BenchTruth storage[TB_BSIM_TRUTH_RING];
+  dds_entity_t participant, writer;
+  pthread_t thread;
+  atomic_bool stop;
+  uint64_t written;      /**< samples written to DDS */
+  uint64_t write_errors; /**< dds_write failures */
+};
+
+/**
+ * Create the participant, the tb_bench_truth writer in the partition (QoS from
+ * tb_topics) and the writer thread. Messages go to stderr. Allocates; not cycle-safe.
+ * @return TB_OK, TB_EINVAL, TB_EIO
+ */
+TB_MUST_CHECK int tb_bsim_truth_start(struct tb_bsim_truth *t, int domain, const char *partition);
+
+/** Write what is left in the ring, end the thread, delete the participant. Safe to call
+ *  on a publisher that was never started (zeroed). Not cycle-safe. */
+void tb_bsim_truth_stop(struct tb_bsim_truth *t);
+
+/** Fill one sample from the simulator's last step. Does not allocate; cycle-safe. */
+void tb_bsim_truth_fill(const tb_bsim *sim, const char *bench_id, tb_BenchTruth *t);
+
+#endif
