@@ -18,7 +18,6 @@
 #include <time.h>
 #include <unistd.h>
 
-
 #include "sim.h"
 #include "tb/can.h"
 #include "tb/plant_bench.h"

@@ -50,6 +50,7 @@ struct tb_bsim {
   uint64_t steps;
   uint64_t overruns;
   int ref_side;
+  int64_t rt_dev_ns; /* real time: latest device time handed out */
   bool ever_locked;
   uint64_t phase_syncs, phase_outliers;
   double sum_abs_phase_ns;
@@ -61,12 +62,15 @@ static bool lockstep(const tb_bsim *s)
   return s->cfg.clock == TB_PLANT_CLOCK_LOCKSTEP;
 }
 
-/* Device time: simulated in lock-step, the caller's monotonic clock in real time. */
-static int64_t dev_time(const tb_bsim *s, int64_t now_ns)
+/* Device time: simulated in lock-step, the caller's monotonic clock in real time, never
+ * going back (a SYNC's kernel time stamp may be older than the last tick). */
+static int64_t dev_time(tb_bsim *s, int64_t now_ns)
 {
   if (lockstep(s))
     return s->cfg.epoch_ns + (int64_t)s->steps * s->cfg.period_ns;
-  return now_ns;
+  if (now_ns > s->rt_dev_ns)
+    s->rt_dev_ns = now_ns;
+  return s->rt_dev_ns;
 }
 
 static int fail(char *err, size_t len, int ret, const char *fmt, ...)
@@ -482,9 +486,10 @@ int tb_bsim_tick(tb_bsim *s, int64_t now_ns)
     return TB_EINVAL;
   if (lockstep(s))
     return TB_OK;
+  int64_t t_dev = dev_time(s, now_ns);
   for (int i = 0; i < TB_PLANT_SIDES; i++)
     if (s->cfg.bus[i] && !s->side[i].bus_off)
-      drain_devices(s, i, now_ns);
+      drain_devices(s, i, t_dev);
   return TB_OK;
 }
 
