@@ -27,3 +27,11 @@ add_test(NAME bench_benchsim
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
           ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} speed)
 set_tests_properties(bench_benchsim PROPERTIES TIMEOUT 300 LABELS bench)
+
+# With the lead's tb-station in the build: both stations as the masters, end to end.
+if(TARGET tb-station)
+  add_test(NAME benchsim_station
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
+            ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} station)
+  set_tests_properties(benchsim_station PROPERTIES TIMEOUT 120 LABELS integration)
+endif()

@@ -333,7 +333,37 @@ def case_speed():
           % (wall, 60.0 / wall, wall / 60000 * 1e6))
 
 
+def case_station():
+    # The contract end to end: two tb-station processes (the lead's) as the masters of both
+    # buses, in lock-step, 2 s of station time. Without a run (no tb-master) the stations
+    # boot and configure the devices and exchange SYNC and PDOs with the drives disabled.
+    station = os.path.join(BIN, "tb-station")
+    specs = {"left": bus("stL"), "right": bus("stR")}
+    dom = str(os.getpid() % 200 + 20)
+    part = "bsim-st-%d" % os.getpid()
+    sim = start_sim("vehicle.yaml", specs)  # the stations use DDS; the bench needs none here
+    st = [subprocess.Popen([station, "--side", side, "--can", specs[side], "--clock", "lockstep",
+                            "--domain", dom, "--partition", part, "--duration-s", "2", "--no-rt",
+                            "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+          for side in specs]
+    for p in st:
+        out, err = p.communicate(timeout=60)
+        check(p.returncode == 0, "tb-station exits 0 (%s: %s)" % (p.returncode, err.strip()[-300:]))
+    s = stop_sim(sim)
+    L, R = s["sides"]["left"], s["sides"]["right"]
+    print("bench: %s" % json.dumps(s))
+    check(s["steps"] >= 1900, "about 2 s of lock-step periods (%d steps)" % s["steps"])
+    check(abs(L["syncs"] - R["syncs"]) <= 1 and abs(L["syncs"] - s["steps"]) <= 1,
+          "both buses' SYNCs paired (%d, %d, %d steps)" % (L["syncs"], R["syncs"], s["steps"]))
+    check(L["syncs_ignored"] + R["syncs_ignored"] <= 5, "stations in step (%d, %d ignored)"
+          % (L["syncs_ignored"], R["syncs_ignored"]))
+    check(L["tx_frames"] >= 2 * s["steps"] and R["tx_frames"] >= 2 * s["steps"],
+          "two TPDOs per period and more went to each station")
+    check(L["backlog_full"] == 0 and R["backlog_full"] == 0, "no frame lost in the backlog")
+
+
 CASES = {
+    "station": case_station,
     "speed": case_speed,
     "dds-truth": case_dds_truth,
     "startup": case_startup, "determinism": case_determinism, "silent-node": case_silent_node,
