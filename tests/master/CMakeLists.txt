@@ -7,3 +7,11 @@ add_test(NAME master_scenarios
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_master.sh ${CMAKE_BINARY_DIR}/bin ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/tests/standin_station)
 set_tests_properties(master_scenarios PROPERTIES LABELS integration TIMEOUT 180)
+
+# End to end on the real station and bench simulator, when they are part of the build.
+if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master)
+  add_test(NAME master_on_benchsim
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_master_bench.sh ${CMAKE_BINARY_DIR}/bin
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(master_on_benchsim PROPERTIES LABELS integration TIMEOUT 180)
+endif()

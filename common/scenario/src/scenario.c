@@ -241,9 +241,9 @@ static int load_step(tb_cfg_doc *doc, const tb_cfg_node *e, size_t index, struct
   static const char *const k_configure[] = {"kind", "name", "profile", "timeout_s", NULL};
   static const char *const k_wait[] = {"kind", "name", "timeout_s", NULL};
   static const char *const k_run[] = {
-      "kind", "name",  "mode",       "torque_setpoint_nm", "inertia_setpoint_kgm2",
-      "left", "right", "duration_s", "distance_m",         "criteria",
-      NULL};
+      "kind",      "name",  "mode",       "torque_setpoint_nm", "inertia_setpoint_kgm2",
+      "left",      "right", "duration_s", "distance_m",         "criteria",
+      "timeout_s", NULL};
   static const char *const k_pause[] = {"kind", "name", "duration_s", NULL};
   static const char *const *const keys[] = {k_configure, k_wait,  k_run,
                                             k_configure, k_pause, k_wait};
@@ -303,6 +303,11 @@ static int load_step(tb_cfg_doc *doc, const tb_cfg_node *e, size_t index, struct
   if ((ret = tb_cfg_opt_double(doc, e, "duration_s", 0.01, 86400, 0, &st->duration_s)) < 0 ||
       (ret = tb_cfg_opt_double(doc, e, "distance_m", 0.01, 1e6, 0, &st->distance_m)) < 0 ||
       (ret = load_criteria(doc, e, &st->crit)) < 0)
+    return ret;
+  /* Wall-clock guard: a station that stops sampling must not hold the run forever. */
+  double def_timeout = st->duration_s > 0 ? 2 * st->duration_s + 10 : 600;
+  if ((ret = tb_cfg_opt_double(doc, e, "timeout_s", 1, 2 * 86400 + 10, def_timeout,
+                               &st->timeout_s)) < 0)
     return ret;
   if (st->duration_s == 0 && st->distance_m == 0)
     return tb_cfg_fail(doc, e,

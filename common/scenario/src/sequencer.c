@@ -116,13 +116,13 @@ void tb_scn_seq_sample(struct tb_scn_seq *q, int side, const char *run_id, uint6
   s->next_seq = seq_no + 1;
   rs->samples++;
   rs->distance_m = distance_m;
-  /* Speed error while running only: skip the start, and stop counting at CMD_STOP (the
-   * station's clock starts before the master sees RUNNING, so seq / rate is early). */
+  /* Speed error while running only: skip the start, and stop counting at the samples
+   * received when CMD_STOP went out. */
   double t_s = (double)seq_no / q->scn->control_rate_hz;
   if (t_s < st->crit.speed_error_skip_s)
     return;
-  if (q->t_stop_ns != 0 && s->t_running_ns != 0 && t_s > secs(q->t_stop_ns - s->t_running_ns))
-    return;
+  if (q->t_stop_ns != 0 && seq_no >= s->stop_seq)
+    return; /* after CMD_STOP: the stop ramp */
   double e = fabs(target_speed_rad_s - speed_meas_rad_s);
   if (e > rs->max_speed_error_rad_s)
     rs->max_speed_error_rad_s = e;
@@ -244,6 +244,7 @@ static void enter(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_command *c
     for (int k = 0; k < 2; k++) {
       q->station[k].t_running_ns = 0;
       q->station[k].next_seq = 0;
+      q->station[k].stop_seq = 0;
     }
     q->t_running_ns = q->t_stop_ns = 0;
     q->t_progress_ns = now_ns;
@@ -342,28 +343,44 @@ static double min_distance(const struct tb_scn_seq *q)
   return fmin(r->side[0].distance_m, r->side[1].distance_m);
 }
 
+/* Station time of the run: the samples received, seq / rate, the slower side. It is wall
+ * time on a real bench and simulated time on a lock-step bench simulator. */
+static double station_time_s(const struct tb_scn_seq *q)
+{
+  uint64_t n = q->station[0].next_seq < q->station[1].next_seq ? q->station[0].next_seq
+                                                               : q->station[1].next_seq;
+  return (double)n / q->scn->control_rate_hz;
+}
+
 static void watch_run(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_command *cmd)
 {
   const struct tb_scn_step *st = &q->scn->steps[q->step];
   struct tb_scn_step_result *r = &q->results[q->step];
-  double t_s = secs(now_ns - q->t_running_ns);
+  double wall_s = secs(now_ns - q->t_running_ns), t_s = station_time_s(q);
   int by_time = st->duration_s > 0 && t_s >= st->duration_s;
   int by_distance = st->distance_m > 0 && r->side[0].samples > 0 && r->side[1].samples > 0 &&
                     min_distance(q) >= st->distance_m;
   if (now_ns - q->t_progress_ns >= 5000000000LL) {
     q->t_progress_ns = now_ns;
-    say(q, "run '%s': %.1f s, distance %.1f m, samples left %llu right %llu", st->name, t_s,
-        min_distance(q), (unsigned long long)r->side[0].samples,
+    say(q, "run '%s': %.1f s (station time %.1f s), distance %.1f m, samples left %llu right %llu",
+        st->name, wall_s, t_s, min_distance(q), (unsigned long long)r->side[0].samples,
         (unsigned long long)r->side[1].samples);
   }
-  if (!by_time && !by_distance)
+  if (!by_time && !by_distance) {
+    if (wall_s > st->timeout_s)
+      fail(q, now_ns, cmd,
+           "run did not end within %g s (station time %.2f s of %g s, distance %.2f m of %g m)",
+           st->timeout_s, t_s, st->duration_s, min_distance(q), st->distance_m);
     return;
+  }
   issue(q, TB_SCN_CMD_STOP, cmd);
   q->t_stop_ns = now_ns;
+  for (int k = 0; k < 2; k++)
+    q->station[k].stop_seq = q->station[k].next_seq;
   q->phase = TB_SCN_PH_STOPPING;
   q->t_phase_ns = now_ns;
-  say(q, "run '%s': %s reached after %.1f s, %.1f m: stopping (command %u)", st->name,
-      by_distance ? "distance" : "duration", t_s, min_distance(q), cmd->seq);
+  say(q, "run '%s': %s reached after %.1f s (station time %.2f s), %.1f m: stopping (command %u)",
+      st->name, by_distance ? "distance" : "duration", wall_s, t_s, min_distance(q), cmd->seq);
 }
 
 /* Criteria of a finished run; 0 and a reason when one fails. */

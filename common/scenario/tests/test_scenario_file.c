@@ -103,6 +103,8 @@ static void test_good_file(void **state)
   assert_string_equal(scn.steps[3].name, "change_profile-4");
   assert_int_equal(scn.steps[5].side[1].mode, TB_SCN_MODE_ROAD_LOAD);
   assert_near(scn.steps[5].distance_m, 400, 0);
+  assert_near(scn.steps[5].timeout_s, 600, 0); /* distance only: 600 s wall-clock guard */
+  assert_near(r->timeout_s, 2 * 10 + 10, 0);   /* 2 x duration + 10 s */
   assert_true(scn.report.present);
   assert_int_equal(scn.report.analysis, TB_SCN_AN_SLOPE_TEST);
   assert_int_equal(scn.report.n_windows, 1);

@@ -33,6 +33,8 @@ struct sim {
   int drop_every;      /* skip a sample every N */
   double speed_error;  /* measured = target - this */
   double speed_m_s;    /* distance rate */
+  int speedup;         /* batches per 10 ms tick: a lock-step simulator faster than real time */
+  int no_samples;      /* runs but publishes no samples */
   uint64_t seq;
   int warn;
   int enabling;
@@ -155,7 +157,8 @@ static int world_run(struct world *w, double limit_s)
       if (s->state == TB_SCN_ST_RUNNING || s->state == TB_SCN_ST_STOPPING) {
         if (t_run[k] == 0)
           t_run[k] = w->now;
-        for (int i = 0; i < per_batch; i++, s->seq++) {
+        int n = s->no_samples ? 0 : per_batch * (s->speedup ? s->speedup : 1);
+        for (int i = 0; i < n; i++, s->seq++) {
           if (s->drop_every && s->seq % (uint64_t)s->drop_every == 5)
             continue;
           double t = (double)s->seq / w->scn->control_rate_hz;
@@ -239,11 +242,11 @@ static void test_happy_path(void **state)
   assert_int_equal(r->result, TB_SCN_PASS);
   for (int k = 0; k < 2; k++) {
     assert_int_equal(r->side[k].missing, 0);
-    /* expected = 1000 Hz x the time from this side's first RUNNING status to CMD_STOP:
-     * 2 s after both were seen running, plus up to one status period (100 ms, the sides
-     * publish 50 ms apart) and one 10 ms tick; the station ran longer (from the command,
-     * through the stop ramp) */
-    assert_in_range(r->side[k].expected, 2000, 2110);
+    /* expected = 1000 Hz x the time from this side's first RUNNING status to CMD_STOP.
+     * The run ends at 2 s of station time (samples); the station started up to one status
+     * period (100 ms) before the master saw it RUNNING, and a 10 ms tick of slack: 1.9 s
+     * to 2.01 s. The station ran longer (from the command, through the stop ramp). */
+    assert_in_range(r->side[k].expected, 1890, 2010);
     assert_true(r->side[k].samples >= r->side[k].expected);
     assert_true(r->side[k].distance_m >= 10.0);
   }
@@ -289,6 +292,37 @@ static void test_slow_configure_is_no_rejection(void **state)
   assert_true(tb_scn_seq_passed(&w.q));
   /* the configure step lasted at least the 800 ms the left station waited */
   assert_true(w.q.results[0].t_end_ns - w.q.results[0].t_start_ns >= 800 * MS);
+}
+
+/* Durations are station time: a lock-step bench three times faster than real time ends a
+ * 2 s run after about 0.7 s of wall time. */
+static void test_duration_is_station_time(void **state)
+{
+  (void)state;
+  static struct world w;
+  world_init(&w, load(scenario_text));
+  w.st[0].speedup = w.st[1].speedup = 3;
+  assert_true(world_run(&w, 60));
+  assert_true(tb_scn_seq_passed(&w.q));
+  const struct tb_scn_step_result *r = &w.q.results[2];
+  /* 2 s / 3 = 0.67 s after both were running, plus the status lag (<= 0.1 s) and a tick */
+  assert_in_range(r->side[0].running_s * 1000, 600, 800);
+  assert_true(r->side[0].samples >= 2000);
+}
+
+/* A station that runs but sends no samples cannot hold the run: the wall-clock timeout
+ * (default 2 x 2 s + 10 s) fails it. */
+static void test_run_timeout_without_samples(void **state)
+{
+  (void)state;
+  static struct world w;
+  world_init(&w, load(scenario_text));
+  w.st[1].no_samples = 1;
+  assert_true(world_run(&w, 60));
+  assert_false(tb_scn_seq_passed(&w.q));
+  assert_non_null(strstr(w.q.results[2].reason, "run did not end within 14 s (station time "
+                                                "0.00 s of 2 s"));
+  assert_int_equal(w.cmds[w.n_cmds - 1].kind, TB_SCN_CMD_STOP);
 }
 
 static void test_lost_station_stops_both(void **state)
@@ -437,6 +471,8 @@ int main(void)
       cmocka_unit_test(test_happy_path),
       cmocka_unit_test(test_rejected),
       cmocka_unit_test(test_slow_configure_is_no_rejection),
+      cmocka_unit_test(test_duration_is_station_time),
+      cmocka_unit_test(test_run_timeout_without_samples),
       cmocka_unit_test(test_lost_station_stops_both),
       cmocka_unit_test(test_fault_stops_both),
       cmocka_unit_test(test_speed_error_fails),

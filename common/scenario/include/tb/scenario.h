@@ -112,8 +112,9 @@ struct tb_scn_step {
   char name[TB_SCN_ID_MAX + 1]; /**< given, or "<kind>-<index>" */
   unsigned long line;           /**< line in the scenario file */
   int profile;                  /**< configure / change_profile: index into profiles */
-  double timeout_s;             /**< configure, change_profile, wait_ready, stop */
-  double duration_s;            /**< run (0: no time limit), pause */
+  double timeout_s;             /**< configure, change_profile, wait_ready, stop; run: wall-clock
+                                     limit from both RUNNING to the end condition */
+  double duration_s;            /**< run: station time (samples / rate; 0: none); pause */
   double distance_m;            /**< run (0: no distance limit) */
   struct tb_scn_side side[2];   /**< run, indexed by tb::Side */
   struct tb_scn_criteria crit;  /**< run */
@@ -290,6 +291,7 @@ struct tb_scn_seq {
     int64_t t_running_ns; /**< when it was first seen RUNNING in this run */
     struct tb_scn_status st;
     uint64_t next_seq; /**< next sample seq expected in this run */
+    uint64_t stop_seq; /**< next_seq when CMD_STOP of the run went out */
     int have_state;    /**< prev_state is valid */
     enum tb_scn_state prev_state;
   } station[2];
