@@ -31,10 +31,10 @@ struct bsim_side {
   struct out_item outbox[TB_BSIM_OUTBOX];
   size_t n_out;
   struct can_frame backlog[TB_BSIM_BACKLOG];
-  uint64_t bl_head; /* absolute index of the oldest held frame */
-  size_t bl_n;      /* frames held */
-  bool bl_has_sync; /* a SYNC is held (the station is one period ahead) */
-  int64_t bl_rpdo;  /* absolute index of the drive RPDO1 held after it, -1 none */
+  uint64_t bl_head;  /* absolute index of the oldest held frame */
+  size_t bl_n;       /* frames held */
+  unsigned bl_syncs; /* SYNCs held: periods the station is ahead of the step */
+  int64_t bl_rpdo;   /* absolute index of the drive RPDO1 held after it, -1 none */
   struct tb_bsim_side_stats st;
 };
 
@@ -322,13 +322,14 @@ int tb_bsim_rx(tb_bsim *s, int side, const struct can_frame *f, int64_t now_ns)
   if (f->can_id & CAN_ERR_FLAG)
     return 0;
   if (lockstep(s) && b->sync_pending) {
-    /* The station went on before its TPDOs came (its own timeout): keep it at most one
-     * period ahead. A further SYNC is ignored (it gets no TPDOs, which the station sees
-     * as missing), and a further RPDO1 replaces the held one (the drive takes only the
-     * last one before a SYNC anyway). So the backlog stays short however long the other
-     * side takes. */
+    /* The station went on before its TPDOs came (its own timeout). Its SYNCs are held,
+     * each answered in turn as the other side catches up, up to TB_BSIM_AHEAD_MAX
+     * periods ahead. A SYNC beyond that is ignored (it gets no TPDOs, which the station
+     * sees as missing), and an RPDO1 that follows no held SYNC replaces the held one (the
+     * drive takes only the last one before a SYNC anyway). So the backlog stays bounded
+     * however long the other side takes. */
     bool sync = tb_co_sync_decode(f) == 0;
-    if (sync && b->bl_has_sync) {
+    if (sync && (b->bl_syncs >= TB_BSIM_AHEAD_MAX || b->bl_n == TB_BSIM_BACKLOG)) {
       b->st.syncs_ignored++;
       return 0;
     }
@@ -345,7 +346,7 @@ int tb_bsim_rx(tb_bsim *s, int side, const struct can_frame *f, int64_t now_ns)
     b->backlog[at % TB_BSIM_BACKLOG] = *f;
     b->bl_n++;
     if (sync) {
-      b->bl_has_sync = true;
+      b->bl_syncs++;
       b->bl_rpdo = -1; /* RPDOs from now on belong to the period after this SYNC */
     } else if ((f->can_id & CAN_SFF_MASK) == TB_CO_COB_RPDO1 + s->cfg.drive_node) {
       b->bl_rpdo = (int64_t)at;
@@ -472,7 +473,7 @@ int tb_bsim_step(tb_bsim *s, int64_t now_ns)
         b->bl_head++;
         b->bl_n--;
         if (tb_co_sync_decode(&f) == 0)
-          b->bl_has_sync = false;
+          b->bl_syncs--;
         (void)process_frame(s, i, &f, now_ns);
       }
     }

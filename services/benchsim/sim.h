@@ -30,9 +30,9 @@ extern "C" {
  * latch the new sensor values and their TPDO1s are queued. Lock-step: tb_bsim_step_due()
  * is true once every side with a bus has delivered its SYNC for this period; frames that
  * come on a side after its SYNC wait in a backlog until the step (so the two stations stay
- * in step), one SYNC at most: a station further ahead has its extra SYNCs ignored. Real time: steps
- * come from the phase-locked clock (tb_bsim_next_tick_ns), and a side whose SYNC is missing is
- * stepped anyway and counted.
+ * in step), up to TB_BSIM_AHEAD_MAX SYNCs: beyond that a station's SYNCs are ignored. Real time:
+ * steps come from the phase-locked clock (tb_bsim_next_tick_ns), and a side whose SYNC is missing
+ * is stepped anyway and counted.
  *
  * Times: now_ns is CLOCK_MONOTONIC in real time and ignored in lock-step, where the
  * devices run on simulated time (epoch_ns + steps * period), so that runs repeat.
@@ -43,6 +43,8 @@ extern "C" {
 #define TB_BSIM_OUTBOX 256
 /** Frames held per side in lock-step between a side's SYNC and the step. */
 #define TB_BSIM_BACKLOG 256
+/** Lock-step: SYNCs held per side for a station that runs ahead (its own timeouts). */
+#define TB_BSIM_AHEAD_MAX 64
 
 struct tb_bsim_cfg {
   struct tb_plant_cfg plant;     /**< the bench (tb_plant_bench_load) */
@@ -70,7 +72,7 @@ struct tb_bsim_side_stats {
   uint64_t delayed;       /**< frames held back by frame-delay */
   uint64_t rx_bus_off;    /**< frames not heard by the devices because the bus was off */
   uint64_t backlog_full;  /**< lock-step: frames lost because the backlog was full */
-  uint64_t syncs_ignored; /**< lock-step: SYNCs of a station already a period ahead */
+  uint64_t syncs_ignored; /**< lock-step: SYNCs of a station TB_BSIM_AHEAD_MAX ahead */
   uint64_t rpdo_replaced; /**< lock-step: held RPDO1s replaced by a newer one */
   uint64_t outbox_full;   /**< frames lost because the outbox was full */
   uint64_t drive_faults;  /**< drive faults raised (EMCY sent) */

@@ -355,7 +355,7 @@ def case_station():
     check(s["steps"] >= 1900, "about 2 s of lock-step periods (%d steps)" % s["steps"])
     check(abs(L["syncs"] - R["syncs"]) <= 1 and abs(L["syncs"] - s["steps"]) <= 1,
           "both buses' SYNCs paired (%d, %d, %d steps)" % (L["syncs"], R["syncs"], s["steps"]))
-    check(L["syncs_ignored"] + R["syncs_ignored"] <= 5, "stations in step (%d, %d ignored)"
+    check(L["syncs_ignored"] + R["syncs_ignored"] == 0, "stations in step (%d, %d ignored)"
           % (L["syncs_ignored"], R["syncs_ignored"]))
     check(L["tx_frames"] >= 2 * s["steps"] and R["tx_frames"] >= 2 * s["steps"],
           "two TPDOs per period and more went to each station")

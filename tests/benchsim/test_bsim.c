@@ -318,27 +318,46 @@ static void test_two_sides_lockstep(void **state)
   assert_int_equal(bs.steps, bs.side[0].syncs);
   assert_int_equal(bs.steps, bs.side[1].syncs);
 
-  /* The left station runs ahead (as after a timeout of its own) for four periods while the
-   * right one is silent: its first SYNC waits for the step, the second is held, the third
-   * and fourth are ignored; of the RPDO1s after the held SYNC only the last is kept. */
+  /* The left station runs ahead (as after timeouts of its own) for four periods while the
+   * right one is silent: its first SYNC waits for the step, the next three are held and
+   * answered one by one as the right station catches up. */
   steps = bs.steps;
   for (int i = 0; i < 4; i++)
     station_cycle(&r, 0);
   tb_bsim_stats(r.sim, &bs);
   assert_int_equal(bs.steps, steps);
-  assert_int_equal(bs.side[0].syncs_ignored, 2);
-  assert_int_equal(bs.side[0].rpdo_replaced, 1);
-  station_cycle(&r, 1); /* pairs with the left's first SYNC */
-  station_cycle(&r, 1); /* and with the held one */
-  tb_bsim_stats(r.sim, &bs);
-  assert_int_equal(bs.steps, steps + 2);
+  for (int i = 1; i <= 4; i++) {
+    station_cycle(&r, 1);
+    tb_bsim_stats(r.sim, &bs);
+    assert_int_equal(bs.steps, steps + (uint64_t)i);
+  }
   assert_false(tb_bsim_step_due(r.sim));
+  assert_int_equal(bs.side[0].syncs_ignored, 0);
   deliver_down(&r);
   run(&r, 100);
   tb_bsim_stats(r.sim, &bs);
   assert_int_equal(bs.steps, bs.side[0].syncs);
   assert_int_equal(bs.steps, bs.side[1].syncs);
+
+  /* 70 periods ahead: 1 waiting + TB_BSIM_AHEAD_MAX (64) held, the last 5 SYNCs ignored;
+   * the RPDO1s that follow no held SYNC replace one another (4 of them). */
+  steps = bs.steps;
+  for (int i = 0; i < 70; i++)
+    station_cycle(&r, 0);
+  tb_bsim_stats(r.sim, &bs);
+  assert_int_equal(bs.steps, steps);
+  assert_int_equal(bs.side[0].syncs_ignored, 5);
+  assert_int_equal(bs.side[0].rpdo_replaced, 4);
   assert_int_equal(bs.side[0].backlog_full, 0);
+  for (int i = 0; i < 65; i++)
+    station_cycle(&r, 1);
+  tb_bsim_stats(r.sim, &bs);
+  assert_int_equal(bs.steps, steps + 65);
+  assert_false(tb_bsim_step_due(r.sim));
+  deliver_down(&r);
+  run(&r, 100);
+  tb_bsim_stats(r.sim, &bs);
+  assert_int_equal(bs.side[0].syncs, bs.side[1].syncs);
   rig_fini(&r);
 }
 
