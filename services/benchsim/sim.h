@@ -112,8 +112,11 @@ void tb_bsim_destroy(tb_bsim **s);
 
 /**
  * A frame was received on a side's bus at now_ns. Error frames are ignored (the caller
- * follows its own bus state). Lock-step: frames after the side's SYNC wait for the step.
- * @return 1 when the frame was a SYNC, 0 otherwise, TB_EINVAL (NULL, side without bus)
+ * follows its own bus state). Lock-step: frames after the side's SYNC wait for the step
+ * (up to TB_BSIM_AHEAD_MAX SYNCs; see the counters syncs_ignored, rpdo_replaced).
+ * Cycle-safe.
+ * @return 1 when a SYNC was taken now, 0 otherwise (also when held), TB_EINVAL (NULL,
+ *         side without bus)
  */
 TB_MUST_CHECK int tb_bsim_rx(tb_bsim *s, int side, const struct can_frame *f, int64_t now_ns);
 
