@@ -245,6 +245,11 @@ static int parse_args(int argc, char **argv, struct options *o)
     fprintf(stderr, PROG ": at least one --bus left=SPEC or right=SPEC is required\n");
     return 2;
   }
+  if (o->bus_spec[0] && o->bus_spec[1] && strcmp(o->bus_spec[0], o->bus_spec[1]) == 0) {
+    fprintf(stderr, PROG ": --bus: left and right are both '%s' (one bus per side)\n",
+            o->bus_spec[0]);
+    return 2;
+  }
   if (o->drive_node == o->sensor_node) {
     fprintf(stderr, PROG ": --sensor-node: %u is the drive's node id (must differ)\n",
             o->sensor_node);

@@ -293,6 +293,8 @@ def case_bad_input():
     check(rc == 2 and "badfaults.yaml:3" in err, "bad faults file names file:line (%d, %s)" % (rc, err.strip()))
     rc, err = run(["--bench", os.path.join(BENCHES, "flywheel.yaml"), "--bus", "left=bogus:x", "--no-dds"])
     check(rc == 2 and "bogus" in err, "bad bus spec (%d, %s)" % (rc, err.strip()))
+    rc, err = run(["--bench", os.path.join(BENCHES, "vehicle.yaml"), "--bus", "left=udpbus:x", "--bus", "right=udpbus:x"])
+    check(rc == 2 and "one bus per side" in err, "same bus for both sides (%d)" % rc)
     rc, err = run(["--bench", os.path.join(BENCHES, "flywheel.yaml")])
     check(rc == 2 and "--bus" in err, "no bus (%d)" % rc)
     rc, err = run(["--rate-hz", "0"])
