@@ -17,8 +17,8 @@ physical_inertia_kgm2: 0     # vehicle inertia physically on this shaft (its spr
 control:
   dob_q_tau_s: 0.005         # disturbance-observer filter time constant (docs/control.md)
 limits:
-  command_torque_nm: 20000   # controller output, sprocket side
-  torque_nm: 30000           # measured torque: controlled stop above, e-stop at 1.25x
+  command_torque_nm: 40000   # controller output, sprocket side (the motor's limit)
+  torque_nm: 45000           # measured torque: controlled stop above, e-stop at 1.25x
   tracking_rad_s: 3.0        # tracking error: warn above half, stop after 0.5 s above
 realtime:
   lock_memory: true          # mlockall; a warning where not permitted

@@ -70,8 +70,8 @@ static void config_defaults(struct station_config *c)
   c->rated_torque_nm = 5000.0;
   c->gear_ratio = 1.0;
   c->rated_speed_rad_s = 60.0;
-  c->command_torque_nm = 20000.0;
-  c->torque_limit_nm = 30000.0;
+  c->command_torque_nm = 40000.0;
+  c->torque_limit_nm = 45000.0;
   c->tracking_limit_rad_s = 3.0;
   c->rt = (struct tb_rt_cfg){.lock_memory = true, .priority = 80, .cpu = -1};
   c->partition = TB_DEFAULT_PARTITION;
