@@ -60,11 +60,18 @@ struct ctl {
   char sample_run[2][33];
 };
 
+/* SIGINT/SIGTERM are blocked in every thread; one thread sigwait()s and sets this flag,
+ * which the loops poll (they wait in short sleeps, so no guard condition is needed). */
 static volatile sig_atomic_t got_signal;
+static sigset_t stop_signals;
 
-static void on_signal(int signo)
+static void *signal_thread(void *arg)
 {
-  got_signal = signo; /* a flag only: the loops poll it (no DDS call in a handler) */
+  (void)arg;
+  int signo = 0;
+  if (sigwait(&stop_signals, &signo) == 0)
+    got_signal = signo;
+  return NULL;
 }
 
 static void usage(FILE *out)
@@ -747,8 +754,18 @@ int main(int argc, char **argv)
     fprintf(stderr, "tbctl: unexpected argument '%s'\n", argv[optind]);
     return 2;
   }
-  signal(SIGINT, on_signal);
-  signal(SIGTERM, on_signal);
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  pthread_t sig_thread;
+  int perr = pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
+  if (perr == 0)
+    perr = pthread_create(&sig_thread, NULL, signal_thread, NULL);
+  if (perr != 0) {
+    fprintf(stderr, "tbctl: signal set-up: %s\n", strerror(perr));
+    return 1;
+  }
+  pthread_detach(sig_thread); /* blocked in sigwait until exit */
   struct ctl c;
   memset(&c, 0, sizeof c);
   c.opt = &opt;

@@ -144,7 +144,19 @@ check "tbctl status without stations: not found" grep -q "left   not found" "$wo
 "$bin/tbctl" frobnicate 2> /dev/null; rc=$?
 check "tbctl bad command: exit 2" [ $rc = 2 ]
 
-# 8. Bad scenario file: exit 2 and file:line: field.
+# 8. tbctl start interrupted by SIGINT: stops both stations, exit 130.
+start_stations "p8-$$" --auto-ready -- --auto-ready
+"$bin/tbctl" --domain $domain --partition "p8-$$" --timeout 3 start 2> "$work/start3.err" & spid=$!
+for _ in $(seq 100); do grep -q -- "-> running" "$work/right.log" && break; sleep 0.1; done
+sleep 0.3
+kill -INT $spid
+wait $spid; rc=$?
+stop_stations
+check "tbctl start SIGINT: exit 130" [ $rc = 130 ]
+check "tbctl start SIGINT: left stopped" grep -q "running -> stopping: stop command" "$work/left.log"
+check "tbctl start SIGINT: right stopped" grep -q "running -> stopping: stop command" "$work/right.log"
+
+# 9. Bad scenario file: exit 2 and file:line: field.
 sed 's/control_rate_hz: 1000/control_rate_hz: 1050/' "$scenario" > "$work/bad.yaml"
 sed -i "s#\.\./\.\./deploy#$src/deploy#g" "$work/bad.yaml"
 "$bin/tb-master" --scenario "$work/bad.yaml" 2> "$work/bad.err"; rc=$?
