@@ -152,6 +152,13 @@ static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
   const struct tb_scn *s = q->scn;
   fprintf(out, "{\"scenario\": ");
   json_str(out, s->name);
+  fprintf(out, ", \"file\": ");
+  json_str(out, s->path);
+  fprintf(out, ", \"report\": ");
+  if (s->report.present)
+    fprintf(out, "\"%s\"", tb_scn_analysis_name(s->report.analysis));
+  else
+    fprintf(out, "null");
   fprintf(out, ", \"run_base\": ");
   json_str(out, q->run_base);
   fprintf(out, ", \"bench\": ");
@@ -202,6 +209,16 @@ static void print_verdict_text(const struct tb_scn_seq *q, FILE *out)
     const struct tb_scn_step_result *r = &q->results[i];
     fprintf(out, "  %2zu %-14s %-20s %-7s %s\n", i + 1, tb_scn_kind_name(s->steps[i].kind),
             s->steps[i].name, result_name(r->result), r->reason);
+  }
+  if (!s->report.present)
+    return;
+  /* The paper's figures come from the recording: say how to get them. */
+  for (size_t i = 0; i < s->n_steps; i++) {
+    char id[TB_SCN_ID_MAX + 1];
+    if (s->steps[i].kind == TB_SCN_RUN && q->results[i].result == TB_SCN_PASS &&
+        tb_scn_run_id(s, i, q->run_base, id, sizeof id) == TB_OK)
+      fprintf(out, "tb-master: %s: tb-report --db DB --run %s --scenario %s\n",
+              tb_scn_analysis_name(s->report.analysis), id, s->path);
   }
 }
 

@@ -192,9 +192,13 @@ static int station_problem(struct tb_scn_seq *q, int64_t now_ns, char *why, size
     if (s->st.state == TB_SCN_ST_FAULT || s->st.state == TB_SCN_ST_ESTOP ||
         (s->st.state == TB_SCN_ST_STOPPING && !stop_expected) ||
         (s->st.n_alarms > 0 && s->st.max_severity >= TB_SCN_SEV_CONTROLLED_STOP)) {
-      snprintf(why, len, "%s station %s%s%s", side_name[k], tb_scn_state_name(s->st.state),
-               s->st.alarm_text[0] ? ": " : "",
-               s->st.alarm_text[0] ? s->st.alarm_text : s->st.message);
+      int latched = s->st.state == TB_SCN_ST_FAULT || s->st.state == TB_SCN_ST_ESTOP;
+      const char *text = s->st.alarm_text[0] ? s->st.alarm_text : s->st.message;
+      snprintf(why, len, "%s station %s%s%s%s", side_name[k], tb_scn_state_name(s->st.state),
+               text[0] ? ": " : "", text,
+               latched && q->phase == TB_SCN_PH_WAIT && st->kind == TB_SCN_CONFIGURE
+                   ? " (it needs a reset: tbctl reset)"
+                   : "");
       return 1;
     }
   }

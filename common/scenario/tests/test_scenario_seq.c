@@ -446,6 +446,19 @@ static void test_no_station_times_out(void **state)
   assert_false(tb_scn_seq_passed(&q));
 }
 
+/* A station still in FAULT from before fails the first configure with a hint. */
+static void test_fault_before_start(void **state)
+{
+  (void)state;
+  static struct world w;
+  world_init(&w, load(scenario_text));
+  w.st[0].state = TB_SCN_ST_FAULT;
+  assert_true(world_run(&w, 30));
+  assert_false(tb_scn_seq_passed(&w.q));
+  assert_non_null(strstr(w.q.results[0].reason, "left station fault: ALARM_DRIVE_FAULT: drive "
+                                                "fault (it needs a reset: tbctl reset)"));
+}
+
 static void test_init_checks(void **state)
 {
   (void)state;
@@ -480,6 +493,7 @@ int main(void)
       cmocka_unit_test(test_warning_allowed_info_not),
       cmocka_unit_test(test_abort_signal),
       cmocka_unit_test(test_no_station_times_out),
+      cmocka_unit_test(test_fault_before_start),
       cmocka_unit_test(test_init_checks),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
