@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
@@ -79,36 +80,42 @@ static int load_embedded_profile(tb_cfg_doc *doc, const tb_cfg_node *map, struct
 {
   static const char *const keys[] = {"segments", NULL};
   static const char *const seg_keys[] = {"length_m", "grade_deg", "grade_rad", NULL};
-  static struct tb_veh_segment seg[TB_VEH_MAX_SEGMENTS]; /* too big for the stack of a test */
   const tb_cfg_node *segs;
   int ret;
   if ((ret = tb_cfg_check_keys(doc, map, keys)) < 0 ||
       (ret = tb_cfg_get_seq(doc, map, "segments", 1, TB_VEH_MAX_SEGMENTS, &segs)) < 0)
     return ret;
   size_t n = tb_cfg_len(segs);
+  struct tb_veh_segment *seg = calloc(n, sizeof *seg); /* up to 8 KiB: not on the stack */
+  if (!seg)
+    return TB_ENOMEM;
   for (size_t i = 0; i < n; i++) {
     const tb_cfg_node *e = tb_cfg_at(segs, i);
     if ((ret = tb_cfg_check_keys(doc, e, seg_keys)) < 0 ||
         (ret = tb_cfg_get_double(doc, e, "length_m", 0.01, 1e6, &seg[i].length_m)) < 0)
-      return ret;
+      goto out_free;
     int has_deg = tb_cfg_find(e, "grade_deg") != NULL;
     int has_rad = tb_cfg_find(e, "grade_rad") != NULL;
-    if (has_deg == has_rad)
-      return tb_cfg_fail(doc, e, "give exactly one of grade_deg (-60..60) or grade_rad");
+    if (has_deg == has_rad) {
+      ret = tb_cfg_fail(doc, e, "give exactly one of grade_deg (-60..60) or grade_rad");
+      goto out_free;
+    }
     if (has_deg) {
       double deg;
       if ((ret = tb_cfg_get_double(doc, e, "grade_deg", -60, 60, &deg)) < 0)
-        return ret;
+        goto out_free;
       seg[i].grade_rad = deg * DEG;
     } else if ((ret = tb_cfg_get_double(doc, e, "grade_rad", -M_PI / 3, M_PI / 3,
                                         &seg[i].grade_rad)) < 0) {
-      return ret;
+      goto out_free;
     }
   }
   char msg[256];
-  if (tb_veh_profile_init(p, seg, n, msg, sizeof msg) < 0)
-    return tb_cfg_fail(doc, segs, "%s", msg);
-  return TB_OK;
+  ret = tb_veh_profile_init(p, seg, n, msg, sizeof msg) < 0 ? tb_cfg_fail(doc, segs, "%s", msg)
+                                                            : TB_OK;
+out_free:
+  free(seg);
+  return ret;
 }
 
 static int load_profiles(tb_cfg_doc *doc, const tb_cfg_node *root, const char *base_dir,
