@@ -410,8 +410,12 @@ static int drain_control(struct master *m)
     return TB_EIO;
   for (int i = 0; i < n; i++) {
     const tb_RunControl *rc = samples[i];
-    if (infos[i].valid_data && rc->command_seq > m->max_seq_seen)
+    if (!infos[i].valid_data)
+      continue;
+    if (rc->command_seq > m->max_seq_seen)
       m->max_seq_seen = rc->command_seq;
+    if (m->seq)
+      tb_scn_seq_observe_command(m->seq, rc->command_seq);
   }
   if (n > 0)
     dds_return_loan(m->r_control, samples, n);

@@ -79,6 +79,9 @@ void tb_scn_seq_status(struct tb_scn_seq *q, int side, const struct tb_scn_statu
   else if (s->have_state && s->prev_state != st->state)
     say(q, "%s station: %s -> %s%s%s", side_name[side], tb_scn_state_name(s->prev_state),
         tb_scn_state_name(st->state), st->message[0] ? ": " : "", st->message);
+  /* A newer command than ours (tbctl, another master): number ours above it, so that
+   * the stations do not take our next command for one they have seen. */
+  tb_scn_seq_observe_command(q, st->command_seq);
   s->present = 1;
   s->lost = 0;
   s->t_status_ns = now_ns;
@@ -92,6 +95,12 @@ void tb_scn_seq_status(struct tb_scn_seq *q, int side, const struct tb_scn_statu
     if (st->state == TB_SCN_ST_RUNNING && s->t_running_ns == 0)
       s->t_running_ns = now_ns;
   }
+}
+
+void tb_scn_seq_observe_command(struct tb_scn_seq *q, uint32_t command_seq)
+{
+  if (q && (int32_t)(command_seq - q->seq) > 0)
+    q->seq = command_seq;
 }
 
 void tb_scn_seq_lost(struct tb_scn_seq *q, int side, int64_t now_ns)

@@ -459,6 +459,27 @@ static void test_fault_before_start(void **state)
                                                 "fault (it needs a reset: tbctl reset)"));
 }
 
+/* Another writer's command (tbctl estop with seq 100) is seen in the status: the master's
+ * next command (its stop after the failure) is numbered above it. */
+static void test_foreign_command_renumbers(void **state)
+{
+  (void)state;
+  static struct world w;
+  world_init(&w, load(scenario_text));
+  assert_false(world_run(&w, 2.0)); /* into the first run */
+  struct tb_scn_command estop = {.kind = TB_SCN_CMD_ESTOP, .seq = 100};
+  for (int k = 0; k < 2; k++)
+    sim_command(&w.st[k], &estop, w.now);
+  assert_true(world_run(&w, 20));
+  assert_false(tb_scn_seq_passed(&w.q));
+  assert_non_null(strstr(w.q.results[2].reason, "station estop"));
+  assert_int_equal(w.cmds[w.n_cmds - 1].kind, TB_SCN_CMD_STOP);
+  assert_int_equal(w.cmds[w.n_cmds - 1].seq, 101);
+  tb_scn_seq_observe_command(&w.q, 200);
+  tb_scn_seq_observe_command(&w.q, 150); /* older: no change */
+  assert_int_equal(w.q.seq, 200);
+}
+
 static void test_init_checks(void **state)
 {
   (void)state;
@@ -494,6 +515,7 @@ int main(void)
       cmocka_unit_test(test_abort_signal),
       cmocka_unit_test(test_no_station_times_out),
       cmocka_unit_test(test_fault_before_start),
+      cmocka_unit_test(test_foreign_command_renumbers),
       cmocka_unit_test(test_init_checks),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -318,6 +318,12 @@ TB_MUST_CHECK int tb_scn_seq_init(struct tb_scn_seq *q, const struct tb_scn *s,
 void tb_scn_seq_status(struct tb_scn_seq *q, int side, const struct tb_scn_status *st,
                        int64_t now_ns);
 
+/**
+ * A run-control command_seq seen on the bus (another writer's, e.g. tbctl): the next
+ * command is numbered above it. Statuses do this by themselves. No allocation.
+ */
+void tb_scn_seq_observe_command(struct tb_scn_seq *q, uint32_t command_seq);
+
 /** The station's status deadline was missed or its liveliness lost. */
 void tb_scn_seq_lost(struct tb_scn_seq *q, int side, int64_t now_ns);
 
