@@ -134,8 +134,10 @@ static void check_plausibility(struct tb_safety *s, const struct tb_safety_input
       raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_CONTROLLED_STOP);
     /* A real sensor with noise never repeats a reading bit for bit for long; a frozen
      * node does. Only while running, since a bench at rest may read exactly zero. */
-    s->speed_same_s = in->speed_rad_s == s->prev_speed ? s->speed_same_s + in->dt_s : 0.0;
-    s->torque_same_s = in->torque_nm == s->prev_torque ? s->torque_same_s + in->dt_s : 0.0;
+    s->speed_same_s =
+        in->running && in->speed_rad_s == s->prev_speed ? s->speed_same_s + in->dt_s : 0.0;
+    s->torque_same_s =
+        in->running && in->torque_nm == s->prev_torque ? s->torque_same_s + in->dt_s : 0.0;
     if (in->running && (s->speed_same_s >= l->stuck_hold_s || s->torque_same_s >= l->stuck_hold_s))
       raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_CONTROLLED_STOP);
   }

@@ -152,6 +152,24 @@ static void test_implausible_sensors(void **state)
       stuck_after = i;
   }
   assert_true(stuck_after >= 199 && stuck_after <= 201);
+
+  /* A bench at rest reads the same zero while idle; the hold counts from the start of the
+   * run, not from the last change (a first running cycle must not trip at once). */
+  assert_int_equal(setup(NULL), 0);
+  for (int i = 0; i < 1000; i++) {
+    struct tb_safety_input s = healthy(0.0);
+    s.speed_rad_s = 0.0;
+    s.running = false;
+    assert_int_equal(step(s).action, TB_SAFETY_NONE);
+  }
+  stuck_after = -1;
+  for (int i = 0; i < 400 && stuck_after < 0; i++) {
+    struct tb_safety_input s = healthy(0.0);
+    s.speed_rad_s = 0.0;
+    if (step(s).action == TB_SAFETY_CONTROLLED_STOP)
+      stuck_after = i;
+  }
+  assert_true(stuck_after >= 199 && stuck_after <= 201);
 }
 
 static void test_communication_faults_estop(void **state)
