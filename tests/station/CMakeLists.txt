@@ -1,0 +1,12 @@
+# SPDX-License-Identifier: Apache-2.0
+# tb-station integration tests: the real station processes against tb-benchsim in lock-step
+# on the udpbus, each case on a DDS domain, partition and bus names of its own (parallel-safe).
+if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-recorder
+   AND TARGET tbctl)
+  foreach(case torque inertia road-load)
+    add_test(NAME station_${case}
+      COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_station.py ${CMAKE_BINARY_DIR}/bin
+              ${PROJECT_SOURCE_DIR} ${case})
+    set_tests_properties(station_${case} PROPERTIES LABELS integration TIMEOUT 120)
+  endforeach()
+endif()
