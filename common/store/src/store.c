@@ -3,6 +3,7 @@
 #include "tb/store.h"
 
 #include <inttypes.h>
+#include <math.h>
 #include <sqlite3.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -64,7 +65,11 @@ static const char schema[] =
                   "REAL,"
                   " issued_realtime_ns INTEGER, UNIQUE(run_id, command_seq));"
                   "CREATE TABLE IF NOT EXISTS gaps(run_id TEXT, side INTEGER, from_seq INTEGER,"
-                  " to_seq INTEGER, rx_realtime_ns INTEGER);";
+                  " to_seq INTEGER, rx_realtime_ns INTEGER);"
+                  "CREATE TABLE IF NOT EXISTS calibrations(calibration_id TEXT NOT NULL,"
+                  " kind TEXT NOT NULL, setpoint_kgm2 REAL, measured_kgm2 REAL,"
+                  " reference_kgm2 REAL, deviation REAL, result_json TEXT,"
+                  " software_version TEXT, created_realtime_ns INTEGER);";
 
 enum stmt_id {
   ST_SAMPLE,
@@ -79,6 +84,7 @@ enum stmt_id {
   ST_RESUME,
   ST_COUNT_SIDE,
   ST_COUNT_ALL,
+  ST_CALIBRATION,
   ST_N
 };
 
@@ -107,6 +113,7 @@ static const char *const stmt_sql[ST_N] = {
     [ST_RESUME] = "SELECT max(seq) FROM samples WHERE run_id = ? AND side = ?",
     [ST_COUNT_SIDE] = "SELECT count(*) FROM samples WHERE run_id = ? AND side = ?",
     [ST_COUNT_ALL] = "SELECT count(*) FROM samples WHERE run_id = ?",
+    [ST_CALIBRATION] = "INSERT INTO calibrations VALUES(?,?,?,?,?,?,?,?,?)",
 };
 
 struct tb_store {
@@ -433,6 +440,35 @@ int tb_store_add_gap(tb_store *s, const char *run_id, tb_Side side, uint64_t fro
   sqlite3_bind_int64(st, 3, (sqlite3_int64)from_seq);
   sqlite3_bind_int64(st, 4, (sqlite3_int64)to_seq);
   sqlite3_bind_int64(st, 5, rx_realtime_ns);
+  return run(st);
+}
+
+static void bind_real_or_null(sqlite3_stmt *st, int i, double v)
+{
+  if (isfinite(v))
+    sqlite3_bind_double(st, i, v);
+  else
+    sqlite3_bind_null(st, i);
+}
+
+int tb_store_add_calibration(tb_store *s, const struct tb_store_calibration *c)
+{
+  if (!s || !c || !c->calibration_id || !c->kind || c->calibration_id[0] == '\0' ||
+      c->kind[0] == '\0')
+    return TB_EINVAL;
+  sqlite3_stmt *st = s->st[ST_CALIBRATION];
+  bind_text(st, 1, c->calibration_id);
+  bind_text(st, 2, c->kind);
+  bind_real_or_null(st, 3, c->setpoint_kgm2);
+  bind_real_or_null(st, 4, c->measured_kgm2);
+  bind_real_or_null(st, 5, c->reference_kgm2);
+  bind_real_or_null(st, 6, c->deviation);
+  if (c->result_json)
+    bind_text(st, 7, c->result_json);
+  else
+    sqlite3_bind_null(st, 7);
+  bind_text(st, 8, TB_SOFTWARE_VERSION);
+  sqlite3_bind_int64(st, 9, c->created_realtime_ns);
   return run(st);
 }
 

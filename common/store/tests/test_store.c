@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include <math.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -257,6 +258,36 @@ static void test_kill_9_keeps_every_committed_batch(void **state)
   tb_store_close(&s);
 }
 
+/* Calibration results: one row per point, NAN stored as NULL, bad rows refused. */
+static void test_calibrations_table(void **state)
+{
+  (void)state;
+  char path[128], err[256], text[512];
+  db_path(path, sizeof path, "cal.db");
+  tb_store *s = NULL;
+  assert_int_equal(tb_store_open(&s, path, err, sizeof err), TB_OK);
+  struct tb_store_calibration c = {.calibration_id = "cal-7",
+                                   .kind = "electrical",
+                                   .setpoint_kgm2 = 2723.6,
+                                   .measured_kgm2 = 2744.3,
+                                   .reference_kgm2 = NAN,
+                                   .deviation = 0.0076,
+                                   .result_json = "{\"j\": 2744.3}",
+                                   .created_realtime_ns = 5};
+  assert_int_equal(tb_store_add_calibration(s, &c), TB_OK);
+  c.kind = "";
+  assert_int_equal(tb_store_add_calibration(s, &c), TB_EINVAL);
+  assert_int_equal(tb_store_add_calibration(s, NULL), TB_EINVAL);
+  tb_store_close(&s);
+  assert_int_equal(query_text(path,
+                              "SELECT calibration_id || ',' || kind || ',' || setpoint_kgm2 || ','"
+                              " || measured_kgm2 || ',' || (reference_kgm2 IS NULL) || ',' ||"
+                              " result_json FROM calibrations",
+                              text, sizeof text),
+                   1);
+  assert_string_equal(text, "cal-7,electrical,2723.6,2744.3,1,{\"j\": 2744.3}");
+}
+
 static void test_open_errors(void **state)
 {
   (void)state;
@@ -275,6 +306,7 @@ int main(void)
       cmocka_unit_test(test_samples_dedup_resume_and_csv),
       cmocka_unit_test(test_runs_table_keeps_parameters_in_force),
       cmocka_unit_test(test_kill_9_keeps_every_committed_batch),
+      cmocka_unit_test(test_calibrations_table),
       cmocka_unit_test(test_open_errors),
   };
   return cmocka_run_group_tests(tests, setup, teardown);

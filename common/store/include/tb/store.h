@@ -79,6 +79,24 @@ TB_MUST_CHECK int tb_store_add_run_control(tb_store *s, const tb_RunControl *rc,
 TB_MUST_CHECK int tb_store_add_gap(tb_store *s, const char *run_id, tb_Side side, uint64_t from_seq,
                                    uint64_t to_seq, int64_t rx_realtime_ns);
 
+/** One calibration result (tb-calib; docs/calibration.md). NAN numbers are stored as NULL. */
+struct tb_store_calibration {
+  const char *calibration_id; /**< the calibration (VehicleParams.calibration_id), non-empty */
+  const char *kind;           /**< "standard", "basic", "electrical", "response", ... */
+  double setpoint_kgm2;       /**< inertia set point (electrical), else NAN */
+  double measured_kgm2;       /**< J_s measured (eq. 47), NAN for response tests */
+  double reference_kgm2;      /**< value compared with, NAN for none */
+  double deviation;           /**< fraction (J / reference − 1, or J_a's for electrical) */
+  const char *result_json;    /**< the whole result as JSON (may be NULL) */
+  int64_t created_realtime_ns;
+};
+
+/**
+ * Insert one row into the calibrations table (one per point of an electrical sweep).
+ * Not cycle-safe. @return TB_OK, TB_EINVAL (NULL, empty id or kind), TB_EIO.
+ */
+TB_MUST_CHECK int tb_store_add_calibration(tb_store *s, const struct tb_store_calibration *c);
+
 /**
  * The next sequence number after the highest stored for (run, side), for resuming a
  * tracker after a restart. @return TB_OK with *found false when nothing is stored.
