@@ -45,6 +45,7 @@ struct options {
   int domain;
   const char *partition;
   bool no_dds;
+  bool driver_on_plant_time; /* --driver-start sim */
   double duration_s;
   bool quiet, json;
   unsigned drive_node, sensor_node;
@@ -92,6 +93,10 @@ static void usage(FILE *out)
           "  --domain N            DDS domain of the truth topic (default 0)\n"
           "  --partition P         DDS partition (default " TB_DEFAULT_PARTITION ")\n"
           "  --no-dds              do not publish the truth topic (tb_bench_truth, 100 Hz)\n"
+          "  --driver-start WHEN   run (default with DDS): the vehicle driver's scripts start\n"
+          "                        when run control starts a run (script t = 0 is the run's\n"
+          "                        start), hold their t = 0 values before it and their last\n"
+          "                        values after it; sim: on simulated time from the start\n"
           "  --duration-s S        stop after S seconds (simulated in lockstep)\n"
           "  --quiet               no progress lines (otherwise one a second on stderr)\n"
           "  --json                print a summary as JSON on stdout at exit\n"
@@ -139,6 +144,7 @@ static int parse_args(int argc, char **argv, struct options *o)
                                            {"domain", required_argument, NULL, 'D'},
                                            {"partition", required_argument, NULL, 'p'},
                                            {"no-dds", no_argument, NULL, 'n'},
+                                           {"driver-start", required_argument, NULL, 'W'},
                                            {"duration-s", required_argument, NULL, 't'},
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"json", no_argument, NULL, 'j'},
@@ -205,6 +211,16 @@ static int parse_args(int argc, char **argv, struct options *o)
       break;
     case 'p': o->partition = optarg; break;
     case 'n': o->no_dds = true; break;
+    case 'W':
+      if (strcmp(optarg, "run") == 0)
+        o->driver_on_plant_time = false;
+      else if (strcmp(optarg, "sim") == 0)
+        o->driver_on_plant_time = true;
+      else {
+        fprintf(stderr, PROG ": --driver-start: '%s' is not run or sim\n", optarg);
+        return 2;
+      }
+      break;
     case 't':
       if (parse_d("--duration-s", optarg, 1e-6, 1e9, &o->duration_s))
         return 2;
@@ -341,6 +357,8 @@ static int do_step(struct app *a, int64_t now)
     return ret;
   }
   follow_bus_off(a);
+  if (a->truth)
+    tb_bsim_driver_run(a->sim, atomic_load(&a->truth->run_state) == 1);
   if (a->opt->duration_s > 0 && a->opt->clock == TB_PLANT_CLOCK_LOCKSTEP &&
       tb_bsim_outputs(a->sim)->t_s >= a->opt->duration_s - 1e-12)
     a->done = true;
@@ -548,6 +566,7 @@ int main(int argc, char **argv)
   cfg.rated_torque_nm = o.rated_torque_nm;
   cfg.quick_stop_ramp_ns = (int64_t)llround(o.quick_stop_ms * 1e6);
   cfg.epoch_ns = 1000000000LL;
+  cfg.driver_with_run = !o.no_dds && !o.driver_on_plant_time;
 
   struct app a = {.opt = &o, .sfd = -1};
   snprintf(a.bench_id, sizeof a.bench_id, "benchsim");

@@ -50,7 +50,10 @@ struct tb_bsim {
   uint64_t steps;
   uint64_t overruns;
   int ref_side;
-  int64_t rt_dev_ns; /* real time: latest device time handed out */
+  int64_t rt_dev_ns;   /* real time: latest device time handed out */
+  bool driver_running; /* cfg.driver_with_run: a run is on, since plant time driver_t0_s */
+  double driver_t0_s;
+  double driver_held_s; /* script time held outside a run (0 before the first) */
   bool ever_locked;
   uint64_t phase_syncs, phase_outliers;
   double sum_abs_phase_ns;
@@ -431,6 +434,9 @@ int tb_bsim_step(tb_bsim *s, int64_t now_ns)
     if (o.mode == TB_CO402_MODE_CST)
       s->in.motor_cmd_nm[i] = o.torque_nm;
   }
+  s->in.script_clock = s->cfg.driver_with_run;
+  s->in.script_time_s =
+      s->driver_running ? tb_plant_time(s->plant) - s->driver_t0_s : s->driver_held_s;
   int ret = tb_plant_step(s->plant, (double)s->cfg.period_ns * 1e-9, &s->in, &s->out);
   if (ret)
     return ret;
@@ -555,4 +561,13 @@ const struct tb_co_drive *tb_bsim_drive(const tb_bsim *s, int side)
 const struct tb_bsim_cfg *tb_bsim_config(const tb_bsim *s)
 {
   return &s->cfg;
+}
+
+void tb_bsim_driver_run(tb_bsim *s, bool running)
+{
+  if (running && !s->driver_running)
+    s->driver_t0_s = tb_plant_time(s->plant);
+  else if (!running && s->driver_running)
+    s->driver_held_s = tb_plant_time(s->plant) - s->driver_t0_s; /* the driver holds on */
+  s->driver_running = running;
 }

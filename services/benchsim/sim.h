@@ -59,6 +59,8 @@ struct tb_bsim_cfg {
   double rated_torque_nm;     /**< drive's 0x6076 until the master writes it, > 0 */
   int64_t quick_stop_ramp_ns; /**< drive quick stop / fault reaction ramp, >= 0 */
   int64_t epoch_ns;           /**< lock-step device time at simulated time 0 */
+  bool driver_with_run;       /**< the vehicle driver's scripts start with the run
+                                   (tb_bsim_driver_run); false: on plant time */
 };
 
 /** Counters of one side (readable). */
@@ -168,6 +170,14 @@ const struct tb_co_drive *tb_bsim_drive(const tb_bsim *s, int side);
 
 /** The configuration in force. */
 const struct tb_bsim_cfg *tb_bsim_config(const tb_bsim *s);
+
+/**
+ * The run has started (running true) or ended: with cfg.driver_with_run the driver's
+ * throttle, gear and speed scripts are evaluated at the time since the start; before the
+ * first run they hold their t = 0 values, after a run the values they had when it ended
+ * (the driver does not shift down at speed when the stop comes). Cycle-safe.
+ */
+void tb_bsim_driver_run(tb_bsim *s, bool running);
 
 #ifdef __cplusplus
 }

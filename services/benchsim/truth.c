@@ -7,12 +7,32 @@
 #include <string.h>
 #include <time.h>
 
+/* The newest run-control command: a start begins the run, a stop or e-stop ends it. */
+static void follow_run_control(struct tb_bsim_truth *tp)
+{
+  tb_RunControl rc;
+  void *samples[1] = {&rc};
+  dds_sample_info_t info;
+  while (dds_take(tp->run_reader, samples, &info, 1, 1) == 1) {
+    if (!info.valid_data || (tp->have_seq && rc.command_seq == tp->last_seq))
+      continue;
+    tp->have_seq = true;
+    tp->last_seq = rc.command_seq;
+    if (rc.command == tb_CMD_START)
+      atomic_store(&tp->run_state, 1);
+    else if (rc.command == tb_CMD_STOP || rc.command == tb_CMD_ESTOP ||
+             rc.command == tb_CMD_CONFIGURE)
+      atomic_store(&tp->run_state, 0);
+  }
+}
+
 static void *truth_thread(void *arg)
 {
   struct tb_bsim_truth *tp = arg;
   tb_BenchTruth rec;
   for (;;) {
     bool stopping = atomic_load(&tp->stop);
+    follow_run_control(tp);
     while (tb_ring_pop(&tp->ring, &rec) == TB_OK) {
       if (dds_write(tp->writer, &rec) < 0)
         tp->write_errors++;
@@ -48,6 +68,16 @@ int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partit
   }
   tp->writer = dds_create_writer(pub, topic, qos, NULL);
   dds_delete_qos(qos);
+  dds_entity_t rc_topic = tb_topic_create(tp->participant, TB_TOPIC_RUN_CONTROL);
+  dds_entity_t sub = tb_topic_subscriber(tp->participant, partition);
+  dds_qos_t *rc_qos = tb_topic_qos(TB_TOPIC_RUN_CONTROL);
+  tp->run_reader =
+      rc_topic > 0 && sub > 0 && rc_qos ? dds_create_reader(sub, rc_topic, rc_qos, NULL) : -1;
+  dds_delete_qos(rc_qos);
+  if (tp->run_reader < 0) {
+    fprintf(stderr, "tb-benchsim: cannot create the run-control reader\n");
+    goto err_dds;
+  }
   if (tp->writer < 0) {
     fprintf(stderr, "tb-benchsim: cannot create the truth writer: %s\n",
             dds_strretcode(tp->writer));

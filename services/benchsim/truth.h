@@ -28,6 +28,11 @@ struct tb_bsim_truth {
   atomic_bool stop;
   uint64_t written;      /**< samples written to DDS */
   uint64_t write_errors; /**< dds_write failures */
+  /* Run control, followed so that the vehicle's driver starts with the run. */
+  dds_entity_t run_reader;
+  atomic_int run_state; /**< 1 running, 0 not (last start / stop / e-stop seen) */
+  uint32_t last_seq;
+  bool have_seq;
 };
 
 /**

@@ -1034,7 +1034,7 @@ static int check_inputs(const struct tb_plant *p, double dt_s, const struct tb_p
   for (int s = 0; s < TB_PLANT_SIDES; s++)
     if (!isfinite(in->motor_cmd_nm[s]) || !isfinite(in->drive_torque_nm[s]))
       return TB_EINVAL;
-  if (!isfinite(in->target_speed_rad_s))
+  if (!isfinite(in->target_speed_rad_s) || (in->script_clock && !isfinite(in->script_time_s)))
     return TB_EINVAL;
   const struct tb_plant_vehicle *v = &p->cfg.vehicle;
   if (p->cfg.rig == TB_PLANT_RIG_VEHICLE && v->drive == TB_PLANT_DRIVE_ENGINE &&
@@ -1058,16 +1058,19 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
     p->last_shift_end_s = t;
   }
   int want = p->gear;
+  /* The scripts run on plant time, or on the caller's clock (the bench simulator starts
+   * them with the run, so that a script's t = 0 is the start of the test). */
+  const double ts = in->script_clock ? in->script_time_s : t;
   if (v->driver == TB_PLANT_DRIVER_THROTTLE) {
     p->throttle_cmd =
-        v->throttle_script.n > 0 ? script_linear(&v->throttle_script, t) : in->throttle;
-    want = v->gear_script.n > 0 ? (int)script_held(&v->gear_script, t) : in->gear;
+        v->throttle_script.n > 0 ? script_linear(&v->throttle_script, ts) : in->throttle;
+    want = v->gear_script.n > 0 ? (int)script_held(&v->gear_script, ts) : in->gear;
   } else {
     double ws =
         0.5 * (p->y[p->grp[p->body[B_LOAD_L].grp].i_w] + p->y[p->grp[p->body[B_LOAD_R].grp].i_w]);
     double we = p->y[p->grp[p->body[B_ENGINE].grp].i_w];
     double target =
-        v->speed_trace.n > 0 ? script_linear(&v->speed_trace, t) : in->target_speed_rad_s;
+        v->speed_trace.n > 0 ? script_linear(&v->speed_trace, ts) : in->target_speed_rad_s;
     double e = target - ws;
     double u = v->driver_kp_per_rad_s * e + v->driver_ki_per_rad * p->driver_integral;
     /* Anti-windup: integrate only while the throttle is not pushed further into a limit. */

@@ -210,6 +210,8 @@ struct tb_plant_inputs {
   int gear;                               /**< 1..n_gears (DRIVER_THROTTLE); a change shifts */
   double target_speed_rad_s;              /**< sprocket speed target (DRIVER_SPEED) */
   double drive_torque_nm[TB_PLANT_SIDES]; /**< sprocket torque (DRIVE_TORQUE) */
+  bool script_clock;    /**< evaluate the driver's scripts at script_time_s, not plant time */
+  double script_time_s; /**< script time when script_clock (e.g. time since the run began) */
 };
 
 /** Sensor readings of one station, as the devices would send them. */
