@@ -36,6 +36,8 @@ static void text_sampling(FILE *f, const struct rep_run *r, const struct rep_res
             m->rate_hz);
     if (!isnan(m->expected))
       fprintf(f, " (expected %.0f)", m->expected);
+    if (res->sampling_lockstep[s])
+      fprintf(f, " of wall time (lock-step: station time is the cycle count, rate not judged)");
     fprintf(
         f,
         ", %llu missing in %llu gaps, %llu out of order, gaps table %llu, longest step %.3f ms\n",
@@ -281,6 +283,7 @@ static json_t *jsampling(const struct rep_run *r, const struct rep_results *res)
     jint(x, "time_disorder", m->time_disorder);
     jint(x, "gap_rows", r->gap_rows[s]);
     jnum(x, "max_interval_s", m->max_interval_s);
+    json_object_set_new(x, "lockstep", json_boolean(res->sampling_lockstep[s]));
     json_object_set_new(o, side_name[s], x);
   }
   json_object_set_new(o, "pass", json_boolean(res->sampling_pass));

@@ -99,6 +99,7 @@ struct rep_results {
   double inertia_kgm2, radius_m, slip, left_share; /* in force for the analyses */
   struct tb_an_sampling sampling[2];
   bool sampling_ok[2], sampling_pass;
+  bool sampling_lockstep[2]; /* wall-clock rate far above nominal: a lock-step run */
   struct tb_an_tracking tracking;
   double kmh_per_rad_s;
 

@@ -78,8 +78,8 @@ void rep_series_view(const struct rep_series *s, struct tb_an_series *v)
                              .distance_m = s->dist};
 }
 
-static int load_side(sqlite3 *db, const char *run_id, int side, struct rep_series *s, char *err,
-                     size_t len)
+static int load_side(sqlite3 *db, const char *run_id, int side, double rate_hz,
+                     struct rep_series *s, char *err, size_t len)
 {
   sqlite3_stmt *st = NULL;
   int ret = -1;
@@ -128,9 +128,13 @@ static int load_side(sqlite3 *db, const char *run_id, int side, struct rep_serie
     goto out;
   }
   s->n = i;
-  /* time since the station's run start (its first stored cycle) */
+  /* Time since the station's run start in station time: cycles / control rate. It is the
+   * clock the station's model and the master's durations run on, in real time and on the
+   * lock-step simulator alike (where wall time runs faster). Without a known rate, the
+   * monotonic time stamps. */
   for (i = 0; i < s->n; i++)
-    s->t_s[i] = (double)(s->t_ns[i] - s->t_ns[0]) * 1e-9;
+    s->t_s[i] = rate_hz > 0.0 ? (double)(s->seq[i] - s->seq[0]) / rate_hz
+                              : (double)(s->t_ns[i] - s->t_ns[0]) * 1e-9;
   for (i = 1; i < s->n; i++)
     if (!(s->t_s[i] > s->t_s[i - 1])) {
       fail(err, len, "side %d: sample time does not increase at seq %llu", side,
@@ -289,7 +293,7 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
     }
     sqlite3_finalize(st);
     st = NULL;
-    if (load_side(db, r->run_id, side, &r->side[side], err, len) < 0)
+    if (load_side(db, r->run_id, side, r->rate_hz[side], &r->side[side], err, len) < 0)
       goto err_query;
     if (r->side[side].n > 0)
       r->n_sides++;
