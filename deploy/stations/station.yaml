@@ -16,6 +16,12 @@ rated_speed_rad_s: 60        # sprocket side; overspeed warns above, stops at 1.
 physical_inertia_kgm2: 0     # vehicle inertia physically on this shaft (its sprocket, ...)
 control:
   dob_q_tau_s: 0.005         # disturbance-observer filter time constant (docs/control.md)
+  kp: 8000                   # PI on the speed error, N·m per rad/s
+  ki: 30000                  # N·m per rad
+  nominal_inertia_kgm2: 1000 # DOB nominal inertia: the bench's 507 plus a typical share of
+                             # the vehicle's drivetrain that turns with the shaft (engine and
+                             # gearbox through the gear: 50..1200 kg·m² from sixth to first)
+  rate_limit_nm_s: 1.0e7     # command slew limit (1e6 limit-cycles with the clutch spike)
 limits:
   command_torque_nm: 40000   # controller output, sprocket side (the motor's limit)
   torque_nm: 45000           # measured torque: controlled stop above, e-stop at 1.25x

@@ -71,6 +71,14 @@ int station_control_setup(struct station *st, char *err, size_t len)
   sc.physical_inertia_kgm2 = c->physical_inertia_kgm2;
   if (c->q_tau_s > 0.0)
     sc.ctl.dob.q_tau_s = c->q_tau_s;
+  if (c->kp > 0.0)
+    sc.ctl.kp = c->kp;
+  if (c->ki > 0.0)
+    sc.ctl.ki = c->ki;
+  if (c->nominal_inertia_kgm2 > 0.0)
+    sc.ctl.dob.model.inertia_kgm2 = c->nominal_inertia_kgm2;
+  if (c->rate_limit_nm_s > 0.0)
+    sc.ctl.rate_max = c->rate_limit_nm_s;
   char why[200] = "";
   int ret = tb_stc_init(&st->core, &sc, why, sizeof why);
   if (ret != TB_OK) {

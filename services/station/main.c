@@ -73,6 +73,8 @@ static void config_defaults(struct station_config *c)
   c->command_torque_nm = 40000.0;
   c->torque_limit_nm = 45000.0;
   c->tracking_limit_rad_s = 3.0;
+  c->nominal_inertia_kgm2 = 1000.0;
+  c->rate_limit_nm_s = 1.0e7;
   c->rt = (struct tb_rt_cfg){.lock_memory = true, .priority = 80, .cpu = -1};
   c->partition = TB_DEFAULT_PARTITION;
 }

@@ -44,6 +44,9 @@ struct station_config {
   double rated_speed_rad_s; /* sprocket side */
   double physical_inertia_kgm2;
   double q_tau_s;              /* DOB filter time constant; 0 keeps the default */
+  double kp, ki;               /* PI gains; 0 keeps the defaults */
+  double nominal_inertia_kgm2; /* DOB nominal inertia; 0 keeps the default (507) */
+  double rate_limit_nm_s;      /* command slew limit; 0 keeps the default */
   double command_torque_nm;    /* controller output limit, sprocket side */
   double torque_limit_nm;      /* measured torque: controlled stop above, e-stop 1.25x */
   double tracking_limit_rad_s; /* tracking error: controlled stop after 0.5 s above */

@@ -123,10 +123,21 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (ret == TB_OK)
     ret = tb_cfg_opt_double(doc, root, "physical_inertia_kgm2", 0, 1e5, c->physical_inertia_kgm2,
                             &c->physical_inertia_kgm2);
-  static const char *const ctl_keys[] = {"dob_q_tau_s", NULL};
+  static const char *const ctl_keys[] = {"dob_q_tau_s",     "kp", "ki", "nominal_inertia_kgm2",
+                                         "rate_limit_nm_s", NULL};
   const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, ctl, "dob_q_tau_s", 0.0005, 0.5, c->q_tau_s, &c->q_tau_s);
+  if (ctl && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "kp", 0, 1e6, c->kp, &c->kp);
+  if (ctl && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "ki", 0, 1e7, c->ki, &c->ki);
+  if (ctl && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "nominal_inertia_kgm2", 1, 1e6, c->nominal_inertia_kgm2,
+                            &c->nominal_inertia_kgm2);
+  if (ctl && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "rate_limit_nm_s", 1, 1e9, c->rate_limit_nm_s,
+                            &c->rate_limit_nm_s);
   static const char *const lim_keys[] = {"command_torque_nm", "torque_nm", "tracking_rad_s", NULL};
   const tb_cfg_node *lim = section(doc, root, "limits", lim_keys, &ret);
   if (lim && ret == TB_OK)
