@@ -5,14 +5,14 @@
 # From the paper: the vehicle (J_e = 2723.6 kg m^2, eq. 34), f = 0.05, the flat road, and
 # the check of a fixed-gear window of uniform acceleration a = 0.63 rad/s^2:
 # T = 4204 + 2723.6 x 0.63 = 5928.03 Nm, measured 5957.2 Nm (0.49 %), "within 1 %".
-# CHOSEN, NOT FROM THE PAPER: the 1 kHz control rate, the 90 s run, the 10 km road, the
-# window's place in the run (the driver of deploy/benches/vehicle.yaml decides when the
-# vehicle is in a fixed gear), the speed-error limit of the run (the paper's 2 km/h of
+# CHOSEN, NOT FROM THE PAPER: the 1 kHz control rate, the 30 s run, the 10 km road, the
+# window's place in the run (the driver of deploy/benches/scenario-load-test.yaml is in
+# third gear from 7 s and gives about 5900 N·m there), the speed-error limit of the run (the paper's 2 km/h of
 # §5.2 at R = 0.2857 m: 2 / 3.6 / 0.2857 = 1.944 rad/s).
 name: paper-5.2-load-test
 description: 30 t vehicle, flat road, f = 0.05; load-simulation error in a fixed gear
 vehicle: ../vehicles/tracked-30t.yaml
-bench: ../benches/vehicle.yaml
+bench: ../benches/scenario-load-test.yaml
 control_rate_hz: 1000
 profiles:
   flat-10km: {segments: [{length_m: 10000, grade_deg: 0}]}
@@ -22,7 +22,7 @@ steps:
   - kind: run
     name: load
     mode: road_load
-    duration_s: 90
+    duration_s: 30
     criteria:
       max_alarm_severity: warn
       running_within_s: 3
@@ -34,6 +34,6 @@ steps:
 report:
   analysis: load_test
   windows:
-    - {name: fixed-gear, run: load, from_s: 20, to_s: 24, expected_torque_nm: 5928.03}
+    - {name: fixed-gear, run: load, from_s: 9, to_s: 13, expected_torque_nm: 5928.03}
   thresholds:
     max_error_pct: 1.0
