@@ -12,7 +12,9 @@
 
 #include "station.h"
 
-#define FRAMES_MAX 32
+#define FRAMES_MAX               32
+#define LOCKSTEP_WAIT_NS         2000000000LL
+#define LOCKSTEP_MISSING_WAIT_NS 10000000LL
 
 /* Calls whose failure the cycle cannot act on at once are counted (call_errors in the
  * snapshot); the safety monitor acts on their consequences. */
@@ -172,11 +174,11 @@ static void apply_command(struct station *st, const struct station_cmd *cmd,
   *taken = cmd->command_seq;
 }
 
-/* Lock-step: after a SYNC, wait (in real time) for both TPDOs answering it. */
-static bool await_tpdos(struct station *st, int64_t t_co)
+/* Lock-step: after a SYNC, wait (in real time) up to wait_ns for both TPDOs answering it. */
+static bool await_tpdos(struct station *st, int64_t t_co, int64_t wait_ns)
 {
   struct tb_co_master_status ms;
-  int64_t deadline = tb_mono_ns() + 2000000000LL;
+  int64_t deadline = tb_mono_ns() + wait_ns;
   for (;;) {
     tb_co_master_status(&st->co, &ms);
     if (ms.drive_pdo_t_ns == t_co && ms.sensor_pdo_t_ns == t_co)
@@ -218,6 +220,9 @@ void *station_control_thread(void *arg)
   const int64_t t0 = tb_mono_ns();
   int64_t t_co = 0, lat = 0;
   uint64_t cycles = 0, last_overruns = 0, last_ring_overflows = 0, lockstep_timeouts = 0;
+  /* Lock-step wait for the TPDOs: 2 s, and 10 ms while they keep missing (a silent node),
+   * so that a lost node is found after its heartbeat timeout in cycles, not 2 s a cycle. */
+  int64_t tpdo_wait_ns = LOCKSTEP_WAIT_NS;
   uint32_t cmd_taken = 0, cycle_max = 0;
   uint32_t alarms_mask = 0;
   int64_t alarm_t[TB_ALARM_COUNT] = {0};
@@ -344,8 +349,12 @@ void *station_control_thread(void *arg)
     /* Lock-step: the bench simulator answers each SYNC with both TPDOs; wait for them. */
     if (c->clock == CLOCK_LOCKSTEP) {
       if (ms.phase == TB_CO_MASTER_RUNNING) {
-        if (!await_tpdos(st, t_co))
+        if (await_tpdos(st, t_co, tpdo_wait_ns)) {
+          tpdo_wait_ns = LOCKSTEP_WAIT_NS;
+        } else {
           lockstep_timeouts++;
+          tpdo_wait_ns = LOCKSTEP_MISSING_WAIT_NS;
+        }
       } else {
         if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */
           atomic_fetch_add_explicit(&call_errors, 1, memory_order_relaxed);
