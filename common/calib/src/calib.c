@@ -9,7 +9,7 @@
 #include "tb/analysis.h"
 
 int tb_cal_phase_fit(const struct tb_cal_series *s, double w_lo_rad_s, double w_hi_rad_s,
-                     bool decel, struct tb_cal_phase *out)
+                     bool decel, double *scratch, struct tb_cal_phase *out)
 {
   if (!s || !out || !s->t_s || !s->speed_rad_s || !(w_hi_rad_s > w_lo_rad_s) ||
       !isfinite(w_lo_rad_s) || !isfinite(w_hi_rad_s))
@@ -35,8 +35,30 @@ int tb_cal_phase_fit(const struct tb_cal_series *s, double w_lo_rad_s, double w_
     if (ret != TB_OK)
       return ret;
   }
+  double accel_sw = NAN, torque_sw = NAN;
+  if (scratch && s->torque_nm) {
+    /* Weights α_i dt_i from a smooth derivative over the whole series (the window's edges
+     * see real neighbours): Σ α dt ≈ Δω, Σ α² dt / Σ α dt = (1/Δω)∫α dω. */
+    ret = tb_an_derivative(s->t_s, s->speed_rad_s, s->n, TB_CAL_SW_WINDOW_S, scratch);
+    if (ret != TB_OK)
+      return ret;
+    double sw = 0.0, swa = 0.0, swt = 0.0;
+    for (size_t i = i0; i < i1; i++) {
+      double dt = i + 1 < s->n ? s->t_s[i + 1] - s->t_s[i] : s->t_s[i] - s->t_s[i - 1];
+      double w = scratch[i] * dt;
+      sw += w;
+      swa += w * scratch[i];
+      swt += w * s->torque_nm[i];
+    }
+    if (sw == 0.0)
+      return TB_ERANGE;
+    accel_sw = swa / sw;
+    torque_sw = swt / sw;
+  }
   *out = (struct tb_cal_phase){.accel_rad_s2 = line.slope,
                                .torque_nm = torque,
+                               .accel_sw_rad_s2 = accel_sw,
+                               .torque_sw_nm = torque_sw,
                                .t0_s = s->t_s[i0],
                                .t1_s = s->t_s[i1 - 1],
                                .rms_resid_rad_s = line.rms_resid,
@@ -45,20 +67,25 @@ int tb_cal_phase_fit(const struct tb_cal_series *s, double w_lo_rad_s, double w_
 }
 
 int tb_cal_two_torque(const struct tb_cal_phase *p1, const struct tb_cal_phase *p2,
-                      double reference_kgm2, struct tb_cal_inertia *out)
+                      enum tb_cal_means means, double reference_kgm2, struct tb_cal_inertia *out)
 {
-  if (!p1 || !p2 || !out || !isfinite(p1->torque_nm) || !isfinite(p2->torque_nm) ||
-      !isfinite(p1->accel_rad_s2) || !isfinite(p2->accel_rad_s2) ||
+  if (!p1 || !p2 || !out || (means != TB_CAL_TIME_MEANS && means != TB_CAL_SPEED_MEANS) ||
       (!isnan(reference_kgm2) && !(reference_kgm2 > 0.0)))
     return TB_EINVAL;
-  double dt = p1->torque_nm - p2->torque_nm, da = p1->accel_rad_s2 - p2->accel_rad_s2;
+  bool sw = means == TB_CAL_SPEED_MEANS;
+  double t1 = sw ? p1->torque_sw_nm : p1->torque_nm, t2 = sw ? p2->torque_sw_nm : p2->torque_nm;
+  double a1 = sw ? p1->accel_sw_rad_s2 : p1->accel_rad_s2;
+  double a2 = sw ? p2->accel_sw_rad_s2 : p2->accel_rad_s2;
+  if (!isfinite(t1) || !isfinite(t2) || !isfinite(a1) || !isfinite(a2))
+    return TB_EINVAL;
+  double dt = t1 - t2, da = a1 - a2;
   if (dt == 0.0 || da == 0.0)
     return TB_ERANGE;
   double j = dt / da; /* eq. 47 */
   *out =
       (struct tb_cal_inertia){.inertia_kgm2 = j,
-                              .resistance1_nm = p1->torque_nm - j * p1->accel_rad_s2,
-                              .resistance2_nm = p2->torque_nm - j * p2->accel_rad_s2,
+                              .resistance1_nm = t1 - j * a1,
+                              .resistance2_nm = t2 - j * a2,
                               .reference_kgm2 = reference_kgm2,
                               .deviation = isnan(reference_kgm2) ? NAN : j / reference_kgm2 - 1.0};
   return TB_OK;
@@ -78,7 +105,7 @@ int tb_cal_decel_check(const struct tb_cal_series *coast, double w_lo_rad_s, dou
     /* Intervals from the top down: the order in which the coast passes them. */
     double top = w_hi_rad_s - (double)k * width;
     struct tb_cal_phase ph;
-    int ret = tb_cal_phase_fit(coast, top - width, top, true, &ph);
+    int ret = tb_cal_phase_fit(coast, top - width, top, true, NULL, &ph);
     if (ret != TB_OK)
       return ret;
     out->accel_rad_s2[k] = ph.accel_rad_s2;

@@ -56,21 +56,24 @@ static void test_eq47_paper_numbers(void **state)
   struct tb_cal_phase p1 = {.accel_rad_s2 = 1.3, .torque_nm = 3140.09};
   struct tb_cal_phase p2 = {.accel_rad_s2 = 1.54, .torque_nm = 3674.7};
   struct tb_cal_inertia r;
-  assert_int_equal(tb_cal_two_torque(&p1, &p2, 2227.84, &r), TB_OK);
+  assert_int_equal(tb_cal_two_torque(&p1, &p2, TB_CAL_TIME_MEANS, 2227.84, &r), TB_OK);
   assert_true(fabs(r.inertia_kgm2 - 534.61 / 0.24) < 1e-9 * 2227.0); /* rounding only */
   assert_true(fabs(r.deviation - (534.61 / 0.24 / 2227.84 - 1.0)) < 1e-12);
   assert_true(fabs(r.resistance1_nm - r.resistance2_nm) < 1e-9); /* eq. 45 = eq. 46 */
   struct tb_cal_phase b1 = {.accel_rad_s2 = 1.79, .torque_nm = 1500};
   struct tb_cal_phase b2 = {.accel_rad_s2 = 2.02, .torque_nm = 1620};
-  assert_int_equal(tb_cal_two_torque(&b1, &b2, NAN, &r), TB_OK);
+  assert_int_equal(tb_cal_two_torque(&b1, &b2, TB_CAL_TIME_MEANS, NAN, &r), TB_OK);
   assert_true(fabs(r.inertia_kgm2 - 120.0 / 0.23) < 1e-9);
   assert_true(isnan(r.deviation));
   /* Errors: equal accelerations, no torque, bad reference. */
-  assert_int_equal(tb_cal_two_torque(&b1, &b1, NAN, &r), TB_ERANGE);
+  assert_int_equal(tb_cal_two_torque(&b1, &b1, TB_CAL_TIME_MEANS, NAN, &r), TB_ERANGE);
   struct tb_cal_phase coast = {.accel_rad_s2 = -0.2, .torque_nm = NAN};
-  assert_int_equal(tb_cal_two_torque(&b1, &coast, NAN, &r), TB_EINVAL);
-  assert_int_equal(tb_cal_two_torque(&b1, &b2, -1.0, &r), TB_EINVAL);
-  assert_int_equal(tb_cal_two_torque(NULL, &b2, NAN, &r), TB_EINVAL);
+  assert_int_equal(tb_cal_two_torque(&b1, &coast, TB_CAL_TIME_MEANS, NAN, &r), TB_EINVAL);
+  assert_int_equal(tb_cal_two_torque(&b1, &b2, TB_CAL_TIME_MEANS, -1.0, &r), TB_EINVAL);
+  /* Speed means not computed (NAN): refused. */
+  b1.accel_sw_rad_s2 = b1.torque_sw_nm = NAN;
+  assert_int_equal(tb_cal_two_torque(&b1, &b2, TB_CAL_SPEED_MEANS, NAN, &r), TB_EINVAL);
+  assert_int_equal(tb_cal_two_torque(NULL, &b2, TB_CAL_TIME_MEANS, NAN, &r), TB_EINVAL);
 }
 
 /* Two analytic phases of 2227.84 kg·m² with a steady 150 N·m resistance over 100..150 rpm,
@@ -83,23 +86,55 @@ static void test_two_torque_analytic(void **state)
   const double j = 2227.84, td = 150.0, lo = 100.0 * M_PI / 30.0, hi = 150.0 * M_PI / 30.0;
   struct tb_cal_phase p1, p2;
   struct tb_cal_series s = phase(j, 3140.09, td, 0.0, 5.0, 1e-3, N);
-  assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, &p1), TB_OK);
+  assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, NULL, &p1), TB_OK);
   /* LSQ slope noise: 1e-3 · sqrt(12 / (n T²)) ≈ 1.5e-5 rad/s² for ~3900 samples over 3.9 s */
   assert_true(fabs(p1.accel_rad_s2 - (3140.09 - td) / j) < 1e-4);
   assert_true(p1.t0_s > 0.0 && p1.t1_s > p1.t0_s && p1.n > 1000);
   s = phase(j, 3674.7, td, 0.0, 5.0, 1e-3, N);
-  assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, &p2), TB_OK);
+  assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, NULL, &p2), TB_OK);
   struct tb_cal_inertia r;
-  assert_int_equal(tb_cal_two_torque(&p1, &p2, j, &r), TB_OK);
+  assert_int_equal(tb_cal_two_torque(&p1, &p2, TB_CAL_TIME_MEANS, j, &r), TB_OK);
   print_message("two-torque: J %.3f (%.4f %%), T_d %.2f N·m\n", r.inertia_kgm2, 100 * r.deviation,
                 r.resistance1_nm);
   assert_true(fabs(r.deviation) < 1e-3);
   assert_true(fabs(r.resistance1_nm - td) < 2.0);
   /* A phase that never reaches the window, and a bad window. */
   s = phase(j, 3140.09, td, 0.0, 0.0, 0.0, 100);
-  assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, &p1), TB_ENOENT);
-  assert_int_equal(tb_cal_phase_fit(&s, hi, lo, false, &p1), TB_EINVAL);
-  assert_int_equal(tb_cal_phase_fit(NULL, lo, hi, false, &p1), TB_EINVAL);
+  assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, NULL, &p1), TB_ENOENT);
+  assert_int_equal(tb_cal_phase_fit(&s, hi, lo, false, NULL, &p1), TB_EINVAL);
+  assert_int_equal(tb_cal_phase_fit(NULL, lo, hi, false, NULL, &p1), TB_EINVAL);
+}
+
+/* A viscous resistance B ω (ω(t) = (T/B)(1 − e^(−t B/J)), exact): over 150..200 rpm the
+ * time means leave an error (the phases weight the speeds differently), the speed-weighted
+ * means cancel R(ω) and give J within 0.05 % (the derivative's end effects and the
+ * discrete sums; noise-free samples). */
+static double t_b[N], w_b[N], q_b[N], scratch[N];
+static void test_speed_means_cancel_viscous(void **state)
+{
+  (void)state;
+  const double j = 523.96, b = 24.0, lo = 150.0 * M_PI / 30.0, hi = 200.0 * M_PI / 30.0;
+  const double tq[2] = {755.0, 816.0};
+  struct tb_cal_phase ph[2];
+  for (int k = 0; k < 2; k++) {
+    double *t = k ? t_b : t_a, *w = k ? w_b : w_a, *q = k ? q_b : q_a;
+    for (size_t i = 0; i < N; i++) {
+      t[i] = 2e-3 * (double)i; /* 40 s at 500 Hz */
+      w[i] = tq[k] / b * (1.0 - exp(-t[i] * b / j));
+      q[i] = tq[k]; /* the driving torque; J ω' = T − b ω */
+    }
+    struct tb_cal_series s = {.n = N, .t_s = t, .speed_rad_s = w, .torque_nm = q};
+    assert_int_equal(tb_cal_phase_fit(&s, lo, hi, false, scratch, &ph[k]), TB_OK);
+  }
+  struct tb_cal_inertia rt, rs;
+  assert_int_equal(tb_cal_two_torque(&ph[0], &ph[1], TB_CAL_TIME_MEANS, j, &rt), TB_OK);
+  assert_int_equal(tb_cal_two_torque(&ph[0], &ph[1], TB_CAL_SPEED_MEANS, j, &rs), TB_OK);
+  print_message("viscous: time means %.3f %%, speed means %.4f %%\n", 100 * rt.deviation,
+                100 * rs.deviation);
+  assert_true(fabs(rs.deviation) < 5e-4);
+  assert_true(fabs(rt.deviation) > 5.0 * fabs(rs.deviation)); /* the case the option is for */
+  /* Resistance at the window's mean speed: b · (lo + hi) / 2 (to 1 %). */
+  assert_true(fabs(rs.resistance1_nm - b * 0.5 * (lo + hi)) < 0.01 * b * 0.5 * (lo + hi));
 }
 
 /* Coast down at a steady 0.23 rad/s² (paper §4.1: 0.24, 0.23, 0.23): three intervals agree
@@ -222,9 +257,9 @@ static void test_table_file(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_eq47_paper_numbers), cmocka_unit_test(test_two_torque_analytic),
-      cmocka_unit_test(test_decel_check),        cmocka_unit_test(test_table_correction),
-      cmocka_unit_test(test_table_file),
+      cmocka_unit_test(test_eq47_paper_numbers),         cmocka_unit_test(test_two_torque_analytic),
+      cmocka_unit_test(test_speed_means_cancel_viscous), cmocka_unit_test(test_decel_check),
+      cmocka_unit_test(test_table_correction),           cmocka_unit_test(test_table_file),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

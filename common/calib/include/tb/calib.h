@@ -34,22 +34,40 @@ struct tb_cal_series {
 struct tb_cal_phase {
   double accel_rad_s2; /**< α: least-squares slope of speed over time in the window */
   double torque_nm;    /**< mean torque in the window (NAN without torque) */
-  double t0_s, t1_s;   /**< first and last sample used */
+  /* Speed-weighted means (weights α dt = dω): (1/Δω)∫T dω and (1/Δω)∫α dω. A resistance
+   * that depends on the speed alone has the same speed-weighted mean in every phase over
+   * the same window, so eq. 47 on these cancels it exactly, however curved ω(t) is; the
+   * time means cancel only a constant resistance. NAN when not computed. */
+  double accel_sw_rad_s2;
+  double torque_sw_nm;
+  double t0_s, t1_s; /**< first and last sample used */
   double rms_resid_rad_s;
   size_t n;
 };
+
+/** Differentiator window for the speed-weighted means (tb_an_derivative). */
+#define TB_CAL_SW_WINDOW_S 0.2
 
 /**
  * Fit one phase: the samples from the first one with speed >= w_lo (a rise; on a fall,
  * the first <= w_hi) up to the first beyond the other end (noise back over the entry edge
  * does not end it), α by tb_an_lsq_line over
  * them and the torque mean. The paper's "stage of steady speed rise (r1..r2) rpm" (§4.1).
+ * With scratch (s->n doubles of caller memory) and a torque series, also the speed-weighted
+ * means (α from tb_an_derivative over TB_CAL_SW_WINDOW_S); scratch NULL leaves them NAN.
  * @param decel true for a falling speed (coast down from above w_hi to below w_lo)
  * @return TB_OK, TB_EINVAL (NULL, w_hi <= w_lo), TB_ENOENT (never in the window, or < 3
- *         samples in it).
+ *         samples in it), TB_ERANGE (no net speed change for the weights).
  */
 TB_MUST_CHECK int tb_cal_phase_fit(const struct tb_cal_series *s, double w_lo_rad_s,
-                                   double w_hi_rad_s, bool decel, struct tb_cal_phase *out);
+                                   double w_hi_rad_s, bool decel, double *scratch,
+                                   struct tb_cal_phase *out);
+
+/** Which means eq. 47 uses. */
+enum tb_cal_means {
+  TB_CAL_TIME_MEANS = 0, /**< the paper's: LSQ α and the time mean of T */
+  TB_CAL_SPEED_MEANS = 1 /**< speed-weighted means (exact for any resistance R(ω)) */
+};
 
 /** Two-torque inertia result (eq. 45-47). */
 struct tb_cal_inertia {
@@ -62,11 +80,13 @@ struct tb_cal_inertia {
 
 /**
  * J_s from two phases with different driving torques over the same speed window,
- * eq. 47. reference_kgm2 (> 0, or NAN for none) gives the deviation.
- * @return TB_OK, TB_EINVAL (NULL), TB_ERANGE (α1 = α2 or T1 = T2).
+ * eq. 47, on the means chosen. reference_kgm2 (> 0, or NAN for none) gives the deviation.
+ * The resistances are T_k − J_s α_k on the same means.
+ * @return TB_OK, TB_EINVAL (NULL, the means not computed), TB_ERANGE (α1 = α2 or T1 = T2).
  */
 TB_MUST_CHECK int tb_cal_two_torque(const struct tb_cal_phase *p1, const struct tb_cal_phase *p2,
-                                    double reference_kgm2, struct tb_cal_inertia *out);
+                                    enum tb_cal_means means, double reference_kgm2,
+                                    struct tb_cal_inertia *out);
 
 /** Deceleration check (§4.1: decelerations 0.24, 0.23, 0.23 rad/s² at three intervals). */
 struct tb_cal_decel {

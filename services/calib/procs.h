@@ -1,0 +1,73 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-calib's procedures on the in-process rig: two-torque inertia (standard, basic,
+ * electrical) and the response-time tests. */
+#ifndef TB_CALIB_PROCS_H
+#define TB_CALIB_PROCS_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "tb/analysis.h"
+#include "tb/calib.h"
+
+enum proc_kind { PROC_STANDARD, PROC_BASIC, PROC_ELECTRICAL };
+
+struct proc_cfg {
+  enum proc_kind kind;
+  const char *bench;
+  double rate_hz;
+  double q_tau_s; /* DOB filter time constant, 0 for the station default */
+  double w_lo_rad_s, w_hi_rad_s;
+  double torque1_nm, torque2_nm;
+  double inertia_setpoint_kgm2; /* electrical: the right station's set point */
+  double reference_kgm2;        /* what J_s is compared with (NAN: none) */
+  bool coast;                   /* coast down after the second phase: deceleration check */
+  double decel_tol_rel;
+  double max_time_s;             /* simulated time limit of each phase */
+  double plate_kgm2, gear_ratio; /* flywheel overrides (NAN: the bench file's) */
+  enum tb_cal_means means;       /* for the result j (j_time is always the paper's) */
+};
+
+struct proc_result {
+  struct tb_cal_phase p1, p2;
+  struct tb_cal_inertia j;      /* on the chosen means */
+  struct tb_cal_inertia j_time; /* on the paper's time means, for comparison */
+  bool decel_done;
+  struct tb_cal_decel decel;
+  double sim_time_s;
+  double true_kgm2; /* the rig's true value: flywheel J_plates ratio², right bench inertia */
+};
+
+/** Run one two-torque procedure. @return TB_OK or an error with err. */
+int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err, size_t err_len);
+
+struct resp_cfg {
+  const char *bench;
+  double rate_hz, q_tau_s;
+  double inertia_setpoint_kgm2;
+  double torque1_nm, torque2_nm; /* step test: before and after the step */
+  double spectrum_lo_nm, spectrum_hi_nm, spectrum_hold_s, spectrum_duration_s;
+  uint64_t seed;
+  double fit_window_s;        /* differentiator window for α_r */
+  struct tb_an_resp_cfg cont; /* continuous test settings */
+  const char *csv_path;       /* per-sample data of the continuous test (may be NULL) */
+};
+
+#define RESP_BINS 20
+
+struct resp_result {
+  double step_t_s, step_accel_before, step_accel_after;
+  double settle_cfr_s; /* α_r within ±10 % of its final value (40 CFR 1066.245) */
+  int settle_cfr_ret;
+  double respond_s;      /* first departure of α_r by the band */
+  double settle_track_s; /* |α_r − α_t| within 10 % of the step of α_t */
+  int settle_track_ret;
+  struct tb_an_resp cont;
+  uint32_t hist[RESP_BINS];
+  double accel_error_rms; /* RMS of α_r − α_t in the continuous test */
+};
+
+int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, size_t err_len);
+
+#endif
