@@ -2,6 +2,7 @@
 /* tb-benchsim: the simulated bench (plant + CANopen drive and sensor nodes) on the stations'
  * CAN buses; optional truth topic on DDS. */
 #include <errno.h>
+#include <sys/resource.h>
 #include <limits.h>
 #include <linux/can/error.h>
 #include <getopt.h>
@@ -612,6 +613,13 @@ int main(int argc, char **argv)
     if (tb_bsim_truth_start(&truth, o.domain, o.partition))
       goto out_sfd;
     a.truth = &truth;
+  }
+  if (o.clock == TB_PLANT_CLOCK_LOCKSTEP) {
+    /* Lock-step is batch work that takes all the CPU it is given: this stepping thread
+     * yields to DDS (its threads already exist, with the normal priority), so that
+     * discovery, leases and status stay timely on a loaded machine. */
+    if (setpriority(PRIO_PROCESS, (id_t)gettid(), 10) != 0 && !o.quiet)
+      fprintf(stderr, PROG ": setpriority: %s (carrying on)\n", strerror(errno));
   }
   if (o.clock == TB_PLANT_CLOCK_REALTIME) {
     char warn[512] = "";

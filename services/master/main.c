@@ -49,7 +49,7 @@ static void usage(FILE *out)
           "Runs a scenario (docs/scenarios.md) on both load stations: publishes the vehicle\n"
           "parameters and slope profiles (durable), sends run control, follows both stations'\n"
           "status and samples, checks each step's criteria and stops both stations on any\n"
-          "fault, loss (status deadline 500 ms, liveliness 1 s) or timeout.\n"
+          "fault, loss (liveliness 1 s, or no status for 2 s) or timeout.\n"
           "Progress lines go to stderr; the verdict to stderr and, with --json, to stdout.\n"
           "\n"
           "Options:\n"
@@ -365,16 +365,13 @@ static int drain_status(struct master *m, int64_t now)
   }
   if (n > 0)
     dds_return_loan(m->r_status, samples, n);
-  /* Deadline missed: the instance handle names the side. */
+  /* A missed status deadline (500 ms) is only reported: on a loaded machine a status can
+   * come late. Loss is liveliness lost (the instance is not alive, above) or no status
+   * for TB_SCN_STATUS_LOSS_NS (the sequencer). */
   dds_requested_deadline_missed_status_t dl;
-  if (m->seq && dds_get_requested_deadline_missed_status(m->r_status, &dl) == 0 &&
-      dl.total_count_change > 0) {
-    tb_StationStatus key;
-    memset(&key, 0, sizeof key);
-    if (dds_instance_get_key(m->r_status, dl.last_instance_handle, &key) == 0 &&
-        (unsigned)key.side <= tb_SIDE_RIGHT)
-      tb_scn_seq_lost(m->seq, (int)key.side, now);
-  }
+  if (dds_get_requested_deadline_missed_status(m->r_status, &dl) == 0 &&
+      dl.total_count_change > 0 && !m->opt->quiet)
+    fprintf(stderr, "tb-master: a station's status came later than its 500 ms deadline\n");
   dds_liveliness_changed_status_t lc;
   (void)dds_get_liveliness_changed_status(m->r_status, &lc); /* resets the status */
   return n == TAKE_MAX ? TB_EAGAIN : TB_OK;

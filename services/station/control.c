@@ -3,6 +3,8 @@
  * (safety, model, controller), CANopen transmit (RPDO + SYNC) and the sample record.
  * Nothing here allocates, takes a contended lock, logs or calls DDS. */
 #include <errno.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -208,6 +210,8 @@ void *station_control_thread(void *arg)
   tb_hist_init(&lat_hist);
   tb_hist_init(&cyc_hist);
   /* Real-time set-up of this thread; what is not permitted is a warning, not an error.
+   * In lock-step (batch work, no deadline) the thread runs at nice 10 instead, so that
+   * the DDS threads stay timely on a loaded machine.
    * (Printing here is before the first cycle.) */
   char warn[512] = "";
   if (tb_rt_setup(&c->rt, warn, sizeof warn) != TB_OK)
@@ -215,6 +219,9 @@ void *station_control_thread(void *arg)
             c->rt.cpu);
   else if (warn[0] && !c->quiet)
     fprintf(stderr, "tb-station %s: warning: %s", c->side_name, warn);
+  if (c->clock == CLOCK_LOCKSTEP && setpriority(PRIO_PROCESS, (id_t)gettid(), 10) != 0 && !c->quiet)
+    fprintf(stderr, "tb-station %s: setpriority: %s (carrying on)\n", c->side_name,
+            strerror(errno));
   if (tb_periodic_init(&per, period_ns) != TB_OK)
     return NULL;
   const int64_t t0 = tb_mono_ns();

@@ -180,7 +180,7 @@ void tb_scn_seq_abort(struct tb_scn_seq *q, const char *reason, int64_t now_ns)
 static int alive(const struct tb_scn_seq *q, int side, int64_t now_ns)
 {
   const __typeof__(q->station[0]) *s = &q->station[side];
-  return s->present && !s->lost && now_ns - s->t_status_ns <= TB_SCN_STATUS_DEADLINE_NS;
+  return s->present && !s->lost && now_ns - s->t_status_ns <= TB_SCN_STATUS_LOSS_NS;
 }
 
 /* Faults and losses seen in any phase: the reason, or 0 when all is well. */
@@ -194,8 +194,7 @@ static int station_problem(struct tb_scn_seq *q, int64_t now_ns, char *why, size
       continue;
     if (!alive(q, k, now_ns)) {
       snprintf(why, len, "%s station lost (%s, last status %.1f s ago)", side_name[k],
-               s->lost ? "deadline or liveliness lost" : "status deadline missed",
-               secs(now_ns - s->t_status_ns));
+               s->lost ? "liveliness lost" : "no status for 2 s", secs(now_ns - s->t_status_ns));
       return 1;
     }
     if (s->st.state == TB_SCN_ST_FAULT || s->st.state == TB_SCN_ST_ESTOP ||

@@ -157,7 +157,9 @@ static int world_run(struct world *w, double limit_s)
       if (s->state == TB_SCN_ST_RUNNING || s->state == TB_SCN_ST_STOPPING) {
         if (t_run[k] == 0)
           t_run[k] = w->now;
-        int n = s->no_samples ? 0 : per_batch * (s->speedup ? s->speedup : 1);
+        /* A station gone silent (a dead process) sends neither status nor samples. */
+        int gone = s->silent_after_ms && t_run[k] && w->now - t_run[k] > s->silent_after_ms * MS;
+        int n = s->no_samples || gone ? 0 : per_batch * (s->speedup ? s->speedup : 1);
         for (int i = 0; i < n; i++, s->seq++) {
           if (s->drop_every && s->seq % (uint64_t)s->drop_every == 5)
             continue;
@@ -337,8 +339,8 @@ static void test_lost_station_stops_both(void **state)
   assert_non_null(strstr(w.q.results[2].reason, "left station lost"));
   int stop = first_cmd(&w, TB_SCN_CMD_STOP, 0);
   assert_true(stop > 0);
-  /* the loss is noticed by the 500 ms deadline: the stop comes between 0.5 and 0.7 s after
-   * the last status (status every 100 ms, one 10 ms tick of slack) */
+  /* the loss is noticed TB_SCN_STATUS_LOSS_NS (2 s) after the last status: a late status
+   * (500 ms deadline missed) alone is not a loss */
   assert_int_equal(w.st[1].state, TB_SCN_ST_CONFIGURED); /* the other side stopped */
   assert_int_equal(w.q.results[3].result, TB_SCN_NOT_RUN);
 }
