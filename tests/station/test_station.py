@@ -118,7 +118,152 @@ def case_road_load(b):
             "drives not enabled after the stop")
 
 
-CASES = {"torque": case_torque, "inertia": case_inertia, "road-load": case_road_load}
+# ---- faults -------------------------------------------------------------------------------
+
+# Faults are scheduled in the simulator's time, which starts with the first SYNC. In
+# lock-step the stations run idle cycles as fast as the simulator answers while the master
+# discovers and configures them (about 1 s of simulated time on the vehicle bench, where the
+# two stations pace each other), so a fault at 4 s lands in the 30 s run of fault-run.yaml;
+# the check that configure and wait_ready passed tells when it did not.
+FAULT_T = 4
+
+
+def fault_case(b, code, severities, states, faults=None, side="left", config=None,
+               bench="deploy/benches/vehicle.yaml",
+               scenario="tests/station/fault-run.yaml", action=None):
+    """Run until a fault; check the alarm, the station's end state and the drive's truth."""
+    buses = {"left": "L", "right": "R"}
+    sim_args = ["--faults", faults] if faults else []
+    if "flywheel" in bench:  # one side per flywheel rig, as in case_torque
+        b.benchsim(bench, {"left": "L"}, *sim_args, name="sim-left")
+        b.benchsim(bench, {"left": "R"}, name="sim-right", dds=False)
+    else:
+        b.benchsim(bench, buses, *sim_args, name="sim-both")
+    b.recorder()
+    for s in ("left", "right"):
+        extra = ("--config", b.write("station-%s.yaml" % s, config)) if config and s == side else ()
+        b.station(s, buses[s], *extra, config=None if extra else "deploy/stations/station.yaml")
+    m = b.master(scenario, "f" + b.case[:8])
+    if action:
+        action(b, m)
+    rc, v = b.verdict(m, 100)
+    steps = v.get("steps", [])
+    run = steps[2] if len(steps) > 2 else {}
+    if not action:  # (a killed master gives no verdict)
+        b.check(rc == 1 and v.get("verdict") == "fail" and run.get("result") == "fail",
+                "tb-master fails the run step (exit %d, run: %s)" % (rc, run.get("reason")))
+        b.check(all(x.get("result") == "pass" for x in steps[:2]), "configure and wait_ready passed "
+                "before the fault: %s" % [(x.get("name"), x.get("result")) for x in steps[:2]])
+    st = b.wait_state([side], states, 20)
+    me = b.side_status(side, st or b.status())
+    a = alarm(me, code)
+    b.check(a is not None and a["severity"] in severities,
+            "%s: %s with severity %s (alarms %s)" % (side, code, "/".join(severities),
+                                                   [(x["code"], x["severity"]) for x in (me or {}).get("alarms", [])]))
+    b.check(st is not None, "%s: ends in %s (%s)" % (side, "/".join(states), (me or {}).get("state")))
+    b.check(b.wait_rows("SELECT count(*) FROM alarms WHERE side = ? AND code = ?",
+                        (0 if side == "left" else 1, ALARM_CODES[code]), 1),
+            "%s: the recorder stored the %s alarm" % (side, code))
+    settle(b)
+    sims = [n for n in ("sim-both", "sim-left", "sim-right") if n in b.procs]
+    for n in sims:
+        sm = b.benchsim_summary(n)
+        for sname, x in sm.get("sides", {}).items():
+            b.check(x.get("drive_state") != "operation enabled",
+                    "%s %s: drive not enabled at the end (%s)" % (n, sname, x.get("drive_state")))
+    return me
+
+
+def settle(b, cycles=200):
+    """Let both stations run this many more cycles (station time, not a sleep) before the
+    simulator's final drive state is read: a disable sent in the last cycle reaches the drive
+    with the next SYNCs."""
+    st = b.status()
+    c0 = {x["side"]: x["loop"]["cycles"] for x in st.get("stations", []) if x.get("alive")}
+    ok = b.wait_for("%d more cycles" % cycles, lambda s: all(
+        x["loop"]["cycles"] >= c0.get(x["side"], 0) + cycles for x in s.get("stations", [])
+        if x.get("alive")), 30)
+    b.check(ok is not None, "both stations ran %d more cycles after the fault" % cycles)
+
+
+ALARM_CODES = {"ALARM_PARAM_REJECTED": 1, "ALARM_OVERSPEED": 2, "ALARM_OVERTORQUE": 3,
+               "ALARM_TRACKING_ERROR": 4, "ALARM_SENSOR_IMPLAUSIBLE": 5, "ALARM_DRIVE_FAULT": 6,
+               "ALARM_HEARTBEAT_LOST": 7, "ALARM_BUS_OFF": 8, "ALARM_CYCLE_OVERRUN": 9,
+               "ALARM_MASTER_LOST": 10, "ALARM_RING_OVERFLOW": 11}
+STOPPED = ("fault", "estop")
+
+
+# The silent node and bus-off last 0.4 s: past the 200 ms heartbeat timeout, and short, as
+# the station waits 10 ms of wall time a cycle for the TPDOs that do not come (lock-step).
+def case_silent_node(b):
+    fault_case(b, "ALARM_HEARTBEAT_LOST", ["estop"], ["estop"],
+               "t=%d:silent-node:node=drive:side=left:dur=0.4" % FAULT_T)
+
+
+def case_bus_off(b):
+    fault_case(b, "ALARM_HEARTBEAT_LOST", ["estop"], ["estop"],
+               "t=%d:bus-off:side=left:dur=0.4" % FAULT_T)
+
+
+def case_drive_fault(b):
+    fault_case(b, "ALARM_DRIVE_FAULT", ["estop"], ["estop"],
+               "t=%d:drive-fault:code=0x2310:side=left:dur=0.5" % FAULT_T)
+
+
+def case_stuck_sensor(b):
+    # The torque meter repeats one value bit for bit: 0.2 s while running is a stuck sensor.
+    fault_case(b, "ALARM_SENSOR_IMPLAUSIBLE", ["controlled_stop"], ["fault"],
+               "t=%d:stuck-sensor:node=torque:side=left:dur=5" % FAULT_T)
+
+
+def case_torque_spike(b):
+    # 45 kN·m on the sprocket for 50 ms: the meter jumps by about 64 % of it in one period
+    # (20 kN·m gave 12.8 kN·m), beyond half the station's torque limit per ms (20 kN·m;
+    # tb_stc_cfg_default takes half of limits.command_torque_nm), and stays below 45 kN·m.
+    fault_case(b, "ALARM_SENSOR_IMPLAUSIBLE", ["controlled_stop"], ["fault"],
+               "t=%d:torque-spike:torque=45000:side=left:dur=0.05" % FAULT_T)
+
+
+def case_overspeed(b):
+    # rated 5 rad/s: 10 kN·m on the flywheel (3.6 rad/s²) passes 1.1 x 5 after 1.5 s.
+    fault_case(b, "ALARM_OVERSPEED", ["controlled_stop", "estop"], STOPPED,
+               config="rated_speed_rad_s: 5\n", bench="deploy/benches/flywheel.yaml",
+               scenario="tests/station/fault-torque.yaml")
+
+
+def case_overtorque(b):
+    # 10 kN·m on the flywheel: the meter carries the flywheel's share, about 8.05 kN·m (peak
+    # 8.55 at the start), above 7.5 kN·m (controlled stop) and below 1.25 x 7.5 (e-stop).
+    # The torque mode slews the command at 0.2 MN/s and the meter lags it (eq. 39), so it goes
+    # on rising after the controlled stop and passes 1.25 x 7.5 kN·m a few cycles later: the
+    # alarm is seen as a controlled stop or, as the status (10 Hz) usually shows, an e-stop.
+    fault_case(b, "ALARM_OVERTORQUE", ["controlled_stop", "estop"], STOPPED,
+               config="limits: {torque_nm: 7500}\n", bench="deploy/benches/flywheel.yaml",
+               scenario="tests/station/fault-torque.yaml")
+    rows = samples(b, 0, "f" + b.case[:8] + "-r1", cols="seq, torque_meas_nm")
+    over = [r[0] for r in rows if abs(r[1]) > 7500]
+    b.check(bool(over) and rows[-1][0] - over[0] <= 20,
+            "left: the run ended within 20 cycles of the first reading above 7.5 kN·m (%s, last %s)"
+            % (over[:1], rows[-1][0] if rows else None))
+
+
+def kill_master(b, m):
+    if b.wait_state(["left", "right"], ["running"], 40):
+        m.kill()  # SIGKILL: no stop command; the stations see the run control's liveliness go
+
+
+def case_master_lost(b):
+    me = fault_case(b, "ALARM_MASTER_LOST", ["controlled_stop"], ["fault"], action=kill_master)
+    other = b.side_status("right")
+    b.check(other is not None and other["state"] == "fault" and alarm(other, "ALARM_MASTER_LOST"),
+            "right: also stopped by itself (%s)" % (other or {}).get("state"))
+
+
+CASES = {"torque": case_torque, "inertia": case_inertia, "road-load": case_road_load,
+         "silent-node": case_silent_node, "bus-off": case_bus_off, "drive-fault": case_drive_fault,
+         "stuck-sensor": case_stuck_sensor, "torque-spike": case_torque_spike,
+         "overspeed": case_overspeed, "overtorque": case_overtorque,
+         "master-lost": case_master_lost}
 
 if __name__ == "__main__":
     sys.exit(main(CASES))
