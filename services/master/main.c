@@ -49,7 +49,7 @@ static void usage(FILE *out)
           "Runs a scenario (docs/scenarios.md) on both load stations: publishes the vehicle\n"
           "parameters and slope profiles (durable), sends run control, follows both stations'\n"
           "status and samples, checks each step's criteria and stops both stations on any\n"
-          "fault, loss (liveliness 1 s, or no status for 2 s) or timeout.\n"
+          "fault, loss (liveliness 3 s, or no status for 3 s) or timeout.\n"
           "Progress lines go to stderr; the verdict to stderr and, with --json, to stdout.\n"
           "\n"
           "Options:\n"

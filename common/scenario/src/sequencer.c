@@ -194,7 +194,7 @@ static int station_problem(struct tb_scn_seq *q, int64_t now_ns, char *why, size
       continue;
     if (!alive(q, k, now_ns)) {
       snprintf(why, len, "%s station lost (%s, last status %.1f s ago)", side_name[k],
-               s->lost ? "liveliness lost" : "no status for 2 s", secs(now_ns - s->t_status_ns));
+               s->lost ? "liveliness lost" : "no status for 3 s", secs(now_ns - s->t_status_ns));
       return 1;
     }
     if (s->st.state == TB_SCN_ST_FAULT || s->st.state == TB_SCN_ST_ESTOP ||

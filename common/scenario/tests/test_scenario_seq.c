@@ -339,7 +339,7 @@ static void test_lost_station_stops_both(void **state)
   assert_non_null(strstr(w.q.results[2].reason, "left station lost"));
   int stop = first_cmd(&w, TB_SCN_CMD_STOP, 0);
   assert_true(stop > 0);
-  /* the loss is noticed TB_SCN_STATUS_LOSS_NS (2 s) after the last status: a late status
+  /* the loss is noticed TB_SCN_STATUS_LOSS_NS (3 s) after the last status: a late status
    * (500 ms deadline missed) alone is not a loss */
   assert_int_equal(w.st[1].state, TB_SCN_ST_CONFIGURED); /* the other side stopped */
   assert_int_equal(w.q.results[3].result, TB_SCN_NOT_RUN);

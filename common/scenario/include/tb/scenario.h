@@ -219,9 +219,10 @@ void tb_scn_default_run_base(const struct tb_scn *s, int64_t realtime_s, char *o
 
 /** Protocol timing (docs/run-protocol.md, docs/topics.md). */
 #define TB_SCN_STATUS_DEADLINE_NS 500000000LL
-/** A station whose newest status is older than this is lost. Twice the liveliness lease:
- *  a late status (deadline missed) on a loaded machine is not yet a loss. */
-#define TB_SCN_STATUS_LOSS_NS   2000000000LL
+/** A station whose newest status is older than this is lost: the liveliness lease
+ *  (TB_LIVELINESS_LEASE_NS, 3 s). A late status (deadline missed) on a loaded machine is
+ *  not a loss yet. */
+#define TB_SCN_STATUS_LOSS_NS   3000000000LL
 #define TB_SCN_ABORT_TIMEOUT_NS 15000000000LL
 
 /** What the master saw of one station in its latest status sample. */

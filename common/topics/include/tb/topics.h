@@ -29,7 +29,7 @@ enum tb_topic {
 /** Station status period and the deadline / liveliness lease that readers hold it to. */
 #define TB_STATUS_PERIOD_NS    DDS_MSECS(100)
 #define TB_STATUS_DEADLINE_NS  DDS_MSECS(500)
-#define TB_LIVELINESS_LEASE_NS DDS_MSECS(1000)
+#define TB_LIVELINESS_LEASE_NS DDS_MSECS(3000)
 
 /** Durable sample history kept by each station's writer: at least this long. */
 #define TB_SAMPLE_HISTORY_S 10
