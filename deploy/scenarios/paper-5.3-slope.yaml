@@ -13,7 +13,7 @@
 name: paper-5.3-slope
 description: 30 t vehicle, climb 4..20 deg, descend 20..2 deg, f = 0.05
 vehicle: ../vehicles/tracked-30t.yaml
-bench: ../benches/vehicle.yaml
+bench: ../benches/scenario-slope.yaml
 control_rate_hz: 1000
 profiles:
   slope: ../profiles/paper-5.3-slope.yaml

@@ -332,7 +332,8 @@ static int vehicle(tb_cfg_doc *doc, const tb_cfg_node *m, struct tb_plant_vehicl
   x = NULL;
   SUB(m, "speed_driver", x);
   if (x != NULL) {
-    KEYS(x, "kp_per_rad_s", "ki_per_rad", "upshift_rad_s", "downshift_rad_s");
+    KEYS(x, "kp_per_rad_s", "ki_per_rad", "upshift_rad_s", "downshift_rad_s", "brake_max_nm");
+    OPT_D(x, "brake_max_nm", 0.0, 1e6, v->brake_max_nm);
     OPT_D(x, "kp_per_rad_s", 0.0, 100.0, v->driver_kp_per_rad_s);
     OPT_D(x, "ki_per_rad", 0.0, 100.0, v->driver_ki_per_rad);
     OPT_D(x, "upshift_rad_s", 0.0, 1e4, v->upshift_rad_s);

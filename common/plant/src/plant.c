@@ -86,6 +86,7 @@ struct tb_plant {
   double spike_nm[TB_PLANT_SIDES];
   double drive_in_nm[TB_PLANT_SIDES];
   double throttle_cmd;
+  double brake_cmd; /* 0..1 of brake_max_nm, speed driver only */
   struct tb_plant_fault_state fs;
   /* Gearbox and driver. */
   int gear;        /* engaged gear before/after a shift */
@@ -403,6 +404,7 @@ static int check_vehicle(const struct tb_plant_vehicle *v, char *err, size_t err
   RANGE(v->shift_engage_s, 1e-3, 10.0, "vehicle.shift_engage_s");
   RANGE(v->driver_kp_per_rad_s, 0.0, 100.0, "vehicle.driver_kp_per_rad_s");
   RANGE(v->driver_ki_per_rad, 0.0, 100.0, "vehicle.driver_ki_per_rad");
+  RANGE(v->brake_max_nm, 0.0, 1e6, "vehicle.brake_max_nm");
   RANGE(v->upshift_rad_s, 0.0, 1e4, "vehicle.upshift_rad_s");
   RANGE(v->downshift_rad_s, 0.0, v->upshift_rad_s, "vehicle.downshift_rad_s");
   if ((ret = check_script(&v->throttle_script, "vehicle.throttle_script", 0.0, 1.0, err, errlen)))
@@ -674,6 +676,13 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
       torque[B_ENGINE] += engine_nm - clutch_nm;
       torque[B_LOAD_L] += 0.5 * t_out; /* equal-torque differential */
       torque[B_LOAD_R] += 0.5 * t_out;
+      /* The driver's service brake on each sprocket (a smooth Coulomb torque). */
+      for (int s = 0; s < TB_PLANT_SIDES; s++) {
+        enum body_id lb = s == 0 ? B_LOAD_L : B_LOAD_R;
+        double tb = p->brake_cmd * v->brake_max_nm * tanh(w[lb] / 0.05);
+        torque[lb] -= tb;
+        p_diss += tb * w[lb];
+      }
       p_diss += clutch_nm * (we - w_in) + (clutch_nm * w_in - t_out * w_out);
     }
   }
@@ -1073,10 +1082,13 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
         v->speed_trace.n > 0 ? script_linear(&v->speed_trace, ts) : in->target_speed_rad_s;
     double e = target - ws;
     double u = v->driver_kp_per_rad_s * e + v->driver_ki_per_rad * p->driver_integral;
-    /* Anti-windup: integrate only while the throttle is not pushed further into a limit. */
-    if (!((u >= 1.0 && e > 0.0) || (u <= 0.0 && e < 0.0)))
+    /* Below zero the driver brakes, when the vehicle has a brake. Anti-windup: integrate
+     * only while the demand is not pushed further into a limit. */
+    double u_min = v->brake_max_nm > 0.0 ? -1.0 : 0.0;
+    if (!((u >= 1.0 && e > 0.0) || (u <= u_min && e < 0.0)))
       p->driver_integral += e * dt_s;
     p->throttle_cmd = clampd(u, 0.0, 1.0);
+    p->brake_cmd = v->brake_max_nm > 0.0 ? clampd(-u, 0.0, 1.0) : 0.0;
     if (!p->shifting && t - p->last_shift_end_s > 1.0) {
       if (we > v->upshift_rad_s && (size_t)p->gear < v->n_gears)
         want = p->gear + 1;

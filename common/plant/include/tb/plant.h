@@ -176,6 +176,9 @@ struct tb_plant_vehicle {
   /* Speed driver (TB_PLANT_DRIVER_SPEED). */
   double driver_kp_per_rad_s; /**< throttle per rad/s of sprocket speed error */
   double driver_ki_per_rad;   /**< throttle per rad of integrated error */
+  double brake_max_nm;        /**< service brake of the speed driver at each sprocket, >= 0
+                                   (0: no brake); the driver brakes when its throttle
+                                   demand goes below zero */
   double upshift_rad_s;       /**< engine speed for an upshift */
   double downshift_rad_s;     /**< engine speed for a downshift, < upshift */
   /* Scripts: when present they replace the matching inputs, so that a bench file alone can
