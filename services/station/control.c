@@ -228,8 +228,10 @@ void *station_control_thread(void *arg)
   int64_t t_co = 0, lat = 0;
   uint64_t cycles = 0, last_overruns = 0, last_ring_overflows = 0, lockstep_timeouts = 0;
   /* Lock-step wait for the TPDOs: 2 s, and 10 ms while they keep missing (a silent node),
-   * so that a lost node is found after its heartbeat timeout in cycles, not 2 s a cycle. */
+   * so that a lost node is found after its heartbeat timeout in cycles, not 2 s a cycle.
+   * Until the first answer the wait stays 2 s: the simulator waits for the other station. */
   int64_t tpdo_wait_ns = LOCKSTEP_WAIT_NS;
+  bool tpdos_seen = false;
   uint32_t cmd_taken = 0, cycle_max = 0;
   uint32_t alarms_mask = 0;
   int64_t alarm_t[TB_ALARM_COUNT] = {0};
@@ -358,9 +360,10 @@ void *station_control_thread(void *arg)
       if (ms.phase == TB_CO_MASTER_RUNNING) {
         if (await_tpdos(st, t_co, tpdo_wait_ns)) {
           tpdo_wait_ns = LOCKSTEP_WAIT_NS;
+          tpdos_seen = true;
         } else {
           lockstep_timeouts++;
-          tpdo_wait_ns = LOCKSTEP_MISSING_WAIT_NS;
+          tpdo_wait_ns = tpdos_seen ? LOCKSTEP_MISSING_WAIT_NS : LOCKSTEP_WAIT_NS;
         }
       } else {
         if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */
