@@ -12,6 +12,8 @@
 
 #include <dds/dds.h>
 
+#include "tb/calib.h"
+#include "tb/calib_file.h"
 #include "tb/scenario.h"
 #include "tb/topics.h"
 #include "tb/wire.h"
@@ -22,6 +24,9 @@ struct options {
   const char *scenario;
   const char *partition;
   const char *run_base;
+  const char *calibration;  /* --calibration FILE (NULL: none) */
+  struct tb_cal_table *cal; /* the table loaded from it */
+  double cal_inertia_kgm2;  /* J_e corrected through it */
   dds_domainid_t domain;
   double discover_s;
   int json;
@@ -58,6 +63,9 @@ static void usage(FILE *out)
           "  --partition NAME   DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
           "  --run-id ID        base run id, at most 28 characters; run N of the scenario is\n"
           "                     ID-rN (default: the scenario name and the UTC time)\n"
+          "  --calibration FILE electrical-inertia calibration table (tb-calib electrical\n"
+          "                     --table-out; docs/calibration.md): J_e is published corrected\n"
+          "                     through it and its id as the vehicle's calibration_id\n"
           "  --discover-s S     wait up to S s for both stations before the first command,\n"
           "                     0..60 (default 2); the configure step waits longer\n"
           "  --check            load and validate the scenario, print it, touch no DDS\n"
@@ -442,7 +450,11 @@ static int publish(struct master *m, const struct tb_scn_command *c)
     static tb_SlopeSegment segbuf[TB_VEH_MAX_SEGMENTS];
     static tb_SlopeProfile sp;
     const struct tb_scn_profile *p = &s->profiles[c->profile];
-    tb_wire_vehicle_to_dds(&s->vehicle.params, s->vehicle.left_share, s->vehicle.name, "", &vp);
+    struct tb_veh_params params = s->vehicle.params;
+    if (m->opt->cal)
+      params.equivalent_inertia_kgm2 = m->opt->cal_inertia_kgm2;
+    tb_wire_vehicle_to_dds(&params, s->vehicle.left_share, s->vehicle.name,
+                           m->opt->cal ? m->opt->cal->id : "", &vp);
     tb_wire_profile_to_dds(&p->profile, p->id, segbuf, &sp);
     dds_return_t r1 = dds_write(m->w_vehicle, &vp);
     dds_return_t r2 = dds_write(m->w_profile, &sp);
@@ -602,6 +614,7 @@ int main(int argc, char **argv)
                                            {"partition", required_argument, NULL, 'p'},
                                            {"run-id", required_argument, NULL, 'r'},
                                            {"discover-s", required_argument, NULL, 'd'},
+                                           {"calibration", required_argument, NULL, 'C'},
                                            {"check", no_argument, NULL, 'c'},
                                            {"json", no_argument, NULL, 'j'},
                                            {"quiet", no_argument, NULL, 'q'},
@@ -615,6 +628,7 @@ int main(int argc, char **argv)
     case 's': opt.scenario = optarg; break;
     case 'p': opt.partition = optarg; break;
     case 'r': opt.run_base = optarg; break;
+    case 'C': opt.calibration = optarg; break;
     case 'c': opt.check = 1; break;
     case 'j': opt.json = 1; break;
     case 'q': opt.quiet = 1; break;
@@ -666,6 +680,31 @@ int main(int argc, char **argv)
   if (ret != TB_OK) {
     fprintf(stderr, "tb-master: %s\n", err[0] ? err : tb_strerror(ret));
     return 2;
+  }
+  static struct tb_cal_table cal;
+  if (opt.calibration) {
+    /* The station simulates its share of J_e: correct that share through the table (the
+     * table's set points are one station's inertia) and scale back to the whole vehicle. */
+    double share = scn.vehicle.left_share, input = 0.0;
+    double want = share * scn.vehicle.params.equivalent_inertia_kgm2;
+    ret = tb_cal_table_load(opt.calibration, &cal, err, sizeof err);
+    if (ret == TB_OK && tb_cal_table_correct(&cal, want, &input) != TB_OK) {
+      snprintf(err, sizeof err,
+               "%s: the vehicle's share %.2f kg·m² (%.3f of J_e %.2f) is outside the table's "
+               "measured range %.2f..%.2f kg·m²",
+               opt.calibration, want, share, scn.vehicle.params.equivalent_inertia_kgm2,
+               cal.pt[0].measured_kgm2, cal.pt[cal.n - 1].measured_kgm2);
+      ret = TB_ERANGE;
+    }
+    if (ret != TB_OK) {
+      fprintf(stderr, "tb-master: --calibration: %s\n", err[0] ? err : tb_strerror(ret));
+      return 2;
+    }
+    opt.cal = &cal;
+    opt.cal_inertia_kgm2 = input / share;
+    if (!opt.quiet)
+      fprintf(stderr, "tb-master: calibration %s: J_e %.2f kg·m² requested, %.2f published\n",
+              cal.id, scn.vehicle.params.equivalent_inertia_kgm2, opt.cal_inertia_kgm2);
   }
   if (opt.check) {
     if (opt.json)
