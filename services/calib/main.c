@@ -57,7 +57,7 @@ static void usage(FILE *f)
       "  --max-time-s S        simulated time limit of each phase (300)\n"
       "standard:    --plate-kgm2 J (50..1000) --gear-ratio R (>= 1): override the bench file\n"
       "electrical:  --basic-kgm2 J (required: J_ba from 'basic'), --setpoints J,J,... (total\n"
-      "             inertia at the shaft, 1000,2000,5000,10000,20000,30000), --accel1 A\n"
+      "             inertia at the shaft, 1200,1500,2000,3000,5000,10000,20000,30000), --accel1 A\n"
       "             --accel2 A (0.8, 1.0 rad/s^2), --table-out FILE (calibration table YAML)\n"
       "correct:     --table FILE --inertia-kgm2 J\n"
       "response:    --inertia-kgm2 J (2227.84), --torque1-nm/--torque2-nm (step, 2000 -> 3000),\n"
@@ -439,7 +439,7 @@ static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
 
 static int cmd_electrical(const struct opts *o)
 {
-  static const double def[] = {1000, 2000, 5000, 10000, 20000, 30000};
+  static const double def[] = {1200, 1500, 2000, 3000, 5000, 10000, 20000, 30000};
   size_t n = o->n_setpoints ? o->n_setpoints : sizeof def / sizeof def[0];
   const double *sp = o->n_setpoints ? o->setpoints : def;
   double lim = isnan(o->max_dev_pct) ? 1.0 : o->max_dev_pct;
