@@ -170,7 +170,10 @@ static void apply_command(struct station *st, const struct station_cmd *cmd,
       ret = tb_co_master_fault_reset(&st->co);
     break;
   }
-  if (ret != TB_OK && cmd->kind != CMD_REJECT)
+  /* A stop for a station that is not running has nothing to do: it keeps its message (the
+   * master stops both sides after one rejected the parameters; the reason must stay). */
+  bool nothing_to_stop = cmd->kind == CMD_STOP && core->sm.state == TB_ST_IDLE;
+  if (ret != TB_OK && cmd->kind != CMD_REJECT && !nothing_to_stop)
     snprintf(core->msg, sizeof core->msg, "command refused in state %s: %s",
              tb_st_state_name(core->sm.state), tb_strerror(ret));
   *taken = cmd->command_seq;
