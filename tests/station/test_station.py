@@ -3,6 +3,9 @@
 # tb-station as a process against tb-benchsim in lock-step on the udpbus: each mode, each
 # fault, rejected parameters, late start, restart while idle, refused configurations.
 """Usage: test_station.py BIN_DIR SOURCE_DIR CASE  (docs/station.md, Tests)"""
+import os
+import signal
+import subprocess
 import sys
 
 from stationtest import alarm, linear_fit, main
@@ -259,11 +262,133 @@ def case_master_lost(b):
             "right: also stopped by itself (%s)" % (other or {}).get("state"))
 
 
+# ---- run protocol ---------------------------------------------------------------------------
+
+
+def two_flywheels(b):
+    """One flywheel rig per station: each station's lock-step clock runs on its own, so one
+    station can be missing without holding the other's simulated time."""
+    b.benchsim("deploy/benches/flywheel.yaml", {"left": "L"}, name="sim-left")
+    b.benchsim("deploy/benches/flywheel.yaml", {"left": "R"}, name="sim-right", dds=False)
+
+
+def case_rejected(b):
+    # 1. A vehicle file with an out-of-range value: tb-master refuses it (exit 2, file:line:
+    #    field) and publishes nothing, so the stations stay idle.
+    vehicle = open(b.path("deploy/vehicles/tracked-30t.yaml")).read()
+    b.check("mass_kg: 30000" in vehicle, "the vehicle file has mass_kg: 30000")
+    b.write("tracked-30t.yaml", vehicle.replace("mass_kg: 30000", "mass_kg: -3"))
+    scn = open(b.path("tests/station/late.yaml")).read()
+    scn = scn.replace("../../deploy/vehicles/tracked-30t.yaml", "tracked-30t.yaml")
+    bad_scn = b.write("bad-vehicle.yaml", scn)
+    two_flywheels(b)
+    b.station("left", "L")
+    # 2. A station file whose physical inertia exceeds the vehicle's J_e share: the station
+    #    rejects the parameters and names the field.
+    b.station("right", "R", "--config", b.write("station-right.yaml", "physical_inertia_kgm2: 5000\n"),
+              config=None)
+    rc, v = b.verdict(b.master(bad_scn, "rj"))
+    err = b.log("master")
+    b.check(rc == 2 and "tracked-30t.yaml:" in err and "mass_kg" in err,
+            "tb-master exits 2 naming file:line: mass_kg (exit %d: %s)" % (rc, err.strip().splitlines()[-1:]))
+    st = b.wait_state(["left", "right"], ["idle"], 20)
+    b.check(st is not None and st.get("last_command") is None,
+            "both stations idle, no command published (%s)" % (st or {}).get("last_command"))
+    rc, v = b.verdict(b.master("tests/station/late.yaml", "rj"))
+    steps = v.get("steps", [{}])
+    b.check(rc == 1 and steps[0].get("result") == "fail", "tb-master fails the configure (exit %d: %s)"
+            % (rc, steps[0].get("reason")))
+    st = b.wait_state(["right"], ["idle"], 10)
+    right = b.side_status("right", st or {})
+    a = alarm(right, "ALARM_PARAM_REJECTED")
+    msg = (right or {}).get("message", "")
+    b.check(right is not None and "equivalent_inertia_kgm2" in msg,
+            "right: idle, message names the field: %r" % msg)
+    b.check(a is not None and a["severity"] == "warn", "right: ALARM_PARAM_REJECTED (warn)")
+    b.check(b.side_status("left", st) is not None and b.side_status("left", st)["state"] != "running",
+            "left: not running")
+
+
+def case_late_start(b):
+    two_flywheels(b)
+    b.recorder()
+    b.station("left", "L")
+    m = b.master("tests/station/late.yaml", "ls")
+    # The master has published the vehicle and profile and sent CMD_CONFIGURE once the left
+    # station has taken it.
+    st = b.wait_state(["left"], ["configured", "ready"], 30)
+    b.check(st is not None and st.get("vehicle_id") == "tracked-30t",
+            "left configured, parameters published, right absent")
+    b.check(b.side_status("right", st or {}) is None, "right not started yet")
+    b.station("right", "R")
+    rc, v = b.verdict(m)
+    b.check(rc == 0 and v.get("verdict") == "pass", "the late station configures and runs: %s (exit %d)"
+            % ([(x["name"], x["result"], x.get("reason")) for x in v.get("steps", [])], rc))
+    b.check("configured vehicle tracked-30t" in b.log("station-right"),
+            "right: configured from the durable parameters")
+
+
+def case_restart_idle(b):
+    two_flywheels(b)
+    b.recorder()
+    b.station("left", "L")
+    b.station("right", "R")
+    st = b.wait_state(["left", "right"], ["idle"], 30)
+    b.check(st is not None, "both stations up and idle")
+    b.stop("station-right", signal.SIGKILL)
+    gone = b.wait_for("right station gone", lambda s: b.side_status("right", s) is None, 20)
+    b.check(gone is not None, "right station seen gone after kill -9")
+    b.station("right", "R", name="station-right-2")
+    st = b.wait_state(["left", "right"], ["idle"], 30)
+    b.check(st is not None, "right station back, idle")
+    rc, v = b.verdict(b.master("tests/station/late.yaml", "ri"))
+    b.check(rc == 0 and v.get("verdict") == "pass", "a run passes after the restart (exit %d: %s)"
+            % (rc, [(x["name"], x["result"], x.get("reason")) for x in v.get("steps", [])]))
+    b.check(b.wait_rows("SELECT count(*) FROM samples WHERE run_id = 'ri-r1' AND side = 1", n=1000),
+            "the restarted station's samples are recorded (1 s at 1 kHz)")
+
+
+def run_station(b, *args, config=None):
+    cmd = [os.path.join(b.bin, "tb-station")] + list(args)
+    if config is not None:
+        cmd += ["--config", b.write("bad.yaml", config)]
+    r = subprocess.run(cmd, capture_output=True, text=True, env=b.env, timeout=30)
+    return r.returncode, r.stdout + r.stderr
+
+
+def case_bad_input(b):
+    bus = ["--side", "left", "--can", b.bus("X"), "--clock", "lockstep", "--no-rt",
+           "--duration-s", "0.01"] + b.dds()
+    # 60 % bus-load rule: 5 kHz needs 230 % of a 1 Mbit/s bus (docs/can.md).
+    rc, out = run_station(b, *bus, "--rate-hz", "5000")
+    b.check(rc == 2 and "control_rate_hz: 5000 Hz needs" in out and "60 %" in out,
+            "5 kHz refused with exit 2 and the bus load: %r" % out.strip())
+    rc, out = run_station(b, *bus, config="control_rate_hz: 5000\n")
+    b.check(rc == 2 and "needs" in out, "5 kHz from the station file refused too (exit %d)" % rc)
+    bad = [("control_rate_hz: 50\n", ":1: control_rate_hz: 50"),
+           ("nodes: {master: 1, drive: 300}\n", ":1: nodes.drive: 300"),
+           ("limits:\n  torque_nm: -5\n", ":2: limits.torque_nm: -5"),
+           ("clock: sometimes\n", ":1: clock:"),
+           ("rated_speed_rad_s: fast\n", ":1: rated_speed_rad_s:"),
+           ("no_such_key: 1\n", ":1: no_such_key: unknown key")]
+    for text, want in bad:
+        rc, out = run_station(b, *bus, config=text)
+        b.check(rc == 2 and ("bad.yaml" + want) in out, "%r: exit 2 with %r (%d: %r)"
+                % (text.strip(), want, rc, out.strip()))
+    rc, out = run_station(b, "--side", "up")
+    b.check(rc == 2 and "--side" in out, "--side up: exit 2 (%r)" % out.strip())
+    rc, out = run_station(b, "--help")
+    b.check(rc == 0 and "Usage: tb-station" in out, "--help: exit 0 with usage")
+    rc, out = run_station(b, "--side", "left", "--config", os.path.join(b.work, "none.yaml"))
+    b.check(rc == 2 and "none.yaml" in out, "a missing station file: exit 2 naming it (%r)" % out.strip())
+
+
 CASES = {"torque": case_torque, "inertia": case_inertia, "road-load": case_road_load,
          "silent-node": case_silent_node, "bus-off": case_bus_off, "drive-fault": case_drive_fault,
          "stuck-sensor": case_stuck_sensor, "torque-spike": case_torque_spike,
          "overspeed": case_overspeed, "overtorque": case_overtorque,
-         "master-lost": case_master_lost}
+         "master-lost": case_master_lost, "rejected": case_rejected, "late-start": case_late_start,
+         "restart-idle": case_restart_idle, "bad-input": case_bad_input}
 
 if __name__ == "__main__":
     sys.exit(main(CASES))
