@@ -24,6 +24,7 @@ void tb_safety_limits_default(struct tb_safety_limits *lim, double rated_speed_r
       .max_accel_rad_s2 = 200.0,
       .max_torque_rate_nm_s = 500.0 * rated_torque_nm, /* half the rated torque per ms */
       .stuck_hold_s = 0.2,
+      .stuck_speed_change_rad_s = 0.5,
       .debounce_cycles = 3,
       .overrun_stop_count = 10,
       .overrun_window_s = 1.0,
@@ -57,6 +58,8 @@ int tb_safety_limits_check(const struct tb_safety_limits *l, char *why, unsigned
     bad = "max_torque_rate_nm_s: must be > 0";
   else if (!(l->stuck_hold_s > 0.0))
     bad = "stuck_hold_s: must be > 0";
+  else if (!(l->stuck_speed_change_rad_s > 0.0))
+    bad = "stuck_speed_change_rad_s: must be > 0";
   else if (l->overrun_stop_count < 1 || l->overrun_stop_count > OVERRUN_SLOTS)
     bad = "overrun_stop_count: must be in 1..64";
   else if (!(l->overrun_window_s > 0.0))
@@ -132,15 +135,26 @@ static void check_plausibility(struct tb_safety *s, const struct tb_safety_input
     double dtorque = fabs(in->torque_nm - s->prev_torque);
     if (dspeed > l->max_accel_rad_s2 * in->dt_s || dtorque > l->max_torque_rate_nm_s * in->dt_s)
       raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_CONTROLLED_STOP);
-    /* A real sensor with noise never repeats a reading bit for bit for long; a frozen
-     * node does. Only while running, since a bench at rest may read exactly zero. */
-    s->speed_same_s =
-        in->running && in->speed_rad_s == s->prev_speed ? s->speed_same_s + in->dt_s : 0.0;
+    /* A torque meter with noise never repeats a reading bit for bit for long; a frozen
+     * node does. A noiseless encoder does repeat itself at rest or at a constant speed, so
+     * it is stuck only when its reading stays while the speed it should follow moves.
+     * Only while running, since a bench at rest may read exactly zero. */
+    if (in->running && in->speed_rad_s == s->prev_speed) {
+      s->speed_same_s += in->dt_s;
+    } else {
+      s->speed_same_s = 0.0;
+      s->speed_same_target = in->target_speed_rad_s;
+    }
     s->torque_same_s =
         in->running && in->torque_nm == s->prev_torque ? s->torque_same_s + in->dt_s : 0.0;
-    if (in->running && (s->speed_same_s >= l->stuck_hold_s || s->torque_same_s >= l->stuck_hold_s))
+    bool speed_stuck =
+        s->speed_same_s >= l->stuck_hold_s && isfinite(in->target_speed_rad_s) &&
+        fabs(in->target_speed_rad_s - s->speed_same_target) > l->stuck_speed_change_rad_s;
+    if (in->running && (speed_stuck || s->torque_same_s >= l->stuck_hold_s))
       raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_CONTROLLED_STOP);
   }
+  if (!s->have_prev)
+    s->speed_same_target = in->target_speed_rad_s;
   s->prev_speed = in->speed_rad_s;
   s->prev_torque = in->torque_nm;
   s->have_prev = true;

@@ -142,12 +142,35 @@ static void test_implausible_sensors(void **state)
   step(healthy(10.0));
   assert_int_equal(step(healthy(15.0)).action, TB_SAFETY_CONTROLLED_STOP);
 
-  /* Stuck: the same reading bit for bit for 0.2 s while running. */
+  /* Stuck: the same encoder reading bit for bit for 0.2 s while running and while the
+   * target speed moves (here 10 rad/s², 2 rad/s in 0.2 s, above the 0.5 rad/s limit). */
   assert_int_equal(setup(NULL), 0);
   int stuck_after = -1;
   for (int i = 0; i < 400 && stuck_after < 0; i++) {
     struct tb_safety_input s = healthy(10.0);
     s.speed_rad_s = 10.0;
+    s.target_speed_rad_s = 10.0 + 0.01 * i;
+    if (step(s).action == TB_SAFETY_CONTROLLED_STOP)
+      stuck_after = i;
+  }
+  assert_true(stuck_after >= 199 && stuck_after <= 201);
+
+  /* A noiseless encoder at a constant speed repeats its reading: not stuck while the
+   * target stays (within 0.5 rad/s). */
+  assert_int_equal(setup(NULL), 0);
+  for (int i = 0; i < 2000; i++) {
+    struct tb_safety_input s = healthy(10.0);
+    s.speed_rad_s = 10.0;
+    s.target_speed_rad_s = 10.0 + 1e-4 * (i % 7);
+    assert_int_equal(step(s).action, TB_SAFETY_NONE);
+  }
+
+  /* A stuck torque meter: the same torque bit for bit for 0.2 s while running. */
+  assert_int_equal(setup(NULL), 0);
+  stuck_after = -1;
+  for (int i = 0; i < 400 && stuck_after < 0; i++) {
+    struct tb_safety_input s = healthy(10.0);
+    s.torque_nm = 5000.0;
     if (step(s).action == TB_SAFETY_CONTROLLED_STOP)
       stuck_after = i;
   }
@@ -162,10 +185,19 @@ static void test_implausible_sensors(void **state)
     s.running = false;
     assert_int_equal(step(s).action, TB_SAFETY_NONE);
   }
+  /* Running and still at rest with the target at rest: a zero reading is plausible. */
+  for (int i = 0; i < 500; i++) {
+    struct tb_safety_input s = healthy(0.0);
+    s.speed_rad_s = 0.0;
+    s.target_speed_rad_s = 0.0;
+    assert_int_equal(step(s).action, TB_SAFETY_NONE);
+  }
+  /* The target starts to move and the encoder stays at zero: stuck 0.2 s later. */
   stuck_after = -1;
   for (int i = 0; i < 400 && stuck_after < 0; i++) {
     struct tb_safety_input s = healthy(0.0);
     s.speed_rad_s = 0.0;
+    s.target_speed_rad_s = 0.01 * i;
     if (step(s).action == TB_SAFETY_CONTROLLED_STOP)
       stuck_after = i;
   }

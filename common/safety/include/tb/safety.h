@@ -39,20 +39,24 @@ enum tb_safety_alarm {
 
 /** Limits, all on the sprocket side. tb_safety_limits_default() fills sane values. */
 struct tb_safety_limits {
-  double warn_speed_rad_s;     /**< |ω| above: warn */
-  double max_speed_rad_s;      /**< |ω| above: controlled stop */
-  double trip_speed_rad_s;     /**< |ω| above: e-stop */
-  double max_torque_nm;        /**< |T| above: controlled stop */
-  double trip_torque_nm;       /**< |T| above: e-stop */
-  double tracking_warn_rad_s;  /**< |ω_target − ω| above: warn */
-  double tracking_max_rad_s;   /**< |ω_target − ω| above for tracking_hold_s: stop */
-  double tracking_hold_s;      /**< how long the tracking error may stay above max */
-  double max_accel_rad_s2;     /**< a speed jump implying more than this is implausible */
-  double max_torque_rate_nm_s; /**< a torque jump implying more than this is implausible */
-  double stuck_hold_s;         /**< a bit-identical reading for this long is stuck */
-  uint32_t debounce_cycles;    /**< over-limit checks must hold this many cycles */
-  uint32_t overrun_stop_count; /**< overruns within overrun_window_s: controlled stop */
-  double overrun_window_s;     /**< window for counting overruns */
+  double warn_speed_rad_s;         /**< |ω| above: warn */
+  double max_speed_rad_s;          /**< |ω| above: controlled stop */
+  double trip_speed_rad_s;         /**< |ω| above: e-stop */
+  double max_torque_nm;            /**< |T| above: controlled stop */
+  double trip_torque_nm;           /**< |T| above: e-stop */
+  double tracking_warn_rad_s;      /**< |ω_target − ω| above: warn */
+  double tracking_max_rad_s;       /**< |ω_target − ω| above for tracking_hold_s: stop */
+  double tracking_hold_s;          /**< how long the tracking error may stay above max */
+  double max_accel_rad_s2;         /**< a speed jump implying more than this is implausible */
+  double max_torque_rate_nm_s;     /**< a torque jump implying more than this is implausible */
+  double stuck_hold_s;             /**< a bit-identical reading for this long is stuck */
+  double stuck_speed_change_rad_s; /**< the encoder counts as stuck only while the target
+                                        speed moved by more than this (at rest or at a
+                                        constant speed a noiseless encoder repeats its
+                                        reading) */
+  uint32_t debounce_cycles;        /**< over-limit checks must hold this many cycles */
+  uint32_t overrun_stop_count;     /**< overruns within overrun_window_s: controlled stop */
+  double overrun_window_s;         /**< window for counting overruns */
 };
 
 /** Everything the monitor looks at in one cycle. */
@@ -76,6 +80,7 @@ struct tb_safety {
   bool have_prev;
   double prev_speed, prev_torque;
   double speed_same_s, torque_same_s;
+  double speed_same_target; /**< target speed when the encoder reading last changed */
   double tracking_over_s;
   uint32_t over_speed_n, over_torque_n;
   double overrun_t[64];
