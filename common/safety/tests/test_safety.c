@@ -192,7 +192,8 @@ static void test_implausible_sensors(void **state)
     s.target_speed_rad_s = 0.0;
     assert_int_equal(step(s).action, TB_SAFETY_NONE);
   }
-  /* The target starts to move and the encoder stays at zero: stuck 0.2 s later. */
+  /* The target starts to move (10 rad/s²) and the encoder, unchanged for 0.5 s already,
+   * stays at zero: stuck once the target has moved 0.5 rad/s, 50 cycles later. */
   stuck_after = -1;
   for (int i = 0; i < 400 && stuck_after < 0; i++) {
     struct tb_safety_input s = healthy(0.0);
@@ -201,7 +202,7 @@ static void test_implausible_sensors(void **state)
     if (step(s).action == TB_SAFETY_CONTROLLED_STOP)
       stuck_after = i;
   }
-  assert_true(stuck_after >= 199 && stuck_after <= 201);
+  assert_true(stuck_after >= 50 && stuck_after <= 52);
 }
 
 static void test_communication_faults_estop(void **state)
