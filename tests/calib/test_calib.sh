@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# tb-calib end to end on the simulated rigs: the paper's standard inertias, the basic
+# inertia, an electrical-inertia sweep stored as a table and in a database, the correction
+# (Table 1) and its use by tb-master, the response tests, and bad input.
+set -euo pipefail
+bin=$1 src=$2
+root=$(cd "$src/../.." && pwd)
+calib=$bin/tb-calib
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# jq-like field access with python3 (in the base system)
+get() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval('d'+sys.argv[2]))" "$1" "$2"; }
+within() { python3 -c "import sys; v=float(sys.argv[1]); sys.exit(0 if abs(v) <= float(sys.argv[2]) else 1)" "$1" "$2"; }
+
+"$calib" --help | grep -q "Usage: tb-calib" || fail "--help"
+
+# Standard inertia, paper §4.1 (Fig. 16-18): within 0.5 % (the issue's limit; paper
+# 0.19, 0.46, 0.23 %) with the torque-meter noise of flywheel.yaml on.
+run_std() { # plate ratio T1 T2 expected
+  "$calib" standard --bench "$root/deploy/benches/flywheel.yaml" --plate-kgm2 "$1" --gear-ratio "$2" \
+    --torque1-nm "$3" --torque2-nm "$4" --json --db "$tmp/cal.db" --id "std-$1" > "$tmp/std.json" \
+    || fail "standard $1 @ $2 exit $?"
+  ref=$(get "$tmp/std.json" "['reference_kgm2']")
+  python3 -c "import sys; sys.exit(0 if abs(float(sys.argv[1]) - float(sys.argv[2])) < 0.01 else 1)" "$ref" "$5" \
+    || fail "standard $1 @ $2: reference $ref, expected $5"
+  dev=$(get "$tmp/std.json" "['deviation_pct']")
+  within "$dev" 0.5 || fail "standard $1 @ $2: deviation $dev %"
+  echo "standard $1 @ 1:$2: J $(get "$tmp/std.json" "['inertia_kgm2']") for $5 ($dev %)"
+}
+run_std 400 2.36 3140.09 3674.7 2227.84
+run_std 750 2.36 4220.38 4919.48 4177.2
+run_std 250 6.48 7206.53 8500 10497.6
+[ "$(get "$tmp/std.json" "['decel']['accel_rad_s2'].__len__()")" = 3 ] || fail "deceleration check intervals"
+
+# Basic inertia (Fig. 20, 21): a true 523.96 kg m^2 back within 0.5 %.
+"$calib" basic --bench "$root/deploy/benches/basic-inertia.yaml" --json > "$tmp/basic.json" || fail "basic exit $?"
+jba=$(get "$tmp/basic.json" "['inertia_kgm2']")
+within "$(get "$tmp/basic.json" "['deviation_pct']")" 0.5 || fail "basic: J_ba $jba"
+[ "$(get "$tmp/basic.json" "['reference_kgm2']")" = 523.96 ] || fail "basic reference"
+echo "basic: J_ba $jba for 523.96"
+
+# Electrical inertia (Fig. 24): three set points, J_a within the project's 0.3 %.
+"$calib" electrical --bench "$root/deploy/benches/calib-back-to-back.yaml" --basic-kgm2 "$jba" \
+  --setpoints 2000,10000,30000 --id cal-test --table-out "$tmp/table.yaml" --db "$tmp/cal.db" \
+  --json > "$tmp/el.json" || fail "electrical exit $?"
+for i in 0 1 2; do
+  d=$(get "$tmp/el.json" "['points'][$i]['deviation_pct']")
+  within "$d" 0.3 || fail "electrical point $i: $d %"
+done
+echo "electrical: max |J_a deviation| $(get "$tmp/el.json" "['max_abs_deviation_pct']") %"
+n=$(sqlite3 "$tmp/cal.db" "SELECT count(*) FROM calibrations WHERE calibration_id = 'cal-test' AND kind = 'electrical'")
+[ "$n" = 3 ] || fail "calibrations rows: $n"
+[ "$(sqlite3 "$tmp/cal.db" "SELECT count(*) FROM calibrations WHERE kind = 'standard'")" = 3 ] || fail "standard rows"
+grep -q "^id: cal-test" "$tmp/table.yaml" || fail "table file"
+
+# Correction through the written table and through the paper's (Table 1: 2703.05).
+"$calib" correct --table "$tmp/table.yaml" --inertia-kgm2 5000 --json > "$tmp/c.json" || fail "correct"
+"$calib" correct --table "$src/paper-table.yaml" --inertia-kgm2 2723.6 --json > "$tmp/p.json" || fail "correct paper"
+in=$(get "$tmp/p.json" "['input_kgm2']")
+python3 -c "import sys; sys.exit(0 if abs(float(sys.argv[1]) - 2703.05) < 0.01 else 1)" "$in" \
+  || fail "Table 1 correction: $in, expected 2703.05"
+echo "correct: 2723.6 requested -> $in input (paper 2703.05)"
+
+# tb-master applies a table: J_e's share corrected, the id published.
+"$bin/tb-master" --scenario "$root/deploy/scenarios/paper-5.2-load-test.yaml" \
+  --calibration "$root/deploy/calibration/calib-back-to-back.yaml" --check 2> "$tmp/m.err" > /dev/null \
+  || fail "master --calibration --check"
+grep -q "calibration cal-b2b-sim-1: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
+
+# Response (§4.4): the test runs and its figures are consistent. The paper drive cannot meet
+# the goals (docs/calibration.md), so exit 1 is expected there.
+set +e
+"$calib" response --bench "$root/deploy/benches/calib-back-to-back.yaml" --duration-s 10 \
+  --plot "$tmp/hist.png" --json > "$tmp/r.json"
+rc=$?
+set -e
+[ $rc -le 1 ] || fail "response exit $rc"
+python3 - "$tmp/r.json" <<'PY' || fail "response figures"
+import json, sys
+d = json.load(open(sys.argv[1]))
+c = d["continuous"]
+assert c["events"] > 100, c
+assert 0 < c["mean_s"] <= c["max_s"] <= c["limit_s"], c
+assert sum(c["histogram"]["counts"]) == c["events"] - c["unresolved"] - c["superseded"] - c["truncated"], c
+s = d["step"]
+assert abs(s["accel_before_rad_s2"] - 0.71) < 0.05 and abs(s["accel_after_rad_s2"] - 1.07) < 0.05, s
+print("response: step settle %.0f ms, continuous mean %.1f ms max %.1f ms" % (1e3 * s["settle_s"], 1e3 * c["mean_s"], 1e3 * c["max_s"]))
+PY
+[ -s "$tmp/hist.png" ] || fail "histogram plot"
+
+# Bad input: usage errors exit 2 with a message naming the field.
+expect2() { local msg=$1; shift; set +e; "$@" > /dev/null 2> "$tmp/e"; local r=$?; set -e
+  [ $r = 2 ] || fail "$* exit $r"; grep -q -- "$msg" "$tmp/e" || fail "$*: $(cat "$tmp/e")"; }
+expect2 "--bench FILE is required" "$calib" standard
+expect2 "allowed standard, basic" "$calib" frobnicate
+expect2 "--window-rpm: '200:150'" "$calib" standard --bench x --window-rpm 200:150
+expect2 "--basic-kgm2 J is required" "$calib" electrical --bench x
+expect2 "needs rig: flywheel" "$calib" standard --bench "$root/deploy/benches/basic-inertia.yaml"
+expect2 "powered must be false" "$calib" basic --bench "$root/deploy/benches/back-to-back.yaml"
+expect2 "is outside the table" "$calib" correct --table "$src/paper-table.yaml" --inertia-kgm2 99999
+printf 'id: x\nbasic_inertia_kgm2: -1\npoints: []\n' > "$tmp/bad.yaml"
+expect2 "bad.yaml:2: basic_inertia_kgm2: -1 is below 0" "$calib" correct --table "$tmp/bad.yaml" --inertia-kgm2 1
+expect2 "master: --calibration" "$bin/tb-master" --scenario "$root/deploy/scenarios/paper-5.2-load-test.yaml" --calibration "$tmp/bad.yaml" --check
+echo "PASS"
