@@ -61,9 +61,9 @@ static void sampling(const struct rep_opts *o, const struct rep_run *r, struct r
     struct tb_an_sampling *sm = &res->sampling[s];
     if (isnan(rate))
       sm->expected = NAN; /* no nominal rate known: only continuity is checked */
-    /* A lock-step run (simulated bench) goes faster than the wall clock: its station time
+    /* A lock-step run (simulated bench) is not paced by the wall clock: its station time
      * is its cycle count, so only continuity can be judged, not the rate. */
-    res->sampling_lockstep[s] = !isnan(rate) && sm->rate_hz > 1.5 * rate;
+    res->sampling_lockstep[s] = r->lockstep[s];
     if (res->sampling_lockstep[s])
       sm->expected = NAN;
     res->sampling_ok[s] = true;

@@ -84,8 +84,9 @@ struct rep_series {
 struct rep_run {
   char run_id[64], scenario[96], vehicle_id[64], end_command[32];
   double inertia_kgm2, radius_m, slip, left_share; /* NAN when unknown */
-  double rate_hz[2];                               /* from status, NAN when none */
-  uint64_t gap_rows[2];                            /* rows of the gaps table */
+  bool lockstep[2];     /* every sample has wake-up latency 0: the station ran lock-step */
+  double rate_hz[2];    /* from status, NAN when none */
+  uint64_t gap_rows[2]; /* rows of the gaps table */
   struct rep_series side[2];
   struct rep_series veh; /* both sides joined on seq; a copy of one side if only one */
   int n_sides;
@@ -99,7 +100,7 @@ struct rep_results {
   double inertia_kgm2, radius_m, slip, left_share; /* in force for the analyses */
   struct tb_an_sampling sampling[2];
   bool sampling_ok[2], sampling_pass;
-  bool sampling_lockstep[2]; /* wall-clock rate far above nominal: a lock-step run */
+  bool sampling_lockstep[2]; /* a lock-step run: the rate is not judged */
   struct tb_an_tracking tracking;
   double kmh_per_rad_s;
 

@@ -280,7 +280,9 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
     if (sqlite3_prepare_v2(db,
                            "SELECT (SELECT avg(control_rate_hz) FROM status WHERE run_id = ?1"
                            " AND side = ?2 AND control_rate_hz > 0),"
-                           " (SELECT count(*) FROM gaps WHERE run_id = ?1 AND side = ?2)",
+                           " (SELECT count(*) FROM gaps WHERE run_id = ?1 AND side = ?2),"
+                           " (SELECT max(abs(wakeup_latency_ns)) FROM samples"
+                           "  WHERE run_id = ?1 AND side = ?2)",
                            -1, &st, NULL) != SQLITE_OK) {
       fail(err, len, "%s: %s", db_path, sqlite3_errmsg(db));
       goto err_query;
@@ -290,6 +292,9 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
     if (sqlite3_step(st) == SQLITE_ROW) {
       r->rate_hz[side] = column_or_nan(st, 0);
       r->gap_rows[side] = (uint64_t)sqlite3_column_int64(st, 1);
+      /* A lock-step station does not sleep: its wake-up latency is exactly 0 throughout. */
+      r->lockstep[side] =
+          sqlite3_column_type(st, 2) != SQLITE_NULL && sqlite3_column_int64(st, 2) == 0;
     }
     sqlite3_finalize(st);
     st = NULL;

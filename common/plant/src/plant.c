@@ -1084,11 +1084,15 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
     double u = v->driver_kp_per_rad_s * e + v->driver_ki_per_rad * p->driver_integral;
     /* Below zero the driver brakes, when the vehicle has a brake. Anti-windup: integrate
      * only while the demand is not pushed further into a limit. */
-    double u_min = v->brake_max_nm > 0.0 ? -1.0 : 0.0;
+    const bool brake_ok = v->brake_max_nm > 0.0 && ws > 1.0 && target > 0.5;
+    double u_min = brake_ok ? -1.0 : 0.0;
     if (!((u >= 1.0 && e > 0.0) || (u <= u_min && e < 0.0)))
       p->driver_integral += e * dt_s;
     p->throttle_cmd = clampd(u, 0.0, 1.0);
-    p->brake_cmd = v->brake_max_nm > 0.0 ? clampd(-u, 0.0, 1.0) : 0.0;
+    /* The brake holds a commanded speed (target above 0.5 rad/s) and works only above a
+     * crawl (1 rad/s): braking a vehicle in gear to a stop would stall the engine, which
+     * this model cannot restart. */
+    p->brake_cmd = brake_ok ? clampd(-u, 0.0, 1.0) : 0.0;
     if (!p->shifting && t - p->last_shift_end_s > 1.0) {
       if (we > v->upshift_rad_s && (size_t)p->gear < v->n_gears)
         want = p->gear + 1;
