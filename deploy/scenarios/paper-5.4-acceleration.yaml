@@ -13,7 +13,7 @@
 name: paper-5.4-acceleration
 description: 30 t vehicle, six acceleration runs over the speed bands of Table 2
 vehicle: ../vehicles/tracked-30t.yaml
-bench: ../benches/vehicle.yaml
+bench: ../benches/scenario-acceleration.yaml
 control_rate_hz: 1000
 profiles:
   flat-10km: {segments: [{length_m: 10000, grade_deg: 0}]}

@@ -54,6 +54,7 @@ struct tb_bsim {
   bool driver_running; /* cfg.driver_with_run: a run is on, since plant time driver_t0_s */
   double driver_t0_s;
   double driver_held_s; /* script time held outside a run (0 before the first) */
+  unsigned driver_runs; /* runs started: run k uses the bench's per-run speed trace k */
   bool ever_locked;
   uint64_t phase_syncs, phase_outliers;
   double sum_abs_phase_ns;
@@ -435,6 +436,7 @@ int tb_bsim_step(tb_bsim *s, int64_t now_ns)
       s->in.motor_cmd_nm[i] = o.torque_nm;
   }
   s->in.script_clock = s->cfg.driver_with_run;
+  s->in.script_run = s->driver_runs > 0 ? s->driver_runs - 1 : 0;
   s->in.script_time_s =
       s->driver_running ? tb_plant_time(s->plant) - s->driver_t0_s : s->driver_held_s;
   int ret = tb_plant_step(s->plant, (double)s->cfg.period_ns * 1e-9, &s->in, &s->out);
@@ -565,9 +567,10 @@ const struct tb_bsim_cfg *tb_bsim_config(const tb_bsim *s)
 
 void tb_bsim_driver_run(tb_bsim *s, bool running)
 {
-  if (running && !s->driver_running)
+  if (running && !s->driver_running) {
     s->driver_t0_s = tb_plant_time(s->plant);
-  else if (!running && s->driver_running)
+    s->driver_runs++;
+  } else if (!running && s->driver_running)
     s->driver_held_s = tb_plant_time(s->plant) - s->driver_t0_s; /* the driver holds on */
   s->driver_running = running;
 }

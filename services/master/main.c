@@ -43,6 +43,8 @@ struct master {
   dds_entity_t r_status, r_samples, r_control;
   uint32_t max_seq_seen;
   int seen[2];
+  int paced[2]; /* a sample with a non-zero wake-up latency was seen: a real-time clock */
+  uint64_t n_samples[2];
   volatile int signo;
 };
 
@@ -397,12 +399,19 @@ static int drain_samples(struct master *m)
         continue;
       for (uint32_t k = 0; k < b->samples._length; k++) {
         const tb_StationSample *x = &b->samples._buffer[k];
+        /* A lock-step station never sleeps: every wake-up latency is exactly 0. */
+        if (x->wakeup_latency_ns != 0)
+          m->paced[b->side] = 1;
+        m->n_samples[b->side]++;
         tb_scn_seq_sample(m->seq, (int)b->side, b->run_id, x->seq, x->target_speed_rad_s,
                           x->speed_meas_rad_s, x->distance_m);
       }
     }
     dds_return_loan(m->r_samples, samples, n);
   }
+  if (m->seq)
+    for (int side = 0; side < 2; side++)
+      tb_scn_seq_lockstep(m->seq, side, m->n_samples[side] > 0 && !m->paced[side]);
   return n < 0 ? TB_EIO : TB_OK;
 }
 

@@ -112,6 +112,29 @@ static int opt_script(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key, 
   return TB_OK;
 }
 
+/* run_speed_traces: [{trace: [[t_s, rad/s], ...]}, ...]: one speed trace per run. */
+static int run_traces(tb_cfg_doc *doc, const tb_cfg_node *map, struct tb_plant_vehicle *v)
+{
+  if (tb_cfg_find(map, "run_speed_traces") == NULL)
+    return TB_OK;
+  const tb_cfg_node *seq;
+  int ret = tb_cfg_get_seq(doc, map, "run_speed_traces", 1, TB_PLANT_RUN_TRACES, &seq);
+  if (ret < 0)
+    return ret;
+  v->n_run_traces = tb_cfg_len(seq);
+  static const char *const keys[] = {"trace", NULL};
+  for (size_t i = 0; i < v->n_run_traces; i++) {
+    const tb_cfg_node *e = tb_cfg_at(seq, i);
+    if ((ret = tb_cfg_check_keys(doc, e, keys)) < 0)
+      return ret;
+    if (tb_cfg_find(e, "trace") == NULL)
+      return tb_cfg_fail(doc, e, "trace: missing (required)");
+    if ((ret = opt_script(doc, e, "trace", -1e4, 1e4, false, &v->run_traces[i])) < 0)
+      return ret;
+  }
+  return TB_OK;
+}
+
 static int friction(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key,
                     struct tb_plant_friction *f)
 {
@@ -269,7 +292,7 @@ static int vehicle(tb_cfg_doc *doc, const tb_cfg_node *m, struct tb_plant_vehicl
   int ret, e;
   const tb_cfg_node *x;
   KEYS(m, "drive", "driver", "sprocket", "engine", "gearbox", "clutch", "speed_driver", "sources",
-       "throttle_script", "gear_script", "speed_trace");
+       "throttle_script", "gear_script", "speed_trace", "run_speed_traces");
   if ((ret = tb_cfg_opt_enum(doc, m, "drive", drives, (int)v->drive, &e)) < 0)
     return ret;
   v->drive = (enum tb_plant_drive)e;
@@ -342,7 +365,8 @@ static int vehicle(tb_cfg_doc *doc, const tb_cfg_node *m, struct tb_plant_vehicl
   if ((ret = opt_script(doc, m, "throttle_script", 0.0, 1.0, false, &v->throttle_script)) < 0 ||
       (ret = opt_script(doc, m, "gear_script", 1.0, (double)v->n_gears, true, &v->gear_script)) <
           0 ||
-      (ret = opt_script(doc, m, "speed_trace", -1e4, 1e4, false, &v->speed_trace)) < 0)
+      (ret = opt_script(doc, m, "speed_trace", -1e4, 1e4, false, &v->speed_trace)) < 0 ||
+      (ret = run_traces(doc, m, v)) < 0)
     return ret;
   x = NULL;
   SUB(m, "sources", x);

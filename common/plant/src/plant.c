@@ -416,6 +416,13 @@ static int check_vehicle(const struct tb_plant_vehicle *v, char *err, size_t err
     if (v->gear_script.value[i] != floor(v->gear_script.value[i]))
       return bad(err, errlen, "vehicle.gear_script[%zu]: %g: a gear is a whole number", i,
                  v->gear_script.value[i]);
+  if (v->n_run_traces > TB_PLANT_RUN_TRACES)
+    return bad(err, errlen, "vehicle.n_run_traces: %zu is above %d", v->n_run_traces,
+               TB_PLANT_RUN_TRACES);
+  for (size_t i = 0; i < v->n_run_traces; i++)
+    if ((ret = check_script(&v->run_traces[i], "vehicle.run_speed_traces[].trace", -1e4, 1e4, err,
+                            errlen)))
+      return ret;
   return check_script(&v->speed_trace, "vehicle.speed_trace", -1e4, 1e4, err, errlen);
 }
 
@@ -1078,8 +1085,9 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
     double ws =
         0.5 * (p->y[p->grp[p->body[B_LOAD_L].grp].i_w] + p->y[p->grp[p->body[B_LOAD_R].grp].i_w]);
     double we = p->y[p->grp[p->body[B_ENGINE].grp].i_w];
-    double target =
-        v->speed_trace.n > 0 ? script_linear(&v->speed_trace, ts) : in->target_speed_rad_s;
+    const struct tb_plant_script *trace =
+        v->n_run_traces > 0 ? &v->run_traces[in->script_run % v->n_run_traces] : &v->speed_trace;
+    double target = trace->n > 0 ? script_linear(trace, ts) : in->target_speed_rad_s;
     double e = target - ws;
     double u = v->driver_kp_per_rad_s * e + v->driver_ki_per_rad * p->driver_integral;
     /* Below zero the driver brakes, when the vehicle has a brake. Anti-windup: integrate

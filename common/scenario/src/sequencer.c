@@ -111,6 +111,12 @@ void tb_scn_seq_lost(struct tb_scn_seq *q, int side, int64_t now_ns)
   q->station[side].lost = 1;
 }
 
+void tb_scn_seq_lockstep(struct tb_scn_seq *q, int side, int lockstep)
+{
+  if (q && side >= 0 && side <= 1)
+    q->station[side].lockstep = lockstep != 0;
+}
+
 void tb_scn_seq_sample(struct tb_scn_seq *q, int side, const char *run_id, uint64_t seq_no,
                        double target_speed_rad_s, double speed_meas_rad_s, double distance_m)
 {
@@ -423,7 +429,8 @@ static int judge(struct tb_scn_seq *q, char *why, size_t len, char *detail, size
       snprintf(why, len, "%s station raised a %s alarm (allowed up to %s)", n,
                tb_scn_sev_name(rs->max_severity), tb_scn_sev_name(c->max_alarm_severity));
       ok = 0;
-    } else if ((double)rs->samples < c->min_sample_fraction * (double)rs->expected) {
+    } else if (!q->station[k].lockstep &&
+               (double)rs->samples < c->min_sample_fraction * (double)rs->expected) {
       snprintf(why, len, "%s station: %llu samples received, below %.3g x %llu expected", n,
                (unsigned long long)rs->samples, c->min_sample_fraction,
                (unsigned long long)rs->expected);

@@ -67,6 +67,7 @@ struct tb_plant_torque_source {
 };
 
 #define TB_PLANT_SCRIPT_MAX 64
+#define TB_PLANT_RUN_TRACES 8 /**< most per-run speed traces of a bench */
 
 /** Values against time: linear between points (throttle, speed) or held from each (gear).
  * Before the first point the first value holds, after the last the last. */
@@ -186,6 +187,9 @@ struct tb_plant_vehicle {
   struct tb_plant_script throttle_script; /**< throttle, linear (DRIVER_THROTTLE) */
   struct tb_plant_script gear_script;     /**< gear, held from each time (DRIVER_THROTTLE) */
   struct tb_plant_script speed_trace;     /**< target sprocket speed, linear (DRIVER_SPEED) */
+  size_t n_run_traces;                    /**< speed traces per run, 0..TB_PLANT_RUN_TRACES */
+  struct tb_plant_script run_traces[TB_PLANT_RUN_TRACES]; /**< run k (inputs.script_run) uses trace
+                                             k mod n, in place of speed_trace */
   /* Plain torque sources on the sprockets (TB_PLANT_DRIVE_TORQUE), evaluated in continuous
    * time inside the integration. */
   struct tb_plant_torque_source source[TB_PLANT_SIDES];
@@ -215,6 +219,7 @@ struct tb_plant_inputs {
   double drive_torque_nm[TB_PLANT_SIDES]; /**< sprocket torque (DRIVE_TORQUE) */
   bool script_clock;    /**< evaluate the driver's scripts at script_time_s, not plant time */
   double script_time_s; /**< script time when script_clock (e.g. time since the run began) */
+  unsigned script_run;  /**< which run this is (0, 1, ...): selects a per-run speed trace */
 };
 
 /** Sensor readings of one station, as the devices would send them. */

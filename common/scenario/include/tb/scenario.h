@@ -291,6 +291,7 @@ struct tb_scn_seq {
   struct {
     int present;          /**< a status has been seen */
     int lost;             /**< deadline or liveliness lost */
+    int lockstep;         /**< its samples show a lock-step clock (the rate is not judged) */
     int64_t t_status_ns;  /**< when the latest status arrived */
     int64_t t_running_ns; /**< when it was first seen RUNNING in this run */
     struct tb_scn_status st;
@@ -330,6 +331,13 @@ void tb_scn_seq_observe_command(struct tb_scn_seq *q, uint32_t command_seq);
 
 /** The station's status deadline was missed or its liveliness lost. */
 void tb_scn_seq_lost(struct tb_scn_seq *q, int side, int64_t now_ns);
+
+/**
+ * Whether a station runs on a lock-step clock (tb-station --clock lockstep: its samples
+ * carry a wake-up latency of exactly 0). Its station time is its cycle count and not the
+ * wall clock, so min_sample_fraction is not judged for it; continuity still is.
+ */
+void tb_scn_seq_lockstep(struct tb_scn_seq *q, int side, int lockstep);
 
 /**
  * One sample of a station: counted, and checked against the criteria, only when run_id
