@@ -11,6 +11,7 @@
 
 #include <jansson.h>
 
+#include "dbread.h"
 #include "procs.h"
 #include "tb/calib.h"
 #include "tb/calib_file.h"
@@ -68,6 +69,10 @@ static void usage(FILE *f)
 }
 
 struct opts {
+  const char *runs[2];
+  size_t n_runs;
+  int side;
+  double torque_sign;
   const char *cmd, *bench, *id, *db, *table, *table_out, *csv, *plot;
   double rate_hz, q_tau_s, max_dev_pct, w_lo, w_hi, t1, t2, reference, decel_tol_pct, max_time_s;
   double plate, ratio, basic, accel1, accel2, inertia, spec_lo, spec_hi, hold_s, duration_s;
@@ -143,7 +148,9 @@ static int parse(int argc, char **argv, struct opts *o)
                      .max_response_s = 0.1,
                      .seed = 1,
                      .coast = 1,
-                     .means = TB_CAL_SPEED_MEANS};
+                     .means = TB_CAL_SPEED_MEANS,
+                     .side = 1,
+                     .torque_sign = 1.0};
   static const struct option lo[] = {{"bench", 1, 0, 'b'},
                                      {"rate-hz", 1, 0, 'r'},
                                      {"dob-q-tau-s", 1, 0, 'q'},
@@ -179,6 +186,9 @@ static int parse(int argc, char **argv, struct opts *o)
                                      {"csv", 1, 0, 'c'},
                                      {"plot", 1, 0, 'P'},
                                      {"means", 1, 0, 'N'},
+                                     {"run", 1, 0, 'U'},
+                                     {"side", 1, 0, 'W'},
+                                     {"torque-sign", 1, 0, 'G'},
                                      {"help", 0, 0, 'h'},
                                      {0, 0, 0, 0}};
   if (argc < 2) {
@@ -190,12 +200,13 @@ static int parse(int argc, char **argv, struct opts *o)
     return -1;
   }
   o->cmd = argv[1];
-  static const char *const cmds[] = {"standard", "basic", "electrical", "correct", "response"};
+  static const char *const cmds[] = {"standard", "basic",    "electrical",
+                                     "correct",  "response", "analyse"};
   int known = 0;
   for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
     known |= strcmp(o->cmd, cmds[i]) == 0;
   if (!known)
-    return bad("command", o->cmd, "standard, basic, electrical, correct, response");
+    return bad("command", o->cmd, "standard, basic, electrical, correct, response, analyse");
   optind = 2;
   int c, r = 0;
   double v;
@@ -254,6 +265,24 @@ static int parse(int argc, char **argv, struct opts *o)
     case 'x': r = num("--max-response-s", optarg, 0.001, 10, &o->max_response_s); break;
     case 'c': o->csv = optarg; break;
     case 'P': o->plot = optarg; break;
+    case 'U':
+      if (o->n_runs >= 2)
+        r = bad("--run", optarg, "exactly two runs");
+      else
+        o->runs[o->n_runs++] = optarg;
+      break;
+    case 'W':
+      if (strcmp(optarg, "left") == 0 || strcmp(optarg, "right") == 0)
+        o->side = strcmp(optarg, "right") == 0;
+      else
+        r = bad("--side", optarg, "left, right");
+      break;
+    case 'G':
+      if (strcmp(optarg, "1") == 0 || strcmp(optarg, "-1") == 0)
+        o->torque_sign = atof(optarg);
+      else
+        r = bad("--torque-sign", optarg, "1, -1");
+      break;
     case 'N':
       if (strcmp(optarg, "speed") == 0)
         o->means = TB_CAL_SPEED_MEANS;
@@ -270,8 +299,12 @@ static int parse(int argc, char **argv, struct opts *o)
     return r;
   if (optind < argc)
     return bad("argument", argv[optind], "options only");
-  bool corr = strcmp(o->cmd, "correct") == 0;
-  if (!corr && !o->bench) {
+  bool corr = strcmp(o->cmd, "correct") == 0, an = strcmp(o->cmd, "analyse") == 0;
+  if (an && (!o->db || o->n_runs != 2)) {
+    fprintf(stderr, "tb-calib analyse: --db FILE and two --run ID are required\n");
+    return EXIT_USAGE;
+  }
+  if (!corr && !an && !o->bench) {
     fprintf(stderr, "tb-calib %s: --bench FILE is required\n", o->cmd);
     return EXIT_USAGE;
   }
@@ -681,6 +714,69 @@ static int cmd_response(const struct opts *o)
   return rc ? rc : (cfr_ok && cont_ok) ? 0 : EXIT_FAIL;
 }
 
+static int cmd_analyse(const struct opts *o)
+{
+  struct db_series ds[2] = {{0}};
+  struct tb_cal_phase ph[2];
+  char err[512] = "";
+  int rc = 0;
+  double lo = o->w_lo * RPM, hi = o->w_hi * RPM;
+  for (int k = 0; k < 2 && rc == 0; k++) {
+    if (db_read_series(o->db, o->runs[k], o->side, o->rate_hz, o->torque_sign, &ds[k], err,
+                       sizeof err) != TB_OK) {
+      fprintf(stderr, "tb-calib analyse: %s\n", err);
+      rc = EXIT_USAGE;
+      break;
+    }
+    double *scratch = malloc(ds[k].n * sizeof *scratch);
+    struct tb_cal_series s = {.n = ds[k].n,
+                              .t_s = ds[k].t_s,
+                              .speed_rad_s = ds[k].speed_rad_s,
+                              .torque_nm = ds[k].torque_nm};
+    int ret = scratch ? tb_cal_phase_fit(&s, lo, hi, false, scratch, &ph[k]) : TB_ENOMEM;
+    free(scratch);
+    if (ret != TB_OK) {
+      fprintf(stderr,
+              "tb-calib analyse: run '%s': %s (does its speed rise through %.0f..%.0f "
+              "rpm?)\n",
+              o->runs[k], tb_strerror(ret), o->w_lo, o->w_hi);
+      rc = EXIT_USAGE;
+    }
+  }
+  struct tb_cal_inertia j, jt;
+  if (rc == 0 &&
+      (tb_cal_two_torque(&ph[0], &ph[1], o->means, o->reference, &j) != TB_OK ||
+       tb_cal_two_torque(&ph[0], &ph[1], TB_CAL_TIME_MEANS, o->reference, &jt) != TB_OK)) {
+    fprintf(stderr, "tb-calib analyse: the two runs give no inertia (equal torques or "
+                    "accelerations)\n");
+    rc = EXIT_USAGE;
+  }
+  if (rc == 0) {
+    double lim = isnan(o->max_dev_pct) ? 1.0 : o->max_dev_pct;
+    bool pass = isnan(o->reference) || fabs(100.0 * j.deviation) <= lim;
+    json_t *js =
+        json_pack("{s:s,s:s,s:[s,s],s:s,s:[f,f],s:[o,o],s:f,s:o,s:o,s:s,s:f,s:b}", "kind",
+                  "analyse", "db", o->db, "runs", o->runs[0], o->runs[1], "side",
+                  o->side ? "right" : "left", "window_rad_s", lo, hi, "phases", phase_json(&ph[0]),
+                  phase_json(&ph[1]), "inertia_kgm2", j.inertia_kgm2, "reference_kgm2",
+                  num_or_null(o->reference), "deviation_pct", num_or_null(100.0 * j.deviation),
+                  "means", o->means == TB_CAL_SPEED_MEANS ? "speed" : "time",
+                  "time_means_inertia_kgm2", jt.inertia_kgm2, "pass", pass);
+    emit(o, js);
+    json_decref(js);
+    if (!o->json)
+      printf("analyse %s: runs %s, %s (%s side): J_s %.2f kg·m² (time means %.2f)%s\n", o->db,
+             o->runs[0], o->runs[1], o->side ? "right" : "left", j.inertia_kgm2, jt.inertia_kgm2,
+             isnan(o->reference) ? ""
+             : pass              ? ": PASS"
+                                 : ": FAIL");
+    rc = pass ? 0 : EXIT_FAIL;
+  }
+  db_series_free(&ds[0]);
+  db_series_free(&ds[1]);
+  return rc;
+}
+
 int main(int argc, char **argv)
 {
   struct opts o;
@@ -695,5 +791,7 @@ int main(int argc, char **argv)
     return cmd_electrical(&o);
   if (strcmp(o.cmd, "correct") == 0)
     return cmd_correct(&o);
+  if (strcmp(o.cmd, "analyse") == 0)
+    return cmd_analyse(&o);
   return cmd_response(&o);
 }

@@ -90,10 +90,30 @@ print("response: step settle %.0f ms, continuous mean %.1f ms max %.1f ms" % (1e
 PY
 [ -s "$tmp/hist.png" ] || fail "histogram plot"
 
+# analyse: eq. 47 from two runs in a recorder database (here written by python3 with the
+# samples table's columns: J = 2227.84 kg m^2, a steady 300 N m resistance, exact ramps
+# quantised to the torque meter's 0.5 N m), J back within 0.05 % (the speed-weighted
+# means on exact ramps; only the window edges' sampling is left).
+python3 - "$tmp/rec.db" <<'PY'
+import sqlite3, sys
+db = sqlite3.connect(sys.argv[1])
+db.execute("CREATE TABLE samples(run_id TEXT, side INTEGER, seq INTEGER, speed_meas_rad_s REAL, torque_meas_nm REAL)")
+for run, t in (("cal-r1", 2627.7), ("cal-r2", 3174.5)):
+    a = (t - 300.0) / 2227.84
+    db.executemany("INSERT INTO samples VALUES(?,?,?,?,?)",
+                   [(run, 1, k, a * k / 1000.0, round(t * 2) / 2) for k in range(30000)])
+db.commit()
+PY
+"$calib" analyse --db "$tmp/rec.db" --run cal-r1 --run cal-r2 --reference-kgm2 2227.84 --max-dev-pct 0.05 \
+  --json > "$tmp/an.json" || fail "analyse exit $?: $(cat "$tmp/an.json")"
+echo "analyse: J $(get "$tmp/an.json" "['inertia_kgm2']") for 2227.84"
+
 # Bad input: usage errors exit 2 with a message naming the field.
 expect2() { local msg=$1; shift; set +e; "$@" > /dev/null 2> "$tmp/e"; local r=$?; set -e
   [ $r = 2 ] || fail "$* exit $r"; grep -q -- "$msg" "$tmp/e" || fail "$*: $(cat "$tmp/e")"; }
 expect2 "--bench FILE is required" "$calib" standard
+expect2 "two --run ID are required" "$calib" analyse --db "$tmp/rec.db" --run cal-r1
+expect2 "has no samples of the left side" "$calib" analyse --db "$tmp/rec.db" --run cal-r1 --run cal-r2 --side left
 expect2 "allowed standard, basic" "$calib" frobnicate
 expect2 "--window-rpm: '200:150'" "$calib" standard --bench x --window-rpm 200:150
 expect2 "--basic-kgm2 J is required" "$calib" electrical --bench x
