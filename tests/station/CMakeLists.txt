@@ -9,7 +9,7 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
     add_test(NAME station_${case}
       COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_station.py ${CMAKE_BINARY_DIR}/bin
               ${PROJECT_SOURCE_DIR} ${case})
-    set_tests_properties(station_${case} PROPERTIES LABELS integration TIMEOUT 120)
+    set_tests_properties(station_${case} PROPERTIES LABELS integration TIMEOUT 240)
   endforeach()
 endif()
 

@@ -16,5 +16,7 @@ steps:
     left: {mode: torque, torque_setpoint_nm: 10000}
     right: {mode: inertia, inertia_setpoint_kgm2: 2000}
     duration_s: 3
-    criteria: {min_sample_fraction: 0}
+    timeout_s: 120  # wall clock (also stopped_within_s): lock-step under ASan on a loaded
+                    # machine is slower than real time
+    criteria: {min_sample_fraction: 0, stopped_within_s: 120}
   - {kind: stop}

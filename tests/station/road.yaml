@@ -16,5 +16,7 @@ steps:
   - kind: run
     name: road
     duration_s: 4
-    criteria: {max_speed_error_rad_s: 1.944, min_sample_fraction: 0}
+    timeout_s: 120  # wall clock (also stopped_within_s): lock-step under ASan on a loaded
+                    # machine is slower than real time
+    criteria: {max_speed_error_rad_s: 1.944, min_sample_fraction: 0, stopped_within_s: 120}
   - {kind: stop}

@@ -74,7 +74,7 @@ class Bench:
                 "--discover-s", "10", "--run-id", run_id or self.case[:20]] + self.dds()
         return self.spawn(name, args, stdout=subprocess.PIPE)
 
-    def verdict(self, p, timeout=90):
+    def verdict(self, p, timeout=150):
         out, _ = p.communicate(timeout=timeout)
         try:
             return p.returncode, json.loads(out)

@@ -16,5 +16,7 @@ steps:
     mode: torque
     torque_setpoint_nm: 10000
     duration_s: 2
-    criteria: {min_sample_fraction: 0}
+    timeout_s: 120  # wall clock (also stopped_within_s): lock-step under ASan on a loaded
+                    # machine is slower than real time
+    criteria: {min_sample_fraction: 0, stopped_within_s: 120}
   - {kind: stop}
