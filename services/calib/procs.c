@@ -207,8 +207,7 @@ int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, 
   size_t ns = s1 - s0;
   const double *ts = rc->t_s + s0, *ars = ar + s0, *ats = rc->target_accel_rad_s2 + s0;
   res->step_t_s = ts[0];
-  if ((ret =
-           tb_an_tail_mean(rc->t_s + s0 - 500, ar + s0 - 500, 500, 0.4, &res->step_accel_before)) ||
+  if ((ret = tb_an_tail_mean(rc->t_s, ar, s0, 0.4, &res->step_accel_before)) ||
       (ret = tb_an_tail_mean(ts, ars, ns, 0.5, &res->step_accel_after)))
     goto out_an;
   res->settle_cfr_ret = tb_an_settling_time(ts, ars, ns, ts[0], res->step_accel_after, 0.1, 0.0,
