@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <dds/dds.h>
 
@@ -30,6 +31,8 @@ struct side_track {
   char run_id[sizeof(((tb_StationSampleBatch *)0)->run_id)];
   struct tb_seq_tracker seq;
   uint64_t stored;
+  uint64_t last_seq;
+  int64_t newest_t_real_ns; /* t_real_ns of the newest stored sample */
 };
 
 struct recorder {
@@ -37,6 +40,9 @@ struct recorder {
   tb_store *store;
   dds_entity_t participant, guard, waitset;
   dds_entity_t readers[TB_TOPIC_COUNT];
+  dds_entity_t status_writer;
+  uint64_t gap_rows;
+  int64_t oldest_uncommitted_ns; /* CLOCK_MONOTONIC of the first row of the open batch */
   struct side_track side[2];
   uint64_t rows_since_commit;
   int signo;
@@ -170,7 +176,34 @@ static int ensure_txn(struct recorder *r, bool *in_txn)
     return TB_OK;
   int ret = tb_store_begin(r->store);
   *in_txn = ret == TB_OK;
+  r->oldest_uncommitted_ns = mono_ns();
   return ret;
+}
+
+/* The recorder's own status (tb_recorder_status, 1 Hz): what it holds and how far behind
+ * the stations it is, for tbctl status. */
+static void publish_status(struct recorder *r, bool in_txn)
+{
+  static tb_RecorderStatus st;
+  memset(&st, 0, sizeof st);
+  char host[64] = "host";
+  gethostname(host, sizeof host - 1);
+  snprintf(st.recorder_id, sizeof st.recorder_id, "%.20s-%d", host, (int)getpid());
+  int newest = r->side[1].newest_t_real_ns > r->side[0].newest_t_real_ns ? 1 : 0;
+  snprintf(st.run_id, sizeof st.run_id, "%s", r->side[newest].run_id);
+  int64_t now = realtime_ns();
+  for (int k = 0; k < 2; k++) {
+    st.samples_stored[k] = r->side[k].stored;
+    st.last_seq[k] = r->side[k].last_seq;
+    st.newest_sample_age_ns[k] =
+        r->side[k].newest_t_real_ns ? now - r->side[k].newest_t_real_ns : -1;
+  }
+  st.gaps = r->gap_rows;
+  st.commit_lag_ns = in_txn ? mono_ns() - r->oldest_uncommitted_ns : 0;
+  snprintf(st.db_path, sizeof st.db_path, "%.127s", r->opt->db_path);
+  dds_return_t rc = dds_write(r->status_writer, &st);
+  if (rc != DDS_RETCODE_OK && !r->opt->quiet)
+    fprintf(stderr, "tb-recorder: status: %s\n", dds_strretcode(rc));
 }
 
 static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
@@ -187,6 +220,8 @@ static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
       return ret;
     snprintf(t->run_id, sizeof t->run_id, "%s", b->run_id);
     tb_seq_tracker_init(&t->seq, found, next);
+    t->stored = 0;
+    t->last_seq = 0;
     if (found && !r->opt->quiet)
       fprintf(stderr, "tb-recorder: resuming run %s side %s at seq %" PRIu64 "\n", b->run_id,
               b->side == tb_SIDE_LEFT ? "left" : "right", next);
@@ -199,11 +234,17 @@ static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
       int ret = tb_store_add_gap(r->store, b->run_id, b->side, from, to, realtime_ns());
       if (ret != TB_OK)
         return ret;
+      r->gap_rows++;
     }
   }
   unsigned inserted = 0;
   int ret = tb_store_add_samples(r->store, b, &inserted);
   t->stored += inserted;
+  for (uint32_t i = 0; i < b->samples._length; i++)
+    if (b->samples._buffer[i].seq >= t->last_seq) {
+      t->last_seq = b->samples._buffer[i].seq;
+      t->newest_t_real_ns = b->samples._buffer[i].t_real_ns;
+    }
   r->rows_since_commit += inserted;
   return ret;
 }
@@ -226,7 +267,8 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
       case TB_TOPIC_RUN_CONTROL: ret = tb_store_add_run_control(r->store, samples[i], now); break;
       case TB_TOPIC_STATION_SAMPLES: ret = store_batch(r, samples[i]); break;
       case TB_TOPIC_STATION_STATUS: ret = tb_store_add_status(r->store, samples[i], now); break;
-      case TB_TOPIC_BENCH_TRUTH: /* not subscribed: the simulator's, not the bench's */
+      case TB_TOPIC_BENCH_TRUTH:     /* not subscribed: the simulator's, not the bench's */
+      case TB_TOPIC_RECORDER_STATUS: /* its own (written, not stored) */
       case TB_TOPIC_COUNT: break;
       }
       r->rows_since_commit++;
@@ -241,11 +283,18 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
 static int create_readers(struct recorder *r)
 {
   dds_entity_t sub = tb_topic_subscriber(r->participant, r->opt->partition);
-  if (sub < 0)
+  dds_entity_t pub = tb_topic_publisher(r->participant, r->opt->partition);
+  if (sub < 0 || pub < 0)
+    return TB_EIO;
+  dds_qos_t *sq = tb_topic_qos(TB_TOPIC_RECORDER_STATUS);
+  dds_entity_t st = tb_topic_create(r->participant, TB_TOPIC_RECORDER_STATUS);
+  r->status_writer = sq && st > 0 ? dds_create_writer(pub, st, sq, NULL) : -1;
+  dds_delete_qos(sq);
+  if (r->status_writer < 0)
     return TB_EIO;
   for (int t = 0; t < TB_TOPIC_COUNT; t++) {
-    if (t == TB_TOPIC_BENCH_TRUTH)
-      continue; /* the simulator's true state is not bench data */
+    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS)
+      continue; /* the simulator's true state is not bench data; its own status is written */
     dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
     dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
     if (topic < 0 || !qos)
@@ -335,8 +384,10 @@ static int record(const struct options *opt)
       exit_code = 1;
       break;
     }
-    if (!opt->quiet && now - last_progress >= 1000000000) {
-      progress(&r, (double)(now - t0) * 1e-9);
+    if (now - last_progress >= 1000000000) {
+      if (!opt->quiet)
+        progress(&r, (double)(now - t0) * 1e-9);
+      publish_status(&r, in_txn);
       last_progress = now;
     }
     if (opt->duration_s > 0 && (double)(now - t0) * 1e-9 >= opt->duration_s)

@@ -45,7 +45,7 @@ struct options {
 struct ctl {
   const struct options *opt;
   dds_entity_t pp, sub, pub;
-  dds_entity_t r_status, r_control, r_samples, r_vehicle, r_profile;
+  dds_entity_t r_status, r_control, r_samples, r_vehicle, r_profile, r_recorder;
   dds_entity_t w_control;
   int have[2];
   int alive[2];
@@ -58,6 +58,8 @@ struct ctl {
   int have_sample[2];
   tb_StationSample last_sample[2];
   char sample_run[2][33];
+  int have_recorder, recorder_alive;
+  tb_RecorderStatus recorder;
 };
 
 /* SIGINT/SIGTERM are blocked in every thread; one thread sigwait()s and sets this flag,
@@ -148,9 +150,10 @@ static int connect_bench(struct ctl *c, int with_samples, int with_writer)
   c->r_control = make_reader(c, TB_TOPIC_RUN_CONTROL);
   c->r_vehicle = make_reader(c, TB_TOPIC_VEHICLE_PARAMS);
   c->r_profile = make_reader(c, TB_TOPIC_SLOPE_PROFILE);
+  c->r_recorder = make_reader(c, TB_TOPIC_RECORDER_STATUS);
   c->r_samples = with_samples ? make_reader(c, TB_TOPIC_STATION_SAMPLES) : 0;
   if (c->sub < 0 || c->r_status < 0 || c->r_control < 0 || c->r_vehicle < 0 || c->r_profile < 0 ||
-      c->r_samples < 0)
+      c->r_samples < 0 || c->r_recorder < 0)
     goto fail;
   if (with_writer) {
     c->pub = tb_topic_publisher(c->pp, c->opt->partition);
@@ -192,6 +195,19 @@ static void poll_bench(struct ctl *c)
   }
   if (n > 0)
     dds_return_loan(c->r_status, buf, n);
+  /* The recorder's own status (the newest recorder, if there are several). */
+  n = dds_read(c->r_recorder, buf, info, TAKE_MAX, TAKE_MAX);
+  for (int i = 0; i < n; i++) {
+    int alive = info[i].instance_state == DDS_IST_ALIVE;
+    /* A recorder that died leaves its last status behind: an alive one wins. */
+    if (info[i].valid_data && (alive || !c->recorder_alive)) {
+      c->have_recorder = 1;
+      c->recorder_alive = alive;
+      c->recorder = *(const tb_RecorderStatus *)buf[i];
+    }
+  }
+  if (n > 0)
+    dds_return_loan(c->r_recorder, buf, n);
   n = dds_read(c->r_control, buf, info, TAKE_MAX, TAKE_MAX);
   for (int i = 0; i < n; i++)
     if (info[i].valid_data) {
@@ -410,10 +426,24 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
            "\"type_info\": %s}",
            t ? ", " : "", tb_topic_name((enum tb_topic)t), ec->writers[t], ec->readers[t],
            ec->type_name[t], ec->type_info[t] ? "true" : "false");
-  /* The recorder publishes nothing about itself yet: its lag is unknown (docs/scenarios.md
-   * proposes a recorder status topic). */
-  printf("}}, \"recorder\": {\"sample_readers\": %d, \"lag_s\": null}}\n",
-         ec->readers[TB_TOPIC_STATION_SAMPLES]);
+  /* The recorder's lag: how old the newest sample it has stored is, per side (tb-recorder
+   * publishes tb_recorder_status at 1 Hz). */
+  printf("}}, \"recorder\": {\"sample_readers\": %d", ec->readers[TB_TOPIC_STATION_SAMPLES]);
+  if (c->have_recorder) {
+    const tb_RecorderStatus *r = &c->recorder;
+    printf(", \"alive\": %s, \"run_id\": ", c->recorder_alive ? "true" : "false");
+    json_str(r->run_id);
+    printf(", \"db_path\": ");
+    json_str(r->db_path);
+    printf(", \"samples_stored\": [%llu, %llu], \"last_seq\": [%llu, %llu], \"gaps\": %llu, "
+           "\"lag_s\": [%.3f, %.3f], \"commit_lag_s\": %.3f}}\n",
+           (unsigned long long)r->samples_stored[0], (unsigned long long)r->samples_stored[1],
+           (unsigned long long)r->last_seq[0], (unsigned long long)r->last_seq[1],
+           (unsigned long long)r->gaps, (double)r->newest_sample_age_ns[0] * 1e-9,
+           (double)r->newest_sample_age_ns[1] * 1e-9, (double)r->commit_lag_ns * 1e-9);
+  } else {
+    printf(", \"lag_s\": null}}\n");
+  }
 }
 
 static void status_text(const struct ctl *c, const struct endpoint_count *ec)
@@ -450,8 +480,20 @@ static void status_text(const struct ctl *c, const struct endpoint_count *ec)
     printf(", last command %s #%u run '%s' scenario '%s'", NAME(cmd_names, c->control.command),
            c->control.command_seq, c->control.run_id, c->control.scenario);
   printf("\nrun control writers (master/tbctl): %d; sample readers (recorder, master, "
-         "monitor): %d; recorder lag: unknown (the recorder publishes no status)\n",
+         "monitor): %d\n",
          ec->writers[TB_TOPIC_RUN_CONTROL], ec->readers[TB_TOPIC_STATION_SAMPLES]);
+  if (c->have_recorder) {
+    const tb_RecorderStatus *r = &c->recorder;
+    printf("recorder %s%s: run '%s' into %s, stored %llu / %llu samples, %llu gaps, lag "
+           "%.3f / %.3f s, commit lag %.3f s\n",
+           r->recorder_id, c->recorder_alive ? "" : " (NOT ALIVE: last known)", r->run_id,
+           r->db_path, (unsigned long long)r->samples_stored[0],
+           (unsigned long long)r->samples_stored[1], (unsigned long long)r->gaps,
+           (double)r->newest_sample_age_ns[0] * 1e-9, (double)r->newest_sample_age_ns[1] * 1e-9,
+           (double)r->commit_lag_ns * 1e-9);
+  } else {
+    printf("recorder: none found\n");
+  }
 }
 
 static int cmd_status(struct ctl *c)

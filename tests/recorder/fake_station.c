@@ -37,6 +37,14 @@ int main(int argc, char **argv)
     fprintf(stderr, "fake_station: cannot create writer: %s\n", dds_strretcode(w));
     return 1;
   }
+  /* Like a real station, which writes samples only once a run has started (seconds after
+   * discovery), wait until the recorder's reader has matched before the first write. */
+  for (int i = 0; i < 1000; i++) {
+    dds_publication_matched_status_t pm;
+    if (dds_get_publication_matched_status(w, &pm) == DDS_RETCODE_OK && pm.current_count > 0)
+      break;
+    dds_sleepfor(DDS_MSECS(10));
+  }
   static tb_StationSample buf[128];
   tb_StationSampleBatch b = {.side = side};
   snprintf(b.run_id, sizeof b.run_id, "%s", run_id);

@@ -27,7 +27,9 @@ sleep 1
 rec=$!
 wait $left
 wait $right
-sleep 1
+sleep 1.5
+# Supervision sees the recorder's own status: both sides stored, how far behind it is.
+"$bin/tbctl" --domain $domain --partition $part --timeout 3 status --json > "$work/status.json" || true
 kill -TERM $rec
 wait $rec || true
 
@@ -47,4 +49,17 @@ fail=0
 [ "$maxseq" = "$(( want_left - 1 ))" ] || { echo "FAIL: max seq $maxseq"; fail=1; }
 [ "$gaps" = 0 ] || { echo "FAIL: $gaps gaps"; fail=1; }
 [ "$integrity" = ok ] || { echo "FAIL: integrity $integrity"; fail=1; }
+python3 - "$work/status.json" "$want_left" <<'PY' || fail=1
+import json, sys
+rec = json.load(open(sys.argv[1]))["recorder"]
+want = int(sys.argv[2])
+stored, last = rec.get("samples_stored"), rec.get("last_seq")
+print("tbctl sees the recorder:", {k: rec.get(k) for k in ("alive", "samples_stored", "last_seq", "gaps", "lag_s")})
+# After a restart the recorder counts what it stored itself; its last seq is the station's.
+assert rec.get("alive") is True, "recorder not alive"
+assert last == [want - 1, want - 1], f"last_seq {last}"
+assert stored[0] > 0 and stored[1] > 0, f"samples_stored {stored}"
+assert rec.get("gaps") == 0
+assert all(0 <= x < 30 for x in rec["lag_s"]), "lag"
+PY
 exit $fail

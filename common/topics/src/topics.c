@@ -14,6 +14,7 @@ static const struct topic_row topics[TB_TOPIC_COUNT] = {
     [TB_TOPIC_STATION_SAMPLES] = {"tb_station_samples", &tb_StationSampleBatch_desc},
     [TB_TOPIC_STATION_STATUS] = {"tb_station_status", &tb_StationStatus_desc},
     [TB_TOPIC_BENCH_TRUTH] = {"tb_bench_truth", &tb_BenchTruth_desc},
+  [TB_TOPIC_RECORDER_STATUS] = {"tb_recorder_status", &tb_RecorderStatus_desc},
 };
 
 const char *tb_topic_name(enum tb_topic topic)
@@ -67,6 +68,11 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
     /* For tests and supervision: reliable, not durable, a short history. */
     dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 100);
+    break;
+  case TB_TOPIC_RECORDER_STATUS:
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
     break;
   case TB_TOPIC_COUNT: break;
   }

@@ -20,6 +20,7 @@ enum tb_topic {
   TB_TOPIC_STATION_SAMPLES, /**< tb::StationSampleBatch, key side, durable history window */
   TB_TOPIC_STATION_STATUS,  /**< tb::StationStatus, key side, deadline + liveliness */
   TB_TOPIC_BENCH_TRUTH,     /**< tb::BenchTruth, key bench_id, the simulator's true state */
+  TB_TOPIC_RECORDER_STATUS, /**< tb::RecorderStatus, key recorder_id, 1 Hz */
   TB_TOPIC_COUNT
 };
 
