@@ -317,6 +317,11 @@ static int dds_setup(struct station *st, struct dds_side *d)
     dds_delete_qos(qos);
     if (*in_readers[i] < 0)
       return -1;
+    /* Only run control wakes the loop: it is taken, so its condition clears. The parameters
+     * are read (kept, durable), and an ANY_STATE condition on them stayed triggered and made
+     * the loop spin; a configure waiting for them retries every pass (20 ms at most). */
+    if (in_topics[i] != TB_TOPIC_RUN_CONTROL)
+      continue;
     dds_entity_t cond = dds_create_readcondition(*in_readers[i], DDS_ANY_STATE);
     if (cond < 0 || dds_waitset_attach(d->waitset, cond, i) < 0)
       return -1;
