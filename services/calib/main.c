@@ -375,6 +375,10 @@ static json_t *phase_json(const struct tb_cal_phase *p)
 
 static void emit(const struct opts *o, json_t *j)
 {
+  if (!j) {
+    fprintf(stderr, "tb-calib: no JSON output: a result is not a finite number\n");
+    return;
+  }
   if (o->json) {
     json_dumpf(j, stdout, JSON_INDENT(2) | JSON_REAL_PRECISION(10));
     fputc('\n', stdout);
@@ -669,20 +673,20 @@ static int cmd_response(const struct opts *o)
   for (size_t k = 0; k < RESP_BINS; k++)
     json_array_append_new(h, json_integer(r.hist[k]));
   json_t *j = json_pack(
-      "{s:s,s:s,s:s,s:f,s:{s:f,s:f,s:f,s:f,s:b,s:o,s:f,s:b,s:o,s:b},"
+      "{s:s,s:s,s:s,s:f,s:{s:f,s:f,s:f,s:o,s:b,s:o,s:f,s:b,s:o,s:b},"
       "s:{s:I,s:I,s:I,s:I,s:o,s:o,s:f,s:f,s:f,s:{s:f,s:o},s:b},s:{s:f,s:f},s:b}",
       "kind", "response", "calibration_id", o->id, "bench", o->bench, "inertia_setpoint_kgm2",
       c.inertia_setpoint_kgm2, "step", "t_step_s", r.step_t_s, "accel_before_rad_s2",
-      r.step_accel_before, "accel_after_rad_s2", r.step_accel_after, "settle_s", r.settle_cfr_s,
-      "settled", r.settle_cfr_ret == TB_OK, "respond_s", num_or_null(r.respond_s), "limit_s", 0.1,
-      "pass", cfr_ok, "tracking_settle_s", num_or_null(r.settle_track_s), "tracking_settled",
-      r.settle_track_ret == TB_OK, "continuous", "events", (json_int_t)r.cont.events, "unresolved",
-      (json_int_t)r.cont.unresolved, "superseded", (json_int_t)r.cont.superseded, "truncated",
-      (json_int_t)r.cont.truncated, "mean_s", num_or_null(r.cont.mean_s), "max_s",
-      num_or_null(r.cont.max_s), "limit_s", o->max_response_s, "accel_error_rms_rad_s2",
-      r.accel_error_rms, "fit_window_s", o->fit_window_s, "histogram", "bin_s", c.cont.hist_bin_s,
-      "counts", h, "pass", cont_ok, "goals", "mean_s", 0.010, "max_s", 0.030, "pass",
-      cfr_ok && cont_ok);
+      r.step_accel_before, "accel_after_rad_s2", r.step_accel_after, "settle_s",
+      num_or_null(r.settle_cfr_s), "settled", r.settle_cfr_ret == TB_OK, "respond_s",
+      num_or_null(r.respond_s), "limit_s", 0.1, "pass", cfr_ok, "tracking_settle_s",
+      num_or_null(r.settle_track_s), "tracking_settled", r.settle_track_ret == TB_OK, "continuous",
+      "events", (json_int_t)r.cont.events, "unresolved", (json_int_t)r.cont.unresolved,
+      "superseded", (json_int_t)r.cont.superseded, "truncated", (json_int_t)r.cont.truncated,
+      "mean_s", num_or_null(r.cont.mean_s), "max_s", num_or_null(r.cont.max_s), "limit_s",
+      o->max_response_s, "accel_error_rms_rad_s2", r.accel_error_rms, "fit_window_s",
+      o->fit_window_s, "histogram", "bin_s", c.cont.hist_bin_s, "counts", h, "pass", cont_ok,
+      "goals", "mean_s", 0.010, "max_s", 0.030, "pass", cfr_ok && cont_ok);
   emit(o, j);
   if (!o->json) {
     printf("response (%s, J %.2f kg·m²)\n", o->bench, c.inertia_setpoint_kgm2);
