@@ -571,6 +571,10 @@ void tb_bsim_driver_run(tb_bsim *s, bool running)
     s->driver_t0_s = tb_plant_time(s->plant);
     s->driver_runs++;
   } else if (!running && s->driver_running)
-    s->driver_held_s = tb_plant_time(s->plant) - s->driver_t0_s; /* the driver holds on */
+    /* A throttle driver holds on (no downshift at speed when the stop comes); a speed
+     * driver goes back to its trace's start (rest) rather than fight the stop. */
+    s->driver_held_s = s->cfg.plant.vehicle.driver == TB_PLANT_DRIVER_SPEED
+                           ? 0.0
+                           : tb_plant_time(s->plant) - s->driver_t0_s;
   s->driver_running = running;
 }

@@ -665,6 +665,10 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
       int gear;
       double cap = shift_factor(p, t_s, &gear);
       double we = w[B_ENGINE];
+      /* Anti-stall: the clutch lets go as the engine is pulled far below its idle speed
+       * (full capacity at 60 % of idle, none at 45 %), as a driver or an automated clutch
+       * does; otherwise stopping the vehicle in gear would stall the engine for good. */
+      cap *= clampd((we - 0.45 * v->idle_speed_rad_s) / (0.15 * v->idle_speed_rad_s), 0.0, 1.0);
       thr = p->throttle_cmd * cap; /* the driver lifts off while the clutch is open */
       thr = fmax(thr, v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we));
       if (we > v->max_speed_rad_s)
