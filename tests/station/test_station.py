@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 from stationtest import alarm, linear_fit, main
 
 RATE = 1000.0
