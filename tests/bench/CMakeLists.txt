@@ -5,3 +5,6 @@ set_target_properties(rt_baseline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BI
 target_link_libraries(rt_baseline PRIVATE tb_rt tb_warnings tb_sanitizers)
 add_test(NAME bench_rt_baseline COMMAND rt_baseline --seconds 10)
 set_tests_properties(bench_rt_baseline PROPERTIES LABELS bench TIMEOUT 60)
+
+# Benchmarks of components, one folder each.
+tb_add_subdirectories()

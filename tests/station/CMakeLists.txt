@@ -12,11 +12,3 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
     set_tests_properties(station_${case} PROPERTIES LABELS integration TIMEOUT 240)
   endforeach()
 endif()
-
-# The station benchmark lives in tests/bench/station/; tests/bench/CMakeLists.txt does not
-# add subfolders, so it is added from here (once).
-get_property(tb_bench_station_added GLOBAL PROPERTY TB_BENCH_STATION_ADDED)
-if(NOT tb_bench_station_added)
-  set_property(GLOBAL PROPERTY TB_BENCH_STATION_ADDED TRUE)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/bench/station ${CMAKE_CURRENT_BINARY_DIR}/bench)
-endif()
