@@ -14,7 +14,7 @@ static const struct topic_row topics[TB_TOPIC_COUNT] = {
     [TB_TOPIC_STATION_SAMPLES] = {"tb_station_samples", &tb_StationSampleBatch_desc},
     [TB_TOPIC_STATION_STATUS] = {"tb_station_status", &tb_StationStatus_desc},
     [TB_TOPIC_BENCH_TRUTH] = {"tb_bench_truth", &tb_BenchTruth_desc},
-  [TB_TOPIC_RECORDER_STATUS] = {"tb_recorder_status", &tb_RecorderStatus_desc},
+    [TB_TOPIC_RECORDER_STATUS] = {"tb_recorder_status", &tb_RecorderStatus_desc},
 };
 
 const char *tb_topic_name(enum tb_topic topic)
