@@ -14,6 +14,7 @@
 
 #include <linux/can/error.h>
 
+#include <sys/socket.h>
 #include "can_priv.h"
 
 void tb_can_errf(char *errbuf, size_t errbuf_len, const char *fmt, ...)
@@ -461,5 +462,49 @@ int tb_can_inject_error(tb_can *c, uint32_t err_class, const uint8_t data[8])
   if (write(c->evfd, &one, sizeof one) != (ssize_t)sizeof one) {
     return TB_EIO;
   }
+  return 0;
+}
+
+int tb_can_recvmsg(struct tb_can *c, void *buf, size_t len, size_t *n_out, bool *truncated,
+                   int64_t *rx_time_ns)
+{
+  union {
+    char b[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
+    struct cmsghdr align;
+  } ctl;
+  struct iovec iov = {.iov_base = buf, .iov_len = len};
+  struct msghdr msg;
+  memset(&msg, 0, sizeof msg);
+  msg.msg_iov = &iov;
+  msg.msg_iovlen = 1;
+  msg.msg_control = ctl.b;
+  msg.msg_controllen = sizeof ctl.b;
+  ssize_t n = recvmsg(c->sock, &msg, MSG_DONTWAIT);
+  if (n < 0) {
+    if (errno == EAGAIN || errno == EWOULDBLOCK) {
+      return TB_EAGAIN;
+    }
+    if (errno == EINTR) {
+      return TB_CAN_SKIP;
+    }
+    return TB_EIO;
+  }
+  *rx_time_ns = 0;
+  for (struct cmsghdr *cm = CMSG_FIRSTHDR(&msg); cm != NULL; cm = CMSG_NXTHDR(&msg, cm)) {
+    if (cm->cmsg_level != SOL_SOCKET) {
+      continue;
+    }
+    if (cm->cmsg_type == SO_TIMESTAMPNS) {
+      struct timespec ts;
+      memcpy(&ts, CMSG_DATA(cm), sizeof ts);
+      *rx_time_ns = tb_can_timespec_ns(&ts);
+    } else if (cm->cmsg_type == SO_RXQ_OVFL) {
+      uint32_t v;
+      memcpy(&v, CMSG_DATA(cm), sizeof v);
+      tb_can_note_ovfl(c, v);
+    }
+  }
+  *n_out = (size_t)n;
+  *truncated = (msg.msg_flags & MSG_TRUNC) != 0;
   return 0;
 }

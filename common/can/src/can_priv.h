@@ -86,5 +86,10 @@ int tb_can_frame_valid(const struct can_frame *f);
 void tb_can_note_ovfl(struct tb_can *c, uint32_t cumulative);
 int64_t tb_can_timespec_ns(const struct timespec *ts);
 int tb_can_set_rcvbuf(int sock, uint32_t rx_queue_frames, uint32_t bytes_per_frame);
+/* One non-blocking recvmsg on c->sock with the kernel time stamp (SO_TIMESTAMPNS) and the
+ * drop counter (SO_RXQ_OVFL) taken from the control messages: 0 with the datagram's
+ * length, TB_EAGAIN (nothing), TB_CAN_SKIP (interrupted) or TB_EIO. */
+int tb_can_recvmsg(struct tb_can *c, void *buf, size_t len, size_t *n, bool *truncated,
+                   int64_t *rx_time_ns);
 
 #endif

@@ -85,43 +85,12 @@ int tb_can_socketcan_recv(struct tb_can *c, struct tb_can_rx *rx)
 {
   /* One byte more than a frame so that a longer (CAN FD) frame shows as malformed. */
   unsigned char buf[sizeof(struct can_frame) + 1];
-  union {
-    char b[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
-    struct cmsghdr align;
-  } ctl;
-  struct iovec iov = {.iov_base = buf, .iov_len = sizeof buf};
-  struct msghdr msg;
-  memset(&msg, 0, sizeof msg);
-  msg.msg_iov = &iov;
-  msg.msg_iovlen = 1;
-  msg.msg_control = ctl.b;
-  msg.msg_controllen = sizeof ctl.b;
-  ssize_t n = recvmsg(c->sock, &msg, MSG_DONTWAIT);
-  if (n < 0) {
-    if (errno == EAGAIN || errno == EWOULDBLOCK) {
-      return TB_EAGAIN;
-    }
-    if (errno == EINTR) {
-      return TB_CAN_SKIP;
-    }
-    return TB_EIO;
-  }
-  rx->rx_time_ns = 0;
-  for (struct cmsghdr *cm = CMSG_FIRSTHDR(&msg); cm != NULL; cm = CMSG_NXTHDR(&msg, cm)) {
-    if (cm->cmsg_level != SOL_SOCKET) {
-      continue;
-    }
-    if (cm->cmsg_type == SO_TIMESTAMPNS) {
-      struct timespec ts;
-      memcpy(&ts, CMSG_DATA(cm), sizeof ts);
-      rx->rx_time_ns = tb_can_timespec_ns(&ts);
-    } else if (cm->cmsg_type == SO_RXQ_OVFL) {
-      uint32_t v;
-      memcpy(&v, CMSG_DATA(cm), sizeof v);
-      tb_can_note_ovfl(c, v);
-    }
-  }
-  if (n != (ssize_t)sizeof(struct can_frame) || (msg.msg_flags & MSG_TRUNC)) {
+  size_t n = 0;
+  bool truncated = false;
+  int ret = tb_can_recvmsg(c, buf, sizeof buf, &n, &truncated, &rx->rx_time_ns);
+  if (ret != 0)
+    return ret;
+  if (n != sizeof(struct can_frame) || truncated) {
     c->st.rx_malformed++;
     return TB_CAN_SKIP;
   }

@@ -225,41 +225,10 @@ int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, boo
 int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
 {
   unsigned char w[UDPBUS_WIRE_LEN + 1];
-  union {
-    char b[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(uint32_t))];
-    struct cmsghdr align;
-  } ctl;
-  struct iovec iov = {.iov_base = w, .iov_len = sizeof w};
-  struct msghdr msg;
-  memset(&msg, 0, sizeof msg);
-  msg.msg_iov = &iov;
-  msg.msg_iovlen = 1;
-  msg.msg_control = ctl.b;
-  msg.msg_controllen = sizeof ctl.b;
-  ssize_t n = recvmsg(c->sock, &msg, MSG_DONTWAIT);
-  if (n < 0) {
-    if (errno == EAGAIN || errno == EWOULDBLOCK) {
-      return TB_EAGAIN;
-    }
-    if (errno == EINTR) {
-      return TB_CAN_SKIP;
-    }
-    return TB_EIO;
-  }
-  rx->rx_time_ns = 0;
-  for (struct cmsghdr *cm = CMSG_FIRSTHDR(&msg); cm != NULL; cm = CMSG_NXTHDR(&msg, cm)) {
-    if (cm->cmsg_level != SOL_SOCKET) {
-      continue;
-    }
-    if (cm->cmsg_type == SO_TIMESTAMPNS) {
-      struct timespec ts;
-      memcpy(&ts, CMSG_DATA(cm), sizeof ts);
-      rx->rx_time_ns = tb_can_timespec_ns(&ts);
-    } else if (cm->cmsg_type == SO_RXQ_OVFL) {
-      uint32_t v;
-      memcpy(&v, CMSG_DATA(cm), sizeof v);
-      tb_can_note_ovfl(c, v);
-    }
-  }
-  return tb_can_udpbus_decode(c, w, (size_t)n, (msg.msg_flags & MSG_TRUNC) != 0, rx);
+  size_t n = 0;
+  bool truncated = false;
+  int ret = tb_can_recvmsg(c, w, sizeof w, &n, &truncated, &rx->rx_time_ns);
+  if (ret != 0)
+    return ret;
+  return tb_can_udpbus_decode(c, w, n, truncated, rx);
 }
