@@ -2,6 +2,8 @@
 /* Topic names, types and QoS of trackbench (docs/topics.md is the same table in prose). */
 #include "tb/topics.h"
 
+#include <stdbool.h>
+
 struct topic_row {
   const char *name;
   const dds_topic_descriptor_t *desc;
@@ -91,30 +93,25 @@ dds_entity_t tb_topic_create(dds_entity_t participant, enum tb_topic topic)
   return t;
 }
 
-static dds_qos_t *partition_qos(const char *partition)
+/* A publisher or subscriber whose QoS names the bench's partition. */
+static dds_entity_t in_partition(dds_entity_t participant, const char *partition, bool publisher)
 {
   dds_qos_t *qos = dds_create_qos();
-  if (qos)
-    dds_qset_partition1(qos, partition ? partition : TB_DEFAULT_PARTITION);
-  return qos;
+  if (!qos)
+    return DDS_RETCODE_OUT_OF_RESOURCES;
+  dds_qset_partition1(qos, partition ? partition : TB_DEFAULT_PARTITION);
+  dds_entity_t e = publisher ? dds_create_publisher(participant, qos, NULL)
+                             : dds_create_subscriber(participant, qos, NULL);
+  dds_delete_qos(qos);
+  return e;
 }
 
 dds_entity_t tb_topic_publisher(dds_entity_t participant, const char *partition)
 {
-  dds_qos_t *qos = partition_qos(partition);
-  if (!qos)
-    return DDS_RETCODE_OUT_OF_RESOURCES;
-  dds_entity_t pub = dds_create_publisher(participant, qos, NULL);
-  dds_delete_qos(qos);
-  return pub;
+  return in_partition(participant, partition, true);
 }
 
 dds_entity_t tb_topic_subscriber(dds_entity_t participant, const char *partition)
 {
-  dds_qos_t *qos = partition_qos(partition);
-  if (!qos)
-    return DDS_RETCODE_OUT_OF_RESOURCES;
-  dds_entity_t sub = dds_create_subscriber(participant, qos, NULL);
-  dds_delete_qos(qos);
-  return sub;
+  return in_partition(participant, partition, false);
 }
