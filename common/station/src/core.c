@@ -219,6 +219,18 @@ static double toward(double x, double goal, double step)
   return x - step < goal ? goal : x - step;
 }
 
+/* One step of the 2-DOF loop towards (target, accel) with this cycle's measurements. */
+static int track(struct tb_stc *c, const struct tb_stc_in *in, double target_rad_s,
+                 double accel_rad_s2, struct tb_ctl_2dof_out *lo)
+{
+  struct tb_ctl_2dof_in li = {.speed_target_rad_s = target_rad_s,
+                              .accel_target_rad_s2 = accel_rad_s2,
+                              .speed_rad_s = in->speed_rad_s,
+                              .torque_drive_nm = in->torque_nm,
+                              .dt_s = in->dt_s};
+  return tb_ctl_2dof_step(&c->loop, &li, lo);
+}
+
 /* Controlled stop: ramp the target speed to zero and track it, then ramp the torque out. */
 static int stopping(struct tb_stc *c, const struct tb_stc_in *in, double *u, double *dob)
 {
@@ -228,13 +240,8 @@ static int stopping(struct tb_stc *c, const struct tb_stc_in *in, double *u, dou
     double w = c->target_speed_rad_s;
     double next = toward(w, 0.0, k->stop_decel_rad_s2 * in->dt_s);
     c->target_accel_rad_s2 = (next - w) / in->dt_s;
-    struct tb_ctl_2dof_in li = {.speed_target_rad_s = w,
-                                .accel_target_rad_s2 = c->target_accel_rad_s2,
-                                .speed_rad_s = in->speed_rad_s,
-                                .torque_drive_nm = in->torque_nm,
-                                .dt_s = in->dt_s};
     struct tb_ctl_2dof_out lo;
-    int ret = tb_ctl_2dof_step(&c->loop, &li, &lo);
+    int ret = track(c, in, w, c->target_accel_rad_s2, &lo);
     if (ret != TB_OK)
       return ret;
     c->target_speed_rad_s = next;
@@ -259,12 +266,7 @@ static int running(struct tb_stc *c, const struct tb_stc_in *in, double *u, doub
   case TB_STC_ROAD_LOAD: {
     /* Track ω_em(k), the model state aligned with this cycle's measurement, then advance
      * the model over the period with this cycle's measured driving torque (eq. 6). */
-    struct tb_ctl_2dof_in li = {.speed_target_rad_s = c->target_speed_rad_s,
-                                .accel_target_rad_s2 = c->target_accel_rad_s2,
-                                .speed_rad_s = in->speed_rad_s,
-                                .torque_drive_nm = in->torque_nm,
-                                .dt_s = in->dt_s};
-    ret = tb_ctl_2dof_step(&c->loop, &li, &lo);
+    ret = track(c, in, c->target_speed_rad_s, c->target_accel_rad_s2, &lo);
     if (ret != TB_OK)
       return ret;
     ret = tb_veh_model_step(&c->veh->model, in->dt_s, in->torque_nm, &c->vout);
