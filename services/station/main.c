@@ -46,6 +46,12 @@ static void usage(FILE *out)
           "  --quiet             no progress lines\n"
           "  --help              this text\n"
           "\n"
+          "Test only (tests/station; refused without --allow-test-faults, never on a bench):\n"
+          "  --test-stall-writer-ms MS  the sample writer sleeps MS ms (1..60000) at the\n"
+          "                      first sample of the first run, so that the sample ring\n"
+          "                      overflows (counted, ALARM_RING_OVERFLOW)\n"
+          "  --allow-test-faults  accept the --test-* options\n"
+          "\n"
           "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
           "Under systemd (Type=notify) it reports READY and feeds the watchdog.\n"
           "Exit status: 0 after --duration-s, 1 on errors, 2 on bad input, 128+signal.\n");
@@ -342,6 +348,7 @@ static int dds_setup(struct station *st, struct dds_side *d)
 static int parse_options(int argc, char **argv, struct station_config *c, const char **config,
                          const char **can, bool *no_rt, double *rate, int *clock)
 {
+  bool allow_test_faults = false;
   static const struct option longopts[] = {{"side", required_argument, NULL, 's'},
                                            {"config", required_argument, NULL, 'c'},
                                            {"can", required_argument, NULL, 'b'},
@@ -353,6 +360,8 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
                                            {"no-rt", no_argument, NULL, 'n'},
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"help", no_argument, NULL, 'h'},
+                                           {"test-stall-writer-ms", required_argument, NULL, 'W'},
+                                           {"allow-test-faults", no_argument, NULL, 'A'},
                                            {NULL, 0, NULL, 0}};
   int opt;
   bool side_given = false;
@@ -408,6 +417,16 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
       break;
     case 'n': *no_rt = true; break;
     case 'q': c->quiet = true; break;
+    case 'W': {
+      long v = strtol(optarg, &end, 10);
+      if (*end || v < 1 || v > 60000) {
+        fprintf(stderr, "tb-station: --test-stall-writer-ms: '%s' is not in 1..60000\n", optarg);
+        return 2;
+      }
+      c->test_writer_stall_ms = (uint32_t)v;
+      break;
+    }
+    case 'A': allow_test_faults = true; break;
     case 'h': usage(stdout); return 1;
     default: usage(stderr); return 2;
     }
@@ -418,6 +437,11 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
   }
   if (optind < argc) {
     fprintf(stderr, "tb-station: unexpected argument '%s'\n", argv[optind]);
+    return 2;
+  }
+  if (c->test_writer_stall_ms > 0 && !allow_test_faults) {
+    fprintf(stderr, "tb-station: --test-stall-writer-ms is a test-only fault (it makes the "
+                    "sample ring overflow): refused without --allow-test-faults\n");
     return 2;
   }
   return 0;
@@ -439,6 +463,7 @@ int main(int argc, char **argv)
   bool quiet = st.cfg.quiet;
   const char *partition = st.cfg.partition;
   dds_domainid_t domain = st.cfg.domain;
+  uint32_t test_writer_stall_ms = st.cfg.test_writer_stall_ms;
   char err[512] = "";
   if (config && station_config_load(&st.cfg, config, err, sizeof err) != TB_OK) {
     fprintf(stderr, "tb-station: %s\n", err);
@@ -451,6 +476,7 @@ int main(int argc, char **argv)
   st.cfg.quiet = quiet;
   st.cfg.partition = partition;
   st.cfg.domain = domain;
+  st.cfg.test_writer_stall_ms = test_writer_stall_ms;
   if (can)
     snprintf(st.cfg.can_spec[side], sizeof st.cfg.can_spec[side], "%s", can);
   if (rate > 0)
@@ -501,6 +527,11 @@ int main(int argc, char **argv)
             st.cfg.side_name, st.cfg.rate_hz,
             st.cfg.clock == CLOCK_LOCKSTEP ? "lock-step" : "real-time",
             st.cfg.can_spec[st.cfg.side], (int)st.cfg.domain, st.cfg.partition);
+  if (st.cfg.test_writer_stall_ms > 0) /* even with --quiet: this is no bench set-up */
+    fprintf(stderr,
+            "tb-station %s: TEST FAULT armed: the sample writer will stall for %u ms at the "
+            "first run (--test-stall-writer-ms); not for a bench\n",
+            st.cfg.side_name, st.cfg.test_writer_stall_ms);
   sd_notify(0, "READY=1");
   uint64_t watchdog_us = 0;
   bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;

@@ -55,6 +55,10 @@ struct station_config {
   const char *partition;
   double duration_s; /* 0: until a signal */
   bool quiet;
+  /* TEST ONLY (--test-stall-writer-ms, refused without --allow-test-faults): the sample
+   * writer sleeps this long when it takes the first sample of the first run, so that the
+   * sample ring overflows (tests/station, case ring-overflow). 0: never. */
+  uint32_t test_writer_stall_ms;
 };
 
 /** Commands from the main thread to the control thread. */

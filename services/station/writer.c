@@ -45,6 +45,19 @@ static int flush(struct station_writer_args *w, tb_StationSampleBatch *b)
   return 0;
 }
 
+/* TEST ONLY (--test-stall-writer-ms): the writer does nothing for ms milliseconds, as a
+ * writer blocked on DDS would, while the control thread goes on filling the ring. */
+static void test_stall(struct station *st, uint32_t ms)
+{
+  fprintf(stderr, "tb-station %s: TEST FAULT: the sample writer stalls for %u ms\n",
+          st->cfg.side_name, ms);
+  int64_t end = tb_mono_ns() + (int64_t)ms * 1000000;
+  while (!atomic_load(&st->stop) && tb_mono_ns() < end) {
+    struct timespec ts = {.tv_sec = 0, .tv_nsec = 10000000};
+    nanosleep(&ts, NULL);
+  }
+}
+
 void *station_writer_thread(void *arg)
 {
   struct station_writer_args *w = arg;
@@ -61,11 +74,16 @@ void *station_writer_thread(void *arg)
   b.samples._release = false;
   struct station_record r;
   int idle_ms = 0;
+  uint32_t stall_ms = st->cfg.test_writer_stall_ms;
   for (;;) {
     bool stopping = atomic_load(&st->stop);
     bool got = false;
     while (tb_ring_pop(&st->sample_ring, &r) == TB_OK) {
       got = true;
+      if (stall_ms > 0 && r.s.seq == 0) {
+        test_stall(st, stall_ms);
+        stall_ms = 0;
+      }
       /* A new run (seq 0 or another run id) starts a new batch. */
       if (b.samples._length > 0 && (strcmp(b.run_id, r.run_id) != 0 || r.s.seq == 0))
         if (flush(w, &b) != 0)
