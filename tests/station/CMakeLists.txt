@@ -4,8 +4,8 @@
 if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-recorder
    AND TARGET tbctl)
   foreach(case torque inertia road-load silent-node bus-off drive-fault stuck-sensor
-          torque-spike overspeed overtorque master-lost rejected late-start restart-idle
-          bad-input)
+          torque-spike overspeed overtorque tracking-error master-lost rejected late-start
+          restart-idle bad-input)
     add_test(NAME station_${case}
       COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_station.py ${CMAKE_BINARY_DIR}/bin
               ${PROJECT_SOURCE_DIR} ${case})

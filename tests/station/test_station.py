@@ -255,6 +255,47 @@ def case_overtorque(b):
             % (over[:1], rows[-1][0] if rows else None))
 
 
+def case_tracking_error(b):
+    # The left motor is derated to 1 kN·m in the bench file (the plant's torque_max_nm; the
+    # station still commands up to its 40 kN·m) and 3 kN·m push on the left sprocket for
+    # 2 s from t = 4 s: the model (J_e/2 = 1362 kg·m², the road load) says 0.6 rad/s², the
+    # bench (522 kg·m² against at most 1 kN·m) goes at about 3.7 rad/s², so the error passes
+    # limits.tracking_rad_s (3 rad/s) and stays above it. The push ends before the
+    # controlled stop has to bring the bench to rest (the motor can brake it at ~2 rad/s²).
+    me = fault_case(b, "ALARM_TRACKING_ERROR", ["controlled_stop"], ["fault"],
+                    "t=%d:torque-spike:torque=3000:side=left:dur=2" % FAULT_T,
+                    bench="tests/station/derated.yaml")
+    others = [(x["code"], x["severity"]) for x in (me or {}).get("alarms", [])
+              if x["code"] != "ALARM_TRACKING_ERROR" and x["severity"] != "warn"]
+    b.check(me is not None and not others, "left: no other alarm than a warning: the stop was the "
+            "tracking error's (%s)" % others)
+    rows = samples(b, 0, "f" + b.case[:8] + "-r1", cols="seq, speed_meas_rad_s, "
+                   "target_speed_rad_s, target_accel_rad_s2, torque_cmd_nm")
+    # The controlled stop starts where the target ramps down at stop_decel_rad_s2 (2 rad/s²;
+    # while running the model accelerates): the first such sample follows the cycle that
+    # raised the stop.
+    stop = next((k for k, r in enumerate(rows) if r[3] < -1.5), None)
+    if not b.check(stop is not None and rows[stop][0] == stop, "left: the target ramps down "
+                   "(controlled stop) at seq %s, no gap before" % stop):
+        return
+    run = 0
+    while run < stop and abs(rows[stop - 1 - run][2] - rows[stop - 1 - run][1]) > 3.0:
+        run += 1
+    # Above 3 rad/s for more than the 0.5 s hold: 500 or 501 cycles of 1 ms, as the float
+    # sum of the periods falls (exact in lock-step, simulated time).
+    b.check(500 <= run <= 501, "left: |ω_em − ω| above 3 rad/s for the %d cycles before the stop "
+            "(0.5 s hold: 500..501)" % run)
+    ramp = int(rows[stop - 1][2] / 2.0 * RATE) + 2  # cycles to ramp the target to 0, +2
+    b.check(all(r[2] == 0.0 for r in rows[stop + ramp:]), "left: the target ramped from %.3f "
+            "rad/s to 0 at 2 rad/s² (%d cycles) and stayed there" % (rows[stop - 1][2], ramp))
+    b.check(rows[-1][4] == 0.0 and abs(rows[-1][1]) < 1.0,
+            "left: the last sample (seq %d) has torque command 0 (%g N·m) near rest (%.3f rad/s "
+            "below 1: the ramp-out from the saturated command lets the derated motor reverse "
+            "the shaft a little)" % (rows[-1][0], rows[-1][4], rows[-1][1]))
+    b.check(b.wait_rows("SELECT count(*) FROM status WHERE side = 0 AND state = 5"),
+            "left: the recorder stored a FAULT status")
+
+
 def kill_master(b, m):
     if b.wait_state(["left", "right"], ["running"], 40):
         m.kill()  # SIGKILL: no stop command; the stations see the run control's liveliness go
@@ -393,7 +434,7 @@ CASES = {"torque": case_torque, "inertia": case_inertia, "road-load": case_road_
          "stuck-sensor": case_stuck_sensor, "torque-spike": case_torque_spike,
          "overspeed": case_overspeed, "overtorque": case_overtorque,
          "master-lost": case_master_lost, "rejected": case_rejected, "late-start": case_late_start,
-         "restart-idle": case_restart_idle, "bad-input": case_bad_input}
+         "restart-idle": case_restart_idle, "tracking-error": case_tracking_error, "bad-input": case_bad_input}
 
 if __name__ == "__main__":
     sys.exit(main(CASES))
