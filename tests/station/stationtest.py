@@ -57,13 +57,21 @@ class Bench:
         return self.spawn(name, args, stdout=subprocess.PIPE)
 
     def station(self, side, bus, *extra, config="deploy/stations/station.yaml", clock="lockstep",
-                name=None):
+                name=None, rt=False):
+        """rt: let the station ask for mlockall and SCHED_FIFO (real-time cases; a warning
+        where not permitted), as run-scenario does; lock-step cases run without."""
         args = [os.path.join(self.bin, "tb-station"), "--side", side, "--can", self.bus(bus),
-                "--clock", clock, "--no-rt"]
+                "--clock", clock] + ([] if rt else ["--no-rt"])
         if config:
             args += ["--config", self.path(config)]
         args += self.dds() + list(extra)
         return self.spawn(name or "station-" + side, args)
+
+    def standin(self, side, rate_hz=1000):
+        """tests/master's stand-in station for a side without a bench (real-time cases)."""
+        exe = os.path.join(os.path.dirname(self.bin), "tests", "standin_station")
+        return self.spawn("standin-" + side, [exe, "--side", side, "--rate", str(int(rate_hz))]
+                          + self.dds())
 
     def recorder(self):
         return self.spawn("recorder", [os.path.join(self.bin, "tb-recorder"), "--db", self.db,

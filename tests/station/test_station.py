@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: Apache-2.0
 # tb-station as a process against tb-benchsim in lock-step on the udpbus: each mode, each
-# fault, rejected parameters, late start, restart while idle, refused configurations.
+# fault, rejected parameters, late start, restart while idle, refused configurations; and on
+# the wall clock: repeated cycle overruns and a sample ring overflow.
 """Usage: test_station.py BIN_DIR SOURCE_DIR CASE  (docs/station.md, Tests)"""
 import os
 import signal
 import subprocess
 import sys
+import time
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 from stationtest import alarm, linear_fit, main
@@ -296,6 +298,137 @@ def case_tracking_error(b):
             "left: the recorder stored a FAULT status")
 
 
+# ---- real time --------------------------------------------------------------------------
+# Overruns and ring overflows do not exist in lock-step (no deadline; the cycle waits for the
+# writer), so these cases run tb-benchsim and the left station on the wall clock: the flywheel
+# rig, torque mode at 500 N·m for 8 s (realtime.yaml), the right side a stand-in station.
+# The station asks for SCHED_FIFO and locked memory (a warning where not permitted), as
+# run-scenario does, so that the machine's own load seldom adds overruns; nothing below
+# depends on a wake-up time.
+
+
+def realtime_run(b, *extra, config=None):
+    """Start the real-time bench; returns tb-master's process once the left station runs."""
+    b.benchsim("deploy/benches/flywheel.yaml", {"left": "L"}, clock="realtime", dds=False,
+               name="sim-left")
+    b.recorder()
+    time.sleep(0.3)  # the simulator's bus is open before the station resets the nodes
+    cfg = ("--config", b.write("station-left.yaml", config)) if config else ()
+    b.station("left", "L", *(cfg + extra), config=None if config else "deploy/stations/station.yaml",
+              clock="realtime", rt=True)
+    b.standin("right")
+    m = b.master("tests/station/realtime.yaml", "rt")
+    b.check(b.wait_state(["left"], ["running"], 40) is not None, "left: running in real time")
+    return m
+
+
+def realtime_end(b, m):
+    """The verdict, then the drive's state after the station had 0.5 s to disable it."""
+    rc, v = b.verdict(m, 60)
+    time.sleep(0.5)
+    sm = b.benchsim_summary("sim-left")
+    drive = sm.get("sides", {}).get("left", {}).get("drive_state")
+    b.check(drive not in (None, "operation enabled"), "left: drive not enabled at the end (%s)"
+            % drive)
+    return rc, v
+
+
+def case_overruns(b):
+    # SIGSTOP / SIGCONT of the whole station for 300 ms: the control thread wakes 300
+    # periods late, and tb_periodic counts each missed period start as an overrun (at
+    # least 299: a sleep is never shorter than asked). Ten within 1 s are a controlled
+    # stop, so one stall stops the run; up to four more are tried while it still runs.
+    # heartbeat_ms.timeout 2 s (the station's consumer and the drive's master timeout):
+    # the 300 ms silence must not also be a lost heartbeat (e-stop).
+    m = realtime_run(b, config="heartbeat_ms: {timeout: 2000}\n")
+    left = b.side_status("left") or {}
+    over0 = left.get("loop", {}).get("overruns", 0)
+    p = b.procs["station-left"]
+    stalls = 0
+    while stalls < 5:
+        time.sleep(1.0)
+        p.send_signal(signal.SIGSTOP)
+        time.sleep(0.3)
+        p.send_signal(signal.SIGCONT)
+        stalls += 1
+        if b.wait_state(["left"], ["stopping", "fault", "estop"], 2) is not None:
+            break
+    st = b.wait_state(["left"], ["fault"], 20)
+    me = b.side_status("left", st or b.status()) or {}
+    b.check(st is not None and stalls == 1, "left: FAULT after %d stall(s) of 300 ms (state %s)"
+            % (stalls, me.get("state")))
+    a = alarm(me, "ALARM_CYCLE_OVERRUN")
+    b.check(a is not None and a["severity"] == "controlled_stop",
+            "left: ALARM_CYCLE_OVERRUN, controlled stop (alarms %s)"
+            % [(x["code"], x["severity"]) for x in me.get("alarms", [])])
+    b.check(all(x["severity"] in ("info", "warn") for x in me.get("alarms", []) if x is not a),
+            "left: no other alarm above a warning (no lost heartbeat)")
+    over = me.get("loop", {}).get("overruns", 0) - over0
+    b.check(over >= 250 * stalls, "left: status counts %d overruns over the stall(s), at least "
+            "250 a stall (before: %d)" % (over, over0))
+    b.check(b.wait_rows("SELECT count(*) FROM status WHERE side = 0 AND overruns >= ?",
+                        (over0 + 250,)), "left: the recorder stored the overruns in the status")
+    b.check(b.wait_rows("SELECT count(*) FROM alarms WHERE side = 0 AND code = ? AND severity = 2",
+                        (ALARM_CODES["ALARM_CYCLE_OVERRUN"],)),
+            "left: the recorder stored the controlled-stop alarm")
+    rc, v = realtime_end(b, m)
+    b.check(rc == 1 and v.get("verdict") == "fail", "tb-master fails the run (exit %d: %s)"
+            % (rc, [(x["name"], x["result"], x.get("reason")) for x in v.get("steps", [])]))
+    rows = samples(b, 0, "rt-r1", cols="seq, wakeup_latency_ns, torque_cmd_nm")
+    b.check(rows and len(rows) == rows[-1][0] + 1, "left: every sample recorded, no gap (%d, "
+            "last seq %s): the stall is shorter than the ring's 2 s" % (len(rows), rows[-1][0] if rows else None))
+    late = max((r[1] for r in rows), default=0)
+    b.check(late >= 250e6, "left: the samples show the late wake-up (%.1f ms, at least 250)"
+            % (late / 1e6))
+    b.check(rows and rows[-1][2] == 0.0, "left: the last sample's torque command is 0 (%s)"
+            % (rows[-1][2] if rows else None))
+
+
+def case_ring_overflow(b):
+    # The writer thread sleeps 3 s at the first sample of the run (a test-only option): the
+    # 2048-record ring (2 s at 1 kHz) holds seq 1..2048, and the next ~950 pushes are refused.
+    # The safety table makes an overflow a warning: the run goes on and passes, and the
+    # master's normal stop ends it. The cycle numbers every sample whether or not its push
+    # succeeded, so what is lost shows as one gap in seq, exactly as long as the count.
+    m = realtime_run(b, "--test-stall-writer-ms", "3000", "--allow-test-faults")
+    rc, v = realtime_end(b, m)
+    b.check(rc == 0 and v.get("verdict") == "pass", "tb-master passes the run: a warning and "
+            "missing samples allowed (exit %d: %s)"
+            % (rc, [(x["name"], x["result"], x.get("reason")) for x in v.get("steps", [])]))
+    st = b.wait_state(["left"], ["configured"], 20)
+    me = b.side_status("left", st or b.status()) or {}
+    b.check(st is not None, "left: CONFIGURED after the master's stop (%s)" % me.get("state"))
+    a = alarm(me, "ALARM_RING_OVERFLOW")
+    b.check(a is not None and a["severity"] == "warn", "left: ALARM_RING_OVERFLOW, warning "
+            "(alarms %s)" % [(x["code"], x["severity"]) for x in me.get("alarms", [])])
+    ovf = me.get("loop", {}).get("ring_overflows", 0)
+    # 3 s of stall against 2.048 s of ring: 952 at 1 kHz; the writer may resume late on a
+    # loaded machine (more), the cycle may lose a few periods to overruns (fewer).
+    b.check(800 <= ovf <= 2000, "left: status counts %d ring overflows (about 952: 800..2000)" % ovf)
+    b.check(b.wait_rows("SELECT count(*) FROM status WHERE side = 0 AND ring_overflows = ?", (ovf,)),
+            "left: the recorder stored the overflow count in the status")
+    b.check(b.wait_rows("SELECT count(*) FROM alarms WHERE side = 0 AND code = ? AND severity = 1",
+                        (ALARM_CODES["ALARM_RING_OVERFLOW"],)), "left: the recorder stored the alarm")
+    b.check(b.wait_rows("SELECT count(*) FROM samples WHERE side = 0 AND run_id = 'rt-r1' AND "
+                        "seq >= 7000", n=100), "left: samples recorded to the end of the run")
+    rows = samples(b, 0, "rt-r1", cols="seq, torque_cmd_nm")
+    seqs = [r[0] for r in rows]
+    gaps = [(x, y) for x, y in zip(seqs, seqs[1:]) if y != x + 1]
+    b.check(len(gaps) == 1 and seqs[0] == 0, "left: one gap in the recorded samples, from seq 0 "
+            "on (%s)" % gaps[:5])
+    if gaps:
+        lost = sum(y - x - 1 for x, y in gaps)
+        b.check(gaps[0][0] >= 2048, "left: continuous from 0 to the overflow: seq 0..%d (the "
+                "ring's 2048 after seq 0)" % gaps[0][0])
+        b.check(lost == ovf, "left: the samples missing (%d) are exactly the overflows counted (%d)"
+                % (lost, ovf))
+        g = b.query("SELECT from_seq, to_seq FROM gaps WHERE side = 0 AND run_id = 'rt-r1'")
+        b.check(len(g) >= 1, "left: the recorder noted the gap (%s)" % g)
+    b.check(rows and rows[-1][1] == 0.0, "left: the last sample's torque command is 0 (%s)"
+            % (rows[-1][1] if rows else None))
+    b.check("TEST FAULT" in b.log("station-left"), "left: the log says a test fault was armed")
+
+
 def kill_master(b, m):
     if b.wait_state(["left", "right"], ["running"], 40):
         m.kill()  # SIGKILL: no stop command; the stations see the run control's liveliness go
@@ -421,10 +554,18 @@ def case_bad_input(b):
         rc, out = run_station(b, *bus, config=text)
         b.check(rc == 2 and ("bad.yaml" + want) in out, "%r: exit 2 with %r (%d: %r)"
                 % (text.strip(), want, rc, out.strip()))
+    # The test-only fault is refused unless asked for explicitly, and range-checked.
+    rc, out = run_station(b, *bus, "--test-stall-writer-ms", "100")
+    b.check(rc == 2 and "--allow-test-faults" in out, "--test-stall-writer-ms without "
+            "--allow-test-faults: exit 2 (%d: %r)" % (rc, out.strip()))
+    rc, out = run_station(b, *bus, "--test-stall-writer-ms", "0", "--allow-test-faults")
+    b.check(rc == 2 and "1..60000" in out, "--test-stall-writer-ms 0: exit 2 with the range (%r)"
+            % out.strip())
     rc, out = run_station(b, "--side", "up")
     b.check(rc == 2 and "--side" in out, "--side up: exit 2 (%r)" % out.strip())
     rc, out = run_station(b, "--help")
-    b.check(rc == 0 and "Usage: tb-station" in out, "--help: exit 0 with usage")
+    b.check(rc == 0 and "Usage: tb-station" in out and "Test only" in out,
+            "--help: exit 0 with usage, the test-only options marked")
     rc, out = run_station(b, "--side", "left", "--config", os.path.join(b.work, "none.yaml"))
     b.check(rc == 2 and "none.yaml" in out, "a missing station file: exit 2 naming it (%r)" % out.strip())
 
@@ -434,7 +575,8 @@ CASES = {"torque": case_torque, "inertia": case_inertia, "road-load": case_road_
          "stuck-sensor": case_stuck_sensor, "torque-spike": case_torque_spike,
          "overspeed": case_overspeed, "overtorque": case_overtorque,
          "master-lost": case_master_lost, "rejected": case_rejected, "late-start": case_late_start,
-         "restart-idle": case_restart_idle, "tracking-error": case_tracking_error, "bad-input": case_bad_input}
+         "restart-idle": case_restart_idle, "tracking-error": case_tracking_error,
+         "overruns": case_overruns, "ring-overflow": case_ring_overflow, "bad-input": case_bad_input}
 
 if __name__ == "__main__":
     sys.exit(main(CASES))
