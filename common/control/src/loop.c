@@ -101,6 +101,14 @@ int tb_ctl_dob_init(struct tb_ctl_dob *dob, const struct tb_ctl_dob_cfg *cfg, ch
   if (tb_ctl_dss_init_tustin(&dob->q_ginv, &qginv, cfg->dt_s, 0.0) != TB_OK ||
       tb_ctl_dss_init_tustin(&dob->q, &q, cfg->dt_s, 0.0) != TB_OK)
     return bad(msg, msg_len, "dob.dt_s", cfg->dt_s, "a period Tustin can discretise Q with");
+  if (cfg->measured_input) {
+    /* A torque T_e at the shaft is G_n⁻¹·J(s)⁻¹... i.e. T_e/(lag·gain) at the command. */
+    const double lnum[3] = {1.0 / m->gain, m->motor_a1_s / m->gain, m->motor_a2_s2 / m->gain};
+    struct tb_ctl_tf ql;
+    if (tb_ctl_tf_set(&ql, lnum, 3, q.den, q.n_den) != TB_OK ||
+        tb_ctl_dss_init_tustin(&dob->q_laginv, &ql, cfg->dt_s, 0.0) != TB_OK)
+      return bad(msg, msg_len, "dob.q_order", (double)cfg->q_order, "Q lag^-1 must be proper");
+  }
   return TB_OK;
 }
 
@@ -110,6 +118,16 @@ double tb_ctl_dob_estimate(struct tb_ctl_dob *dob, double speed_rad_s)
   const double b = tb_ctl_dss_step(&dob->q, dob->u_hist[dob->cfg.delay_samples - 1]);
   dob->estimate = a - b;
   return dob->estimate;
+}
+
+double tb_ctl_dob_estimate_measured(struct tb_ctl_dob *dob, double speed_rad_s,
+                                    double torque_in_nm)
+{
+  double d = tb_ctl_dob_estimate(dob, speed_rad_s);
+  if (dob->cfg.measured_input)
+    d -= tb_ctl_dss_step(&dob->q_laginv, torque_in_nm);
+  dob->estimate = d;
+  return d;
 }
 
 void tb_ctl_dob_commit(struct tb_ctl_dob *dob, double u)
@@ -126,6 +144,16 @@ void tb_ctl_dob_reset(struct tb_ctl_dob *dob, double speed_rad_s, double u)
   for (unsigned i = 0; i < TB_CTL_DOB_MAX_DELAY; i++)
     dob->u_hist[i] = u;
   dob->estimate = dob->cfg.model.damping_nms / dob->cfg.model.gain * speed_rad_s - u;
+}
+
+void tb_ctl_dob_reset_measured(struct tb_ctl_dob *dob, double speed_rad_s, double u,
+                               double torque_in_nm)
+{
+  tb_ctl_dob_reset(dob, speed_rad_s, u);
+  if (dob->cfg.measured_input) {
+    tb_ctl_dss_reset(&dob->q_laginv, torque_in_nm);
+    dob->estimate -= torque_in_nm / dob->cfg.model.gain;
+  }
 }
 
 struct tb_ctl_2dof_cfg tb_ctl_2dof_defaults(double dt_s)
@@ -183,10 +211,26 @@ int tb_ctl_2dof_init(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_cfg *cfg, c
     return bad(msg, msg_len, "ff_tau_s", cfg->ff_tau_s, "[dt_s/4, 10]");
   if (cfg->dob.dt_s != cfg->dt_s)
     return bad(msg, msg_len, "dob.dt_s", cfg->dob.dt_s, "equal to dt_s");
+  if (cfg->torque_ff != 0 && cfg->torque_ff != 1)
+    return bad(msg, msg_len, "torque_ff", (double)cfg->torque_ff, "{0, 1}");
+  if (cfg->torque_ff && !cfg->dob_enable)
+    return bad(msg, msg_len, "torque_ff", (double)cfg->torque_ff, "0 with the DOB off");
+  if (!(cfg->torque_ff_lead_s >= 0.0 && cfg->torque_ff_lead_s <= 0.1))
+    return bad(msg, msg_len, "torque_ff_lead_s", cfg->torque_ff_lead_s, "[0, 0.1]");
   memset(c, 0, sizeof *c);
   c->cfg = *cfg;
+  c->cfg.dob.measured_input = cfg->torque_ff;
+  if (cfg->torque_ff && cfg->torque_ff_lead_s > 0.0) {
+    const double num[2] = {1.0, cfg->torque_ff_lead_s};
+    const double den[2] = {1.0, cfg->torque_ff_lead_s / 4.0};
+    struct tb_ctl_tf lead;
+    if (tb_ctl_tf_set(&lead, num, 2, den, 2) != TB_OK ||
+        tb_ctl_dss_init_tustin(&c->ff_lead, &lead, cfg->dt_s, 0.0) != TB_OK)
+      return bad(msg, msg_len, "torque_ff_lead_s", cfg->torque_ff_lead_s,
+                 "a value Tustin can discretise");
+  }
   /* The DOB and the feedforward need the nominal model even when the DOB is off. */
-  int ret = tb_ctl_dob_init(&c->dob, &cfg->dob, msg, msg_len);
+  int ret = tb_ctl_dob_init(&c->dob, &c->cfg.dob, msg, msg_len);
   if (ret != TB_OK)
     return ret;
   const struct tb_ctl_pi_cfg pic = {
@@ -218,6 +262,12 @@ static double ff_input(const struct tb_ctl_2dof *c, double speed, double accel)
 
 void tb_ctl_2dof_reset(struct tb_ctl_2dof *c, double speed_rad_s, double u_cmd)
 {
+  tb_ctl_2dof_reset_measured(c, speed_rad_s, u_cmd, 0.0);
+}
+
+void tb_ctl_2dof_reset_measured(struct tb_ctl_2dof *c, double speed_rad_s, double u_cmd,
+                                double torque_drive_nm)
+{
   const double g = c->cfg.dob.model.gain;
   const double v = ff_input(c, speed_rad_s, 0.0);
   double uff = 0.0;
@@ -227,9 +277,14 @@ void tb_ctl_2dof_reset(struct tb_ctl_2dof *c, double speed_rad_s, double u_cmd)
     tb_ctl_dss_reset(&c->ff_shape, v);
     uff = v / g;
   }
+  if (c->cfg.torque_ff) {
+    uff -= torque_drive_nm / g;
+    if (c->cfg.torque_ff_lead_s > 0.0)
+      tb_ctl_dss_reset(&c->ff_lead, torque_drive_nm);
+  }
   double dhat = 0.0;
   if (c->cfg.dob_enable) {
-    tb_ctl_dob_reset(&c->dob, speed_rad_s, u_cmd);
+    tb_ctl_dob_reset_measured(&c->dob, speed_rad_s, u_cmd, torque_drive_nm);
     dhat = c->dob.estimate;
   }
   /* At rest u = u_pi + u_ff − d̂ must equal u_cmd. */
@@ -256,7 +311,15 @@ int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
   else if (c->cfg.ff == TB_CTL_FF_SHAPED)
     uff = tb_ctl_dss_step(&c->ff_shape, v);
 
-  const double dhat = c->cfg.dob_enable ? tb_ctl_dob_estimate(&c->dob, in->speed_rad_s) : 0.0;
+  if (c->cfg.torque_ff) {
+    double te = in->torque_drive_nm;
+    if (c->cfg.torque_ff_lead_s > 0.0)
+      te = tb_ctl_dss_step(&c->ff_lead, te);
+    uff -= te / c->cfg.dob.model.gain;
+  }
+  const double dhat =
+      c->cfg.dob_enable ? tb_ctl_dob_estimate_measured(&c->dob, in->speed_rad_s, in->torque_drive_nm)
+                        : 0.0;
   double u = upi + uff - dhat;
   unsigned flags = 0;
   int limited = 0;
@@ -302,9 +365,10 @@ int tb_ctl_inertia_init(struct tb_ctl_inertia *c, const struct tb_ctl_2dof_cfg *
   return TB_OK;
 }
 
-void tb_ctl_inertia_reset(struct tb_ctl_inertia *c, double speed_rad_s, double u_cmd)
+void tb_ctl_inertia_reset(struct tb_ctl_inertia *c, double speed_rad_s, double u_cmd,
+                          double torque_drive_nm)
 {
-  tb_ctl_2dof_reset(&c->loop, speed_rad_s, u_cmd);
+  tb_ctl_2dof_reset_measured(&c->loop, speed_rad_s, u_cmd, torque_drive_nm);
   c->speed_target_rad_s = speed_rad_s;
 }
 

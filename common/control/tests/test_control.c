@@ -322,7 +322,7 @@ static void test_inertia_simulation_matches_flywheel(void **state)
   struct tb_ctl_2dof_cfg cfg = tb_ctl_2dof_defaults(dt);
   struct tb_ctl_inertia c;
   assert_int_equal(tb_ctl_inertia_init(&c, &cfg, j_sim, NULL, 0), TB_OK);
-  tb_ctl_inertia_reset(&c, 0.0, 0.0);
+  tb_ctl_inertia_reset(&c, 0.0, 0.0, 0.0);
   double u = 0.0, w = 0.0, w2 = 0.0, w4 = 0.0;
   for (int k = 0; k <= 4000; k++) {
     w = tb_ctl_dss_step(&pu, u) + tb_ctl_dss_step(&pt, torque);
@@ -342,6 +342,107 @@ static void test_inertia_simulation_matches_flywheel(void **state)
   assert_true(fabs(c.speed_target_rad_s - w) < 0.01 * w); /* and it tracks the target */
 }
 
+
+/* Drive-lag compensation: the eq. 39 drive behind P(z) answers a command step like the
+ * critically damped 1/(tau s + 1)² (analytic), where the bare drive overshoots by about
+ * 66 % and rings for half a second. The drive is simulated exactly (ZOH) at dt; the
+ * comparison allows for the half period of the hold. */
+static void test_drive_comp_makes_the_drive_critically_damped(void **state)
+{
+  (void)state;
+  const double dt = 1e-3, tau = 0.003;
+  const struct tb_ctl_drive_comp_cfg cfg = {.drive_a2_s2 = A2, .drive_a1_s = A1, .tau_s = tau};
+  struct tb_ctl_drive_comp dc;
+  char msg[160];
+  assert_int_equal(tb_ctl_drive_comp_init(&dc, &cfg, dt, msg, sizeof msg), TB_OK);
+  struct tb_ctl_tf lag = motor_lag();
+  struct tb_ctl_dss drive, bare;
+  assert_int_equal(tb_ctl_dss_init_zoh(&drive, &lag, dt), TB_OK);
+  assert_int_equal(tb_ctl_dss_init_zoh(&bare, &lag, dt), TB_OK);
+  double worst = 0.0, peak = 0.0, peak_bare = 0.0, settle = 0.0, settle_bare = 0.0;
+  for (int k = 0; k < 1000; k++) {
+    const double t = (k + 1) * dt;
+    (void)tb_ctl_dss_step(&drive, tb_ctl_drive_comp_step(&dc, 1.0));
+    (void)tb_ctl_dss_step(&bare, 1.0);
+    /* output after the step: torque at t = (k + 1) dt */
+    const double y = drive.c[0] * drive.x[0] + drive.c[1] * drive.x[1];
+    const double yb = bare.c[0] * bare.x[0] + bare.c[1] * bare.x[1];
+    const double te = t - dt / 2.0;
+    const double ideal = 1.0 - (1.0 + te / tau) * exp(-te / tau);
+    worst = fmax(worst, fabs(y - ideal));
+    peak = fmax(peak, y);
+    peak_bare = fmax(peak_bare, yb);
+    if (fabs(y - 1.0) > 0.01)
+      settle = t;
+    if (fabs(yb - 1.0) > 0.01)
+      settle_bare = t;
+  }
+  print_message("drive comp: worst |y - ideal| %.4f, peak %.4f (bare %.3f), 1 %% settling %.1f ms "
+                "(bare %.0f ms, analytic %.1f ms)\n",
+                worst, peak, peak_bare, 1e3 * settle, 1e3 * settle_bare, 1e3 * 6.64 * tau);
+  assert_true(worst < 0.07); /* 5.8 %: Tustin at tau/dt = 3 against the exact lag */
+  assert_true(peak < 1.01);              /* no overshoot beyond the 1 % band */
+  assert_true(settle < 0.030);           /* analytic 6.64 tau = 19.9 ms plus the hold */
+  assert_true(peak_bare > 1.5);          /* the bare drive overshoots (damping 0.13) */
+  assert_true(settle_bare > 0.3);
+  /* Off (tau 0) passes the request through; a tau below dt/2 is refused by name. */
+  const struct tb_ctl_drive_comp_cfg off = {.drive_a2_s2 = A2, .drive_a1_s = A1, .tau_s = 0.0};
+  assert_int_equal(tb_ctl_drive_comp_init(&dc, &off, dt, msg, sizeof msg), TB_OK);
+  assert_true(tb_ctl_drive_comp_step(&dc, 123.0) == 123.0);
+  const struct tb_ctl_drive_comp_cfg fast = {.drive_a2_s2 = A2, .drive_a1_s = A1, .tau_s = 1e-4};
+  assert_int_equal(tb_ctl_drive_comp_init(&dc, &fast, dt, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "drive_comp.tau_s"));
+  /* The nominal lag through the compensation. */
+  struct tb_ctl_model m = tb_ctl_model_station();
+  tb_ctl_drive_comp_model(&cfg, &m);
+  assert_true(fabs(m.motor_a2_s2 - tau * tau) < 1e-15 && fabs(m.motor_a1_s - 2 * tau) < 1e-15);
+}
+
+/* DOB with a measured input: a driving-torque step that the meter sees exactly is taken
+ * out of d̂ (d̂ stays near 0); without it d̂ converges to that torque (paper Fig. 11). An
+ * unmeasured torque on top is still estimated. Plant: eq. 39 lag and eq. 40, exact ZOH. */
+static double dob_run(int measured, double te_meas, double te_hidden, double *peak_after)
+{
+  const double dt = 1e-3;
+  struct tb_ctl_dob_cfg cfg = {.model = tb_ctl_model_station(),
+                               .q_order = 4,
+                               .q_tau_s = 0.005,
+                               .dt_s = dt,
+                               .delay_samples = 1,
+                               .measured_input = measured};
+  struct tb_ctl_dob dob;
+  char msg[160];
+  assert_int_equal(tb_ctl_dob_init(&dob, &cfg, msg, sizeof msg), TB_OK);
+  tb_ctl_dob_reset_measured(&dob, 0.0, 0.0, 0.0);
+  /* bench: ω' = (T_m + T_e − B ω)/J by fine Euler substeps; T_m = 0 (u = 0, lag at rest) */
+  double w = 0.0, d = 0.0;
+  *peak_after = 0.0;
+  for (int k = 0; k < 2000; k++) {
+    d = tb_ctl_dob_estimate_measured(&dob, w, te_meas);
+    tb_ctl_dob_commit(&dob, 0.0);
+    if (k >= 100)
+      *peak_after = fmax(*peak_after, fabs(d));
+    for (int i = 0; i < 100; i++)
+      w += (te_meas + te_hidden - 24.0 * w) / 507.0 * (dt / 100.0);
+  }
+  return d;
+}
+
+static void test_dob_measured_input(void **state)
+{
+  (void)state;
+  double peak;
+  const double with = dob_run(1, 3000.0, 0.0, &peak);
+  print_message("dob measured input: d̂ %.3f N·m (peak after 0.1 s %.3f) for a 3000 N·m step\n",
+                with, peak);
+  assert_true(fabs(with) < 3.0);  /* 0.1 % of the measured step */
+  assert_true(peak < 30.0);       /* 1 % after the first 100 ms */
+  const double without = dob_run(0, 3000.0, 0.0, &peak);
+  assert_true(fabs(without - 3000.0) < 3.0); /* the paper's DOB takes it all */
+  const double hidden = dob_run(1, 3000.0, 500.0, &peak);
+  assert_true(fabs(hidden - 500.0) < 3.0); /* only the unmeasured part */
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -354,6 +455,8 @@ int main(void)
       cmocka_unit_test(test_2dof_bumpless_reset_and_errors),
       cmocka_unit_test(test_2dof_saturation_flags),
       cmocka_unit_test(test_inertia_simulation_matches_flywheel),
+      cmocka_unit_test(test_drive_comp_makes_the_drive_critically_damped),
+      cmocka_unit_test(test_dob_measured_input),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

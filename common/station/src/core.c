@@ -21,6 +21,13 @@ void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_
   cfg->stop_speed_eps_rad_s = 0.05;
   cfg->torque_mode_rate_nm_s = 5.0 * rated_torque_nm;
   cfg->physical_inertia_kgm2 = 0.0;
+  /* The paper's drive (eq. 39) compensated to a 3 ms critically damped lag, and the
+   * measured driving torque fed forward with an 8 ms lead (docs/control.md). */
+  const struct tb_ctl_model m = tb_ctl_model_station();
+  cfg->drive_comp = (struct tb_ctl_drive_comp_cfg){
+      .drive_a2_s2 = m.motor_a2_s2, .drive_a1_s = m.motor_a1_s, .tau_s = 0.003};
+  cfg->ctl.torque_ff = 1;
+  cfg->ctl.torque_ff_lead_s = 0.008;
 }
 
 static int fail(char *msg, size_t len, const char *text)
@@ -50,7 +57,12 @@ int tb_stc_init(struct tb_stc *c, const struct tb_stc_cfg *cfg, char *msg, size_
   c->cfg = *cfg;
   c->cfg.ctl.dt_s = cfg->dt_s;
   c->cfg.ctl.dob.dt_s = cfg->dt_s;
-  int ret = tb_ctl_2dof_init(&c->loop, &c->cfg.ctl, msg, len);
+  int ret = tb_ctl_drive_comp_init(&c->drive_comp, &cfg->drive_comp, cfg->dt_s, msg, len);
+  if (ret != TB_OK)
+    return ret;
+  /* Through the compensation the loop sees the compensated lag: the DOB's model. */
+  tb_ctl_drive_comp_model(&cfg->drive_comp, &c->cfg.ctl.dob.model);
+  ret = tb_ctl_2dof_init(&c->loop, &c->cfg.ctl, msg, len);
   if (ret == TB_OK)
     ret = tb_ctl_inertia_init(&c->inertia, &c->cfg.ctl, 1000.0, msg, len);
   if (ret == TB_OK)
@@ -171,11 +183,12 @@ int tb_stc_cmd_start(struct tb_stc *c, enum tb_stc_mode mode, double torque_nm, 
   c->target_speed_rad_s = speed_rad_s;
   c->target_accel_rad_s2 = 0.0;
   memset(&c->vout, 0, sizeof c->vout);
-  tb_ctl_2dof_reset(&c->loop, speed_rad_s, c->last_cmd_nm);
+  tb_ctl_2dof_reset_measured(&c->loop, speed_rad_s, c->last_cmd_nm, c->last_torque_nm);
   c->inertia.inertia_kgm2 = mode == TB_STC_INERTIA ? inertia_kgm2 : c->inertia.inertia_kgm2;
-  tb_ctl_inertia_reset(&c->inertia, speed_rad_s, c->last_cmd_nm);
+  tb_ctl_inertia_reset(&c->inertia, speed_rad_s, c->last_cmd_nm, c->last_torque_nm);
   if (tb_ctl_rate_init(&c->torque_rate, c->cfg.torque_mode_rate_nm_s, c->last_cmd_nm) != TB_OK)
     return TB_EINVAL;
+  tb_ctl_drive_comp_reset(&c->drive_comp, c->last_cmd_nm);
   if (mode == TB_STC_ROAD_LOAD) {
     ret = tb_veh_model_reset(&c->veh->model, 0.0, speed_rad_s);
     if (ret != TB_OK)
@@ -309,6 +322,7 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
   /* A cycle that starts running or stopping is recorded, even if it ends in a stop. */
   const bool was_active = c->sm.state == TB_ST_RUNNING || c->sm.state == TB_ST_STOPPING;
 
+  c->last_torque_nm = in->torque_nm;
   /* 1. Safety: every check, every cycle, whatever the state. */
   struct tb_safety_input si = {.dt_s = in->dt_s,
                                .speed_rad_s = in->speed_rad_s,
@@ -364,16 +378,24 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
     snprintf(c->msg, sizeof c->msg, "control cycle failed: %s", tb_strerror(ret));
     u = 0.0;
   }
-  if (c->sm.state != TB_ST_RUNNING && c->sm.state != TB_ST_STOPPING)
+  /* 4. The drive command: the request through the drive-lag compensation, held within
+   * the command limits; zero (and the compensation at rest) outside running/stopping. */
+  double u_drive = 0.0;
+  if (c->sm.state != TB_ST_RUNNING && c->sm.state != TB_ST_STOPPING) {
     u = 0.0;
+    tb_ctl_drive_comp_reset(&c->drive_comp, 0.0);
+  } else {
+    u_drive = tb_ctl_drive_comp_step(&c->drive_comp, u);
+    u_drive = fmin(fmax(u_drive, c->cfg.ctl.u_min), c->cfg.ctl.u_max);
+  }
   c->last_cmd_nm = u;
 
-  /* 4. What the drive must do. */
+  /* 5. What the drive must do. */
   if (c->sm.state == TB_ST_ESTOP)
     out->drive = TB_STC_DRIVE_QUICK_STOP;
   else
     out->drive = c->want_enable ? TB_STC_DRIVE_ENABLE : TB_STC_DRIVE_DISABLE;
-  out->torque_cmd_nm = u;
+  out->torque_cmd_nm = u_drive;
   out->state = c->sm.state;
   out->record = was_active;
   struct tb_stc_sample *s = &out->sample;
@@ -382,7 +404,7 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
   s->speed_meas_rad_s = in->speed_rad_s;
   s->target_speed_rad_s = was_active ? target_k : c->target_speed_rad_s;
   s->target_accel_rad_s2 = was_active ? accel_k : c->target_accel_rad_s2;
-  s->torque_cmd_nm = u;
+  s->torque_cmd_nm = u_drive;
   s->dob_estimate_nm = dob;
   s->distance_m = vout_k.distance_m;
   s->grade_rad = vout_k.grade_rad;

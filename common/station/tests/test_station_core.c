@@ -244,7 +244,8 @@ static void test_torque_mode(void **state)
   assert_int_equal(tb_stc_cmd_start(&core, TB_STC_TORQUE, 1500.0, 0, bench.w), TB_OK);
   for (int k = 0; k < 100; k++)
     cycle(0.0, 0.0, 0.0);
-  assert_true(fabs(out.torque_cmd_nm - 1500.0) < 1e-9);
+  /* through the drive-lag compensation (3 ms): settled to 1e-6 after 0.1 s */
+  assert_true(fabs(out.torque_cmd_nm - 1500.0) < 1e-6);
   assert_int_equal(tb_stc_cmd_stop(&core), TB_OK);
   for (int k = 0; k < 200 && core.sm.state == TB_ST_STOPPING; k++)
     cycle(0.0, 0.0, 0.0);

@@ -181,6 +181,10 @@ struct tb_ctl_dob_cfg {
                                   sqrt(2^(1/q_order) − 1)/q_tau_s rad/s) */
   double dt_s;               /**< sample period, (0, 0.1] s */
   unsigned delay_samples;    /**< command-to-plant delay modelled in the Q·u path, 1..8 */
+  int measured_input;        /**< 1: a measured torque T_e enters the plant beside the
+                                  command (the driving torque on the torque meter) and is
+                                  taken out of d̂ through Q·(motor lag)⁻¹, so that d̂ is only
+                                  the unmeasured rest; 0: T_e is part of d̂ (paper Fig. 11) */
 };
 
 #define TB_CTL_DOB_MAX_DELAY 8
@@ -189,6 +193,7 @@ struct tb_ctl_dob {
   struct tb_ctl_dob_cfg cfg;
   struct tb_ctl_dss q_ginv;            /**< Q G_n⁻¹ on the measured speed */
   struct tb_ctl_dss q;                 /**< Q on the delayed command */
+  struct tb_ctl_dss q_laginv;          /**< Q·(motor lag)⁻¹ on the measured input */
   double u_hist[TB_CTL_DOB_MAX_DELAY]; /**< u_hist[i] = u[k − 1 − i] */
   double estimate;                     /**< last d̂, command units */
 };
@@ -203,11 +208,19 @@ TB_MUST_CHECK int tb_ctl_dob_init(struct tb_ctl_dob *dob, const struct tb_ctl_do
 /** d̂[k] from the measured speed (advances the Q G_n⁻¹ and Q states). Cycle-safe. */
 double tb_ctl_dob_estimate(struct tb_ctl_dob *dob, double speed_rad_s);
 
+/** The same with the measured input torque T_e of this sample (cfg.measured_input 1):
+ *  d̂ = Q G_n⁻¹ ω − Q u_delayed − Q (lag)⁻¹ T_e / gain. Cycle-safe. */
+double tb_ctl_dob_estimate_measured(struct tb_ctl_dob *dob, double speed_rad_s,
+                                    double torque_in_nm);
+
 /** Record the command u[k] actually applied this sample. Cycle-safe. */
 void tb_ctl_dob_commit(struct tb_ctl_dob *dob, double u);
 
-/** Steady state at constant speed and command: d̂ = (B/gain)·speed − u. Cycle-safe. */
+/** Steady state at constant speed and command: d̂ = (B/gain)·speed − u (− T_e/gain with a
+ * measured input T_e). Cycle-safe. */
 void tb_ctl_dob_reset(struct tb_ctl_dob *dob, double speed_rad_s, double u);
+void tb_ctl_dob_reset_measured(struct tb_ctl_dob *dob, double speed_rad_s, double u,
+                               double torque_in_nm);
 
 /* ---------------------------------------------------------------------------------------
  * 2-DOF speed loop of a load station (paper Fig. 11 plus an optional feedforward):
@@ -217,9 +230,11 @@ void tb_ctl_dob_reset(struct tb_ctl_dob *dob, double speed_rad_s, double u);
  *   TB_CTL_FF_ACCEL:  u_ff = (J_n α_target + B_n ω_target) / gain
  *   TB_CTL_FF_SHAPED: the same through Q_ff(s)·(motor lag)⁻¹, Q_ff = 1/(ff_tau_s s + 1)²,
  *                     which also anticipates the motor's torque lag.
- * The measured driving torque T_e is NOT fed forward: the DOB already removes it (it is
- * part of the input-equivalent disturbance), and α_target contains it through the vehicle
- * model; adding −T_e as well would compensate it twice.
+ * Measured-torque feedforward (torque_ff 1, beyond the paper): u_c also gets −T_e/gain, the
+ * measured driving torque cancelled at once instead of through the DOB's Q lag, and the DOB
+ * takes T_e as a measured input (dob.measured_input) so that it is not cancelled twice;
+ * d̂ is then only what the meter does not see. With torque_ff 0 the DOB removes T_e as
+ * part of the input-equivalent disturbance (paper Fig. 11).
  */
 enum tb_ctl_ff { TB_CTL_FF_NONE = 0, TB_CTL_FF_ACCEL = 1, TB_CTL_FF_SHAPED = 2 };
 
@@ -234,6 +249,11 @@ struct tb_ctl_2dof_cfg {
   struct tb_ctl_dob_cfg dob; /**< DOB settings; dob.dt_s must equal dt_s */
   enum tb_ctl_ff ff;         /**< feedforward mode */
   double ff_tau_s;           /**< Q_ff time constant for TB_CTL_FF_SHAPED, > 0 */
+  int torque_ff;             /**< 1: feed the measured driving torque forward (needs the
+                                  DOB on; sets dob.measured_input) */
+  double torque_ff_lead_s;   /**< lead of that feedforward, (1 + lead s)/(1 + lead/4 s),
+                                  making up for the meter-to-torque delay; [0, 0.1] s,
+                                  0: static */
 };
 
 /** The paper's outer controller C(s) = (0.4 s + 1.48)/s (eq. 43, V per rad/s) times the
@@ -251,7 +271,7 @@ struct tb_ctl_2dof_in {
   double speed_target_rad_s;  /**< ω_em from the vehicle model */
   double accel_target_rad_s2; /**< dω_em/dt from the vehicle model */
   double speed_rad_s;         /**< measured sprocket speed ω */
-  double torque_drive_nm;     /**< measured driving torque T_e (diagnostics only here) */
+  double torque_drive_nm;     /**< measured driving torque T_e (used with torque_ff) */
   double dt_s;                /**< time since the last step, within ±50 % of cfg.dt_s */
 };
 
@@ -263,7 +283,7 @@ struct tb_ctl_2dof_out {
   double torque_cmd;   /**< command u to the drive (N·m for a torque drive) */
   double dob_estimate; /**< d̂, command units (0 with the DOB off) */
   double pi_out;       /**< PI part of u_c */
-  double ff_out;       /**< feedforward part of u_c */
+  double ff_out;       /**< feedforward part of u_c (with −T_e under torque_ff) */
   unsigned sat_flags;  /**< TB_CTL_SAT_* bits */
 };
 
@@ -273,6 +293,7 @@ struct tb_ctl_2dof {
   struct tb_ctl_dob dob;
   struct tb_ctl_rate rate;
   struct tb_ctl_dss ff_shape; /**< Q_ff · motor-lag⁻¹ for TB_CTL_FF_SHAPED */
+  struct tb_ctl_dss ff_lead;  /**< lead on the measured torque (torque_ff_lead_s > 0) */
 };
 
 /**
@@ -289,6 +310,10 @@ TB_MUST_CHECK int tb_ctl_2dof_init(struct tb_ctl_2dof *c, const struct tb_ctl_2d
  * Cycle-safe.
  */
 void tb_ctl_2dof_reset(struct tb_ctl_2dof *c, double speed_rad_s, double u_cmd);
+
+/** The same with the driving torque measured now (bumpless with torque_ff). Cycle-safe. */
+void tb_ctl_2dof_reset_measured(struct tb_ctl_2dof *c, double speed_rad_s, double u_cmd,
+                                double torque_drive_nm);
 
 /**
  * One control period. Cycle-safe.
@@ -313,8 +338,10 @@ struct tb_ctl_inertia {
 TB_MUST_CHECK int tb_ctl_inertia_init(struct tb_ctl_inertia *c, const struct tb_ctl_2dof_cfg *cfg,
                                       double inertia_kgm2, char *msg, size_t msg_len);
 
-/** Restart at the measured speed with command u_cmd. Cycle-safe. */
-void tb_ctl_inertia_reset(struct tb_ctl_inertia *c, double speed_rad_s, double u_cmd);
+/** Restart at the measured speed with command u_cmd (and the measured torque, for
+ * torque_ff). Cycle-safe. */
+void tb_ctl_inertia_reset(struct tb_ctl_inertia *c, double speed_rad_s, double u_cmd,
+                          double torque_drive_nm);
 
 /**
  * One period: α = (torque_drive_nm − torque_offset_nm)/J_sim, target += α dt (after the
@@ -331,6 +358,51 @@ TB_MUST_CHECK int tb_ctl_inertia_step(struct tb_ctl_inertia *c, double speed_rad
  */
 double tb_ctl_torque_step(struct tb_ctl_rate *r, double request, double u_min, double u_max,
                           double dt_s, unsigned *sat_flags);
+
+/* ---------------------------------------------------------------------------------------
+ * Drive-lag compensation (beyond the paper): a pre-filter between the loop and the drive
+ *   P(s) = (a2 s² + a1 s + 1) / (tau_s s + 1)²
+ * whose numerator is the drive's torque lag (eq. 39 with unity gain). With P in front of
+ * the drive, command to torque becomes 1/(tau_s s + 1)²: the drive's lightly damped
+ * 5.8 Hz resonance (eq. 39: damping 0.13) is cancelled and replaced by a critically damped
+ * lag of time constant tau_s. P's high-frequency gain is a2/tau_s² (46 for the paper's drive
+ * at 4 ms): a step of the request gives a command spike of that many times the step, so
+ * the command limit bounds how small tau_s can usefully be. The loop's DOB must then use
+ * the compensated lag as its nominal motor model (tb_ctl_drive_comp_model).
+ * Discretised by Tustin.
+ */
+struct tb_ctl_drive_comp_cfg {
+  double drive_a2_s2; /**< the drive's s² lag coefficient, >= 0 (paper 0.000743 s²) */
+  double drive_a1_s;  /**< the drive's s lag coefficient, >= 0 (paper 0.00726 s) */
+  double tau_s;       /**< compensated lag time constant, [dt_s/2, 1] s; 0: compensation off */
+};
+
+struct tb_ctl_drive_comp {
+  struct tb_ctl_drive_comp_cfg cfg;
+  int on;                /**< 1 when tau_s > 0 */
+  struct tb_ctl_dss blk; /**< P(z) */
+};
+
+/**
+ * Validate and discretise at dt_s. msg ("drive_comp.tau_s: ...") as tb_ctl_dob_init.
+ * Not cycle-safe. Does not allocate. @return TB_OK or TB_EINVAL.
+ */
+TB_MUST_CHECK int tb_ctl_drive_comp_init(struct tb_ctl_drive_comp *dc,
+                                         const struct tb_ctl_drive_comp_cfg *cfg, double dt_s,
+                                         char *msg, size_t msg_len);
+
+/** The command for the drive for the loop's request u this period (u itself when off).
+ * Cycle-safe. */
+double tb_ctl_drive_comp_step(struct tb_ctl_drive_comp *dc, double u);
+
+/** Steady state for a constant request u (output u). Cycle-safe. */
+void tb_ctl_drive_comp_reset(struct tb_ctl_drive_comp *dc, double u);
+
+/**
+ * The nominal motor lag the loop sees through the compensation: a2 = tau², a1 = 2 tau
+ * (model unchanged when cfg->tau_s is 0). Use it for the DOB's model.
+ */
+void tb_ctl_drive_comp_model(const struct tb_ctl_drive_comp_cfg *cfg, struct tb_ctl_model *m);
 
 #ifdef __cplusplus
 }

@@ -47,6 +47,9 @@ struct tb_stc_cfg {
   double physical_inertia_kgm2;   /**< inertia of the vehicle side physically on this
                                        shaft (its sprocket, ...), taken off the simulated
                                        share of J_e; >= 0 */
+  struct tb_ctl_drive_comp_cfg drive_comp; /**< drive-lag compensation of every mode's
+                                                command (tau_s 0: off); when on, the DOB's
+                                                nominal motor lag is the compensated one */
 };
 
 /** A configured vehicle for one side: prepared outside the cycle. */
@@ -82,7 +85,7 @@ struct tb_stc_sample {
 };
 
 struct tb_stc_out {
-  double torque_cmd_nm;    /**< to the drive */
+  double torque_cmd_nm;    /**< to the drive (after the drive-lag compensation) */
   enum tb_stc_drive drive; /**< what the drive should do */
   bool record;             /**< sample is part of the run (running or stopping) */
   struct tb_stc_sample sample;
@@ -97,10 +100,12 @@ struct tb_stc {
   struct tb_ctl_2dof loop;
   struct tb_ctl_inertia inertia;
   struct tb_ctl_rate torque_rate;
+  struct tb_ctl_drive_comp drive_comp;
   struct tb_stc_vehicle *veh; /**< in force; NULL when not configured */
   enum tb_stc_mode mode;
   double torque_setpoint_nm, inertia_setpoint_kgm2;
   double target_speed_rad_s, target_accel_rad_s2, last_cmd_nm;
+  double last_torque_nm; /**< torque meter of the last cycle (bumpless start) */
   struct tb_veh_out vout;
   uint64_t seq;
   bool stop_torque_phase;
