@@ -22,6 +22,12 @@ control:
                              # the vehicle's drivetrain that turns with the shaft (engine and
                              # gearbox through the gear: 50..1200 kg·m² from sixth to first)
   rate_limit_nm_s: 1.0e7     # command slew limit (1e6 limit-cycles with the clutch spike)
+  drive_lag: {a2_s2: 0.000743, a1_s: 0.00726}  # the drive's torque lag (paper eq. 39)
+  drive_comp_tau_s: 0.003    # cancel that lag, put a critically damped 3 ms one in its
+                             # place (0: off; at least half the control period)
+  torque_ff: true            # feed the measured driving torque forward (the DOB then
+                             # estimates only the rest)
+  torque_ff_lead_s: 0.008    # lead on it for the meter-to-torque delay (0: static)
 limits:
   command_torque_nm: 40000   # controller output, sprocket side (the motor's limit)
   torque_nm: 45000           # measured torque: controlled stop above, e-stop at 1.25x

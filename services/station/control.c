@@ -83,6 +83,11 @@ int station_control_setup(struct station *st, char *err, size_t len)
     sc.ctl.dob.model.inertia_kgm2 = c->nominal_inertia_kgm2;
   if (c->rate_limit_nm_s > 0.0)
     sc.ctl.rate_max = c->rate_limit_nm_s;
+  sc.drive_comp = (struct tb_ctl_drive_comp_cfg){.drive_a2_s2 = c->drive_lag_a2_s2,
+                                                 .drive_a1_s = c->drive_lag_a1_s,
+                                                 .tau_s = c->drive_comp_tau_s};
+  sc.ctl.torque_ff = c->torque_ff ? 1 : 0;
+  sc.ctl.torque_ff_lead_s = c->torque_ff_lead_s;
   char why[200] = "";
   int ret = tb_stc_init(&st->core, &sc, why, sizeof why);
   if (ret != TB_OK) {

@@ -47,6 +47,11 @@ struct station_config {
   double kp, ki;               /* PI gains; 0 keeps the defaults */
   double nominal_inertia_kgm2; /* DOB nominal inertia; 0 keeps the default (507) */
   double rate_limit_nm_s;      /* command slew limit; 0 keeps the default */
+  double drive_lag_a2_s2;      /* the drive's torque lag (eq. 39), for its compensation */
+  double drive_lag_a1_s;
+  double drive_comp_tau_s;     /* compensated lag time constant; 0: no compensation */
+  bool torque_ff;              /* feed the measured driving torque forward */
+  double torque_ff_lead_s;     /* lead of that feedforward; 0: static */
   double command_torque_nm;    /* controller output limit, sprocket side */
   double torque_limit_nm;      /* measured torque: controlled stop above, e-stop 1.25x */
   double tracking_limit_rad_s; /* tracking error: controlled stop after 0.5 s above */

@@ -123,8 +123,11 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (ret == TB_OK)
     ret = tb_cfg_opt_double(doc, root, "physical_inertia_kgm2", 0, 1e5, c->physical_inertia_kgm2,
                             &c->physical_inertia_kgm2);
-  static const char *const ctl_keys[] = {"dob_q_tau_s",     "kp", "ki", "nominal_inertia_kgm2",
-                                         "rate_limit_nm_s", NULL};
+  static const char *const ctl_keys[] = {"dob_q_tau_s",      "kp",
+                                         "ki",               "nominal_inertia_kgm2",
+                                         "rate_limit_nm_s",  "drive_lag",
+                                         "drive_comp_tau_s", "torque_ff",
+                                         "torque_ff_lead_s", NULL};
   const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, ctl, "dob_q_tau_s", 0.0005, 0.5, c->q_tau_s, &c->q_tau_s);
@@ -138,6 +141,27 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (ctl && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, ctl, "rate_limit_nm_s", 1, 1e9, c->rate_limit_nm_s,
                             &c->rate_limit_nm_s);
+  if (ctl && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "drive_comp_tau_s", 0, 1, c->drive_comp_tau_s,
+                            &c->drive_comp_tau_s);
+  if (ctl && ret == TB_OK && c->drive_comp_tau_s > 0.0 && c->drive_comp_tau_s < 0.5 / c->rate_hz)
+    ret = tb_cfg_fail(doc, tb_cfg_find(ctl, "drive_comp_tau_s"),
+                      "%g s is below half the control period (%g s); 0 turns it off",
+                      c->drive_comp_tau_s, 0.5 / c->rate_hz);
+  static const char *const lag_keys[] = {"a2_s2", "a1_s", NULL};
+  const tb_cfg_node *lag = ctl ? section(doc, ctl, "drive_lag", lag_keys, &ret) : NULL;
+  if (lag && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lag, "a2_s2", 0, 0.1, c->drive_lag_a2_s2, &c->drive_lag_a2_s2);
+  if (lag && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lag, "a1_s", 0, 0.1, c->drive_lag_a1_s, &c->drive_lag_a1_s);
+  if (ctl && ret == TB_OK) {
+    int ff = c->torque_ff;
+    ret = tb_cfg_opt_bool(doc, ctl, "torque_ff", ff, &ff);
+    c->torque_ff = ff != 0;
+  }
+  if (ctl && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_s", 0, 0.1, c->torque_ff_lead_s,
+                            &c->torque_ff_lead_s);
   static const char *const lim_keys[] = {"command_torque_nm", "torque_nm", "tracking_rad_s", NULL};
   const tb_cfg_node *lim = section(doc, root, "limits", lim_keys, &ret);
   if (lim && ret == TB_OK)
