@@ -322,15 +322,15 @@ def realtime_run(b, *extra, config=None):
     return m
 
 
-def realtime_end(b, m):
-    """The verdict, then the drive's state after the station had 0.5 s to disable it."""
-    rc, v = b.verdict(m, 60)
+def realtime_drive_check(b):
+    """The drive's state once the station had 0.5 s to disable it. Stops the simulator, so
+    it comes after every check of the station's state (without its nodes the station soon
+    e-stops with a lost heartbeat)."""
     time.sleep(0.5)
     sm = b.benchsim_summary("sim-left")
     drive = sm.get("sides", {}).get("left", {}).get("drive_state")
     b.check(drive not in (None, "operation enabled"), "left: drive not enabled at the end (%s)"
             % drive)
-    return rc, v
 
 
 def case_overruns(b):
@@ -371,9 +371,10 @@ def case_overruns(b):
     b.check(b.wait_rows("SELECT count(*) FROM alarms WHERE side = 0 AND code = ? AND severity = 2",
                         (ALARM_CODES["ALARM_CYCLE_OVERRUN"],)),
             "left: the recorder stored the controlled-stop alarm")
-    rc, v = realtime_end(b, m)
+    rc, v = b.verdict(m, 60)
     b.check(rc == 1 and v.get("verdict") == "fail", "tb-master fails the run (exit %d: %s)"
             % (rc, [(x["name"], x["result"], x.get("reason")) for x in v.get("steps", [])]))
+    realtime_drive_check(b)
     rows = samples(b, 0, "rt-r1", cols="seq, wakeup_latency_ns, torque_cmd_nm")
     b.check(rows and len(rows) == rows[-1][0] + 1, "left: every sample recorded, no gap (%d, "
             "last seq %s): the stall is shorter than the ring's 2 s" % (len(rows), rows[-1][0] if rows else None))
@@ -391,13 +392,14 @@ def case_ring_overflow(b):
     # master's normal stop ends it. The cycle numbers every sample whether or not its push
     # succeeded, so what is lost shows as one gap in seq, exactly as long as the count.
     m = realtime_run(b, "--test-stall-writer-ms", "3000", "--allow-test-faults")
-    rc, v = realtime_end(b, m)
+    rc, v = b.verdict(m, 60)
     b.check(rc == 0 and v.get("verdict") == "pass", "tb-master passes the run: a warning and "
             "missing samples allowed (exit %d: %s)"
             % (rc, [(x["name"], x["result"], x.get("reason")) for x in v.get("steps", [])]))
     st = b.wait_state(["left"], ["configured"], 20)
     me = b.side_status("left", st or b.status()) or {}
     b.check(st is not None, "left: CONFIGURED after the master's stop (%s)" % me.get("state"))
+    realtime_drive_check(b)
     a = alarm(me, "ALARM_RING_OVERFLOW")
     b.check(a is not None and a["severity"] == "warn", "left: ALARM_RING_OVERFLOW, warning "
             "(alarms %s)" % [(x["code"], x["severity"]) for x in me.get("alarms", [])])
