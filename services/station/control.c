@@ -67,27 +67,7 @@ int station_control_setup(struct station *st, char *err, size_t len)
   }
   double dt = 1.0 / c->rate_hz;
   struct tb_stc_cfg sc;
-  tb_stc_cfg_default(&sc, dt, c->rated_speed_rad_s, c->command_torque_nm);
-  sc.limits.max_torque_nm = c->torque_limit_nm;
-  sc.limits.trip_torque_nm = 1.25 * c->torque_limit_nm;
-  sc.limits.tracking_max_rad_s = c->tracking_limit_rad_s;
-  sc.limits.tracking_warn_rad_s = 0.5 * c->tracking_limit_rad_s;
-  sc.physical_inertia_kgm2 = c->physical_inertia_kgm2;
-  if (c->q_tau_s > 0.0)
-    sc.ctl.dob.q_tau_s = c->q_tau_s;
-  if (c->kp > 0.0)
-    sc.ctl.kp = c->kp;
-  if (c->ki > 0.0)
-    sc.ctl.ki = c->ki;
-  if (c->nominal_inertia_kgm2 > 0.0)
-    sc.ctl.dob.model.inertia_kgm2 = c->nominal_inertia_kgm2;
-  if (c->rate_limit_nm_s > 0.0)
-    sc.ctl.rate_max = c->rate_limit_nm_s;
-  sc.drive_comp = (struct tb_ctl_drive_comp_cfg){.drive_a2_s2 = c->drive_lag_a2_s2,
-                                                 .drive_a1_s = c->drive_lag_a1_s,
-                                                 .tau_s = c->drive_comp_tau_s};
-  sc.ctl.torque_ff = c->torque_ff ? 1 : 0;
-  sc.ctl.torque_ff_lead_s = c->torque_ff_lead_s;
+  tb_stc_settings_apply(&c->core, dt, &sc);
   char why[200] = "";
   int ret = tb_stc_init(&st->core, &sc, why, sizeof why);
   if (ret != TB_OK) {

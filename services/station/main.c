@@ -75,17 +75,7 @@ static void config_defaults(struct station_config *c)
   c->hb_timeout_ms = 200;
   c->rated_torque_nm = 5000.0;
   c->gear_ratio = 1.0;
-  c->rated_speed_rad_s = 60.0;
-  c->command_torque_nm = 40000.0;
-  c->torque_limit_nm = 45000.0;
-  c->tracking_limit_rad_s = 3.0;
-  c->nominal_inertia_kgm2 = 1000.0;
-  c->rate_limit_nm_s = 1.0e7;
-  c->drive_lag_a2_s2 = 0.000743;
-  c->drive_lag_a1_s = 0.00726;
-  c->drive_comp_tau_s = 0.003;
-  c->torque_ff = true;
-  c->torque_ff_lead_s = 0.008;
+  tb_stc_settings_default(&c->core);
   c->rt = (struct tb_rt_cfg){.lock_memory = true, .priority = 80, .cpu = -1};
   c->partition = TB_DEFAULT_PARTITION;
 }

@@ -18,6 +18,7 @@
 #include "tb/ring.h"
 #include "tb/rt.h"
 #include "tb/station_core.h"
+#include "tb/station_file.h"
 
 /** Copy text, truncated to cap - 1 bytes and always terminated. */
 static inline void copy_text(char *dst, size_t cap, const char *src)
@@ -41,20 +42,7 @@ struct station_config {
   uint16_t master_hb_ms, drive_hb_ms, sensor_hb_ms, hb_timeout_ms;
   double rated_torque_nm;   /* motor side */
   double gear_ratio;        /* motor : sprocket */
-  double rated_speed_rad_s; /* sprocket side */
-  double physical_inertia_kgm2;
-  double q_tau_s;              /* DOB filter time constant; 0 keeps the default */
-  double kp, ki;               /* PI gains; 0 keeps the defaults */
-  double nominal_inertia_kgm2; /* DOB nominal inertia; 0 keeps the default (507) */
-  double rate_limit_nm_s;      /* command slew limit; 0 keeps the default */
-  double drive_lag_a2_s2;      /* the drive's torque lag (eq. 39), for its compensation */
-  double drive_lag_a1_s;
-  double drive_comp_tau_s;     /* compensated lag time constant; 0: no compensation */
-  bool torque_ff;              /* feed the measured driving torque forward */
-  double torque_ff_lead_s;     /* lead of that feedforward; 0: static */
-  double command_torque_nm;    /* controller output limit, sprocket side */
-  double torque_limit_nm;      /* measured torque: controlled stop above, e-stop 1.25x */
-  double tracking_limit_rad_s; /* tracking error: controlled stop after 0.5 s above */
+  struct tb_stc_settings core; /* rated speed, control and limits (tb/station_file.h) */
   struct tb_rt_cfg rt;
   dds_domainid_t domain;
   const char *partition;

@@ -118,60 +118,7 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (drive && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, drive, "gear_ratio", 0.01, 1000, c->gear_ratio, &c->gear_ratio);
   if (ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, root, "rated_speed_rad_s", 0.1, 1000, c->rated_speed_rad_s,
-                            &c->rated_speed_rad_s);
-  if (ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, root, "physical_inertia_kgm2", 0, 1e5, c->physical_inertia_kgm2,
-                            &c->physical_inertia_kgm2);
-  static const char *const ctl_keys[] = {"dob_q_tau_s",      "kp",
-                                         "ki",               "nominal_inertia_kgm2",
-                                         "rate_limit_nm_s",  "drive_lag",
-                                         "drive_comp_tau_s", "torque_ff",
-                                         "torque_ff_lead_s", NULL};
-  const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "dob_q_tau_s", 0.0005, 0.5, c->q_tau_s, &c->q_tau_s);
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "kp", 0, 1e6, c->kp, &c->kp);
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "ki", 0, 1e7, c->ki, &c->ki);
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "nominal_inertia_kgm2", 1, 1e6, c->nominal_inertia_kgm2,
-                            &c->nominal_inertia_kgm2);
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "rate_limit_nm_s", 1, 1e9, c->rate_limit_nm_s,
-                            &c->rate_limit_nm_s);
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "drive_comp_tau_s", 0, 1, c->drive_comp_tau_s,
-                            &c->drive_comp_tau_s);
-  if (ctl && ret == TB_OK && c->drive_comp_tau_s > 0.0 && c->drive_comp_tau_s < 0.5 / c->rate_hz)
-    ret = tb_cfg_fail(doc, tb_cfg_find(ctl, "drive_comp_tau_s"),
-                      "%g s is below half the control period (%g s); 0 turns it off",
-                      c->drive_comp_tau_s, 0.5 / c->rate_hz);
-  static const char *const lag_keys[] = {"a2_s2", "a1_s", NULL};
-  const tb_cfg_node *lag = ctl ? section(doc, ctl, "drive_lag", lag_keys, &ret) : NULL;
-  if (lag && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, lag, "a2_s2", 0, 0.1, c->drive_lag_a2_s2, &c->drive_lag_a2_s2);
-  if (lag && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, lag, "a1_s", 0, 0.1, c->drive_lag_a1_s, &c->drive_lag_a1_s);
-  if (ctl && ret == TB_OK) {
-    int ff = c->torque_ff;
-    ret = tb_cfg_opt_bool(doc, ctl, "torque_ff", ff, &ff);
-    c->torque_ff = ff != 0;
-  }
-  if (ctl && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_s", 0, 0.1, c->torque_ff_lead_s,
-                            &c->torque_ff_lead_s);
-  static const char *const lim_keys[] = {"command_torque_nm", "torque_nm", "tracking_rad_s", NULL};
-  const tb_cfg_node *lim = section(doc, root, "limits", lim_keys, &ret);
-  if (lim && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, lim, "command_torque_nm", 1, 1e6, c->command_torque_nm,
-                            &c->command_torque_nm);
-  if (lim && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, lim, "torque_nm", 1, 1e6, c->torque_limit_nm, &c->torque_limit_nm);
-  if (lim && ret == TB_OK)
-    ret = tb_cfg_opt_double(doc, lim, "tracking_rad_s", 0.01, 1000, c->tracking_limit_rad_s,
-                            &c->tracking_limit_rad_s);
+    ret = tb_stc_settings_parse(doc, root, c->rate_hz, &c->core);
   static const char *const rt_keys[] = {"lock_memory", "priority", "cpu", NULL};
   const tb_cfg_node *rt = section(doc, root, "realtime", rt_keys, &ret);
   if (rt && ret == TB_OK) {

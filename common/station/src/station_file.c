@@ -1,0 +1,141 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* The station-core keys of a station file, through tb_config: FILE:LINE: field errors. */
+#include "tb/station_file.h"
+
+#include <stdio.h>
+
+void tb_stc_settings_default(struct tb_stc_settings *s)
+{
+  *s = (struct tb_stc_settings){.rated_speed_rad_s = 60.0,
+                                .physical_inertia_kgm2 = 0.0,
+                                .q_tau_s = 0.005,
+                                .kp = 8000.0,
+                                .ki = 30000.0,
+                                .nominal_inertia_kgm2 = 1000.0,
+                                .rate_limit_nm_s = 1.0e7,
+                                .drive_lag_a2_s2 = 0.000743,
+                                .drive_lag_a1_s = 0.00726,
+                                .drive_comp_tau_s = 0.003,
+                                .torque_ff = true,
+                                .torque_ff_lead_s = 0.008,
+                                .command_torque_nm = 40000.0,
+                                .torque_limit_nm = 45000.0,
+                                .tracking_limit_rad_s = 3.0};
+}
+
+/* Optional sub-mapping: absent is fine, present must be a mapping with known keys. */
+static const tb_cfg_node *section(tb_cfg_doc *doc, const tb_cfg_node *map, const char *name,
+                                  const char *const *keys, int *ret)
+{
+  const tb_cfg_node *n = tb_cfg_find(map, name);
+  if (n && *ret == TB_OK)
+    *ret = tb_cfg_check_keys(doc, n, keys);
+  return n;
+}
+
+static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz,
+                         struct tb_stc_settings *s)
+{
+  int ret = tb_cfg_opt_double(doc, ctl, "dob_q_tau_s", 0.0005, 0.5, s->q_tau_s, &s->q_tau_s);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "kp", 0, 1e6, s->kp, &s->kp);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "ki", 0, 1e7, s->ki, &s->ki);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "nominal_inertia_kgm2", 1, 1e6, s->nominal_inertia_kgm2,
+                            &s->nominal_inertia_kgm2);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "rate_limit_nm_s", 1, 1e9, s->rate_limit_nm_s,
+                            &s->rate_limit_nm_s);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "drive_comp_tau_s", 0, 1, s->drive_comp_tau_s,
+                            &s->drive_comp_tau_s);
+  if (ret == TB_OK && s->drive_comp_tau_s > 0.0 && s->drive_comp_tau_s < 0.5 / rate_hz)
+    ret = tb_cfg_fail(doc, tb_cfg_find(ctl, "drive_comp_tau_s"),
+                      "%g s is below half the control period (%g s); 0 turns it off",
+                      s->drive_comp_tau_s, 0.5 / rate_hz);
+  static const char *const lag_keys[] = {"a2_s2", "a1_s", NULL};
+  const tb_cfg_node *lag = section(doc, ctl, "drive_lag", lag_keys, &ret);
+  if (lag && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lag, "a2_s2", 0, 0.1, s->drive_lag_a2_s2, &s->drive_lag_a2_s2);
+  if (lag && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lag, "a1_s", 0, 0.1, s->drive_lag_a1_s, &s->drive_lag_a1_s);
+  if (ret == TB_OK) {
+    int ff = s->torque_ff;
+    ret = tb_cfg_opt_bool(doc, ctl, "torque_ff", ff, &ff);
+    s->torque_ff = ff != 0;
+  }
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_s", 0, 0.1, s->torque_ff_lead_s,
+                            &s->torque_ff_lead_s);
+  return ret;
+}
+
+int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_hz,
+                          struct tb_stc_settings *s)
+{
+  if (!doc || !root || !s || !(rate_hz > 0.0))
+    return TB_EINVAL;
+  int ret = tb_cfg_opt_double(doc, root, "rated_speed_rad_s", 0.1, 1000, s->rated_speed_rad_s,
+                              &s->rated_speed_rad_s);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, root, "physical_inertia_kgm2", 0, 1e5, s->physical_inertia_kgm2,
+                            &s->physical_inertia_kgm2);
+  static const char *const ctl_keys[] = {"dob_q_tau_s",      "kp",
+                                         "ki",               "nominal_inertia_kgm2",
+                                         "rate_limit_nm_s",  "drive_lag",
+                                         "drive_comp_tau_s", "torque_ff",
+                                         "torque_ff_lead_s", NULL};
+  const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
+  if (ctl && ret == TB_OK)
+    ret = parse_control(doc, ctl, rate_hz, s);
+  static const char *const lim_keys[] = {"command_torque_nm", "torque_nm", "tracking_rad_s", NULL};
+  const tb_cfg_node *lim = section(doc, root, "limits", lim_keys, &ret);
+  if (lim && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lim, "command_torque_nm", 1, 1e6, s->command_torque_nm,
+                            &s->command_torque_nm);
+  if (lim && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lim, "torque_nm", 1, 1e6, s->torque_limit_nm, &s->torque_limit_nm);
+  if (lim && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lim, "tracking_rad_s", 0.01, 1000, s->tracking_limit_rad_s,
+                            &s->tracking_limit_rad_s);
+  return ret;
+}
+
+int tb_stc_settings_load(const char *path, struct tb_stc_settings *s, double *rate_hz, char *err,
+                         size_t err_len)
+{
+  tb_cfg_doc *doc = NULL;
+  double rate = 1000.0;
+  int ret = tb_cfg_load_file(&doc, path);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, tb_cfg_root(doc), "control_rate_hz", 100, 5000, rate, &rate);
+  if (ret == TB_OK)
+    ret = tb_stc_settings_parse(doc, tb_cfg_root(doc), rate, s);
+  if (ret != TB_OK && err && err_len)
+    snprintf(err, err_len, "%s", doc ? tb_cfg_error(doc) : "out of memory");
+  if (ret == TB_OK && rate_hz)
+    *rate_hz = rate;
+  tb_cfg_free(&doc);
+  return ret;
+}
+
+void tb_stc_settings_apply(const struct tb_stc_settings *s, double dt_s, struct tb_stc_cfg *cfg)
+{
+  tb_stc_cfg_default(cfg, dt_s, s->rated_speed_rad_s, s->command_torque_nm);
+  cfg->limits.max_torque_nm = s->torque_limit_nm;
+  cfg->limits.trip_torque_nm = 1.25 * s->torque_limit_nm;
+  cfg->limits.tracking_max_rad_s = s->tracking_limit_rad_s;
+  cfg->limits.tracking_warn_rad_s = 0.5 * s->tracking_limit_rad_s;
+  cfg->physical_inertia_kgm2 = s->physical_inertia_kgm2;
+  cfg->ctl.dob.q_tau_s = s->q_tau_s;
+  cfg->ctl.kp = s->kp;
+  cfg->ctl.ki = s->ki;
+  cfg->ctl.dob.model.inertia_kgm2 = s->nominal_inertia_kgm2;
+  cfg->ctl.rate_max = s->rate_limit_nm_s;
+  cfg->drive_comp = (struct tb_ctl_drive_comp_cfg){.drive_a2_s2 = s->drive_lag_a2_s2,
+                                                   .drive_a1_s = s->drive_lag_a1_s,
+                                                   .tau_s = s->drive_comp_tau_s};
+  cfg->ctl.torque_ff = s->torque_ff ? 1 : 0;
+  cfg->ctl.torque_ff_lead_s = s->torque_ff_lead_s;
+}
