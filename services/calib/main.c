@@ -40,8 +40,10 @@ static void usage(FILE *f)
       "\n"
       "Common options:\n"
       "  --bench FILE          rig file (deploy/benches/...); required except for correct\n"
-      "  --rate-hz N           control rate, 100..10000 (1000)\n"
-      "  --dob-q-tau-s S       station DOB filter time constant (station default)\n"
+      "  --station FILE        the stations' file (deploy/stations/station.yaml): control and\n"
+      "                        limits of both ends; default: that file's values, built in\n"
+      "  --rate-hz N           control rate, 100..5000 (the station file's, else 1000)\n"
+      "  --dob-q-tau-s S       station DOB filter time constant (the station file's)\n"
       "  --id ID               calibration id stored with the results (cal-<kind>-<UTC time>)\n"
       "  --db FILE             store the results in this recorder database (calibrations table)\n"
       "  --json                results as JSON on stdout\n"
@@ -74,6 +76,8 @@ struct opts {
   int side;
   double torque_sign;
   const char *cmd, *bench, *id, *db, *table, *table_out, *csv, *plot;
+  const char *station;
+  struct tb_stc_settings st;
   double rate_hz, q_tau_s, max_dev_pct, w_lo, w_hi, t1, t2, reference, decel_tol_pct, max_time_s;
   double plate, ratio, basic, accel1, accel2, inertia, spec_lo, spec_hi, hold_s, duration_s;
   double fit_window_s, tol_pct, event_delta, min_accel, max_response_s;
@@ -122,7 +126,8 @@ static int pair(const char *opt, const char *s, double lo, double hi, double *a,
 
 static int parse(int argc, char **argv, struct opts *o)
 {
-  *o = (struct opts){.rate_hz = 1000,
+  *o = (struct opts){.rate_hz = NAN,
+                     .q_tau_s = NAN,
                      .max_dev_pct = NAN,
                      .w_lo = 150,
                      .w_hi = 200,
@@ -152,6 +157,7 @@ static int parse(int argc, char **argv, struct opts *o)
                      .side = 1,
                      .torque_sign = 1.0};
   static const struct option lo[] = {{"bench", 1, 0, 'b'},
+                                     {"station", 1, 0, 'K'},
                                      {"rate-hz", 1, 0, 'r'},
                                      {"dob-q-tau-s", 1, 0, 'q'},
                                      {"id", 1, 0, 'i'},
@@ -213,7 +219,8 @@ static int parse(int argc, char **argv, struct opts *o)
   while ((c = getopt_long(argc, argv, "h", lo, NULL)) != -1 && r == 0) {
     switch (c) {
     case 'b': o->bench = optarg; break;
-    case 'r': r = num("--rate-hz", optarg, 100, 10000, &o->rate_hz); break;
+    case 'K': o->station = optarg; break;
+    case 'r': r = num("--rate-hz", optarg, 100, 5000, &o->rate_hz); break;
     case 'q': r = num("--dob-q-tau-s", optarg, 1e-4, 1.0, &o->q_tau_s); break;
     case 'i':
       if (!*optarg || strlen(optarg) > 31 || strpbrk(optarg, " \t\n"))
@@ -317,6 +324,20 @@ static int parse(int argc, char **argv, struct opts *o)
                     "'tb-calib basic', eq. 48)\n");
     return EXIT_USAGE;
   }
+  /* The stations' settings: the file's, or its defaults; then the command line. */
+  tb_stc_settings_default(&o->st);
+  double file_rate = 1000.0;
+  if (o->station) {
+    char err[320];
+    if (tb_stc_settings_load(o->station, &o->st, &file_rate, err, sizeof err) != TB_OK) {
+      fprintf(stderr, "tb-calib: %s\n", err);
+      return EXIT_USAGE;
+    }
+  }
+  if (isnan(o->rate_hz))
+    o->rate_hz = file_rate;
+  if (!isnan(o->q_tau_s))
+    o->st.q_tau_s = o->q_tau_s;
   if (!o->id) {
     char stamp[20];
     time_t now = time(NULL);
@@ -391,7 +412,7 @@ static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
       .kind = kind,
       .bench = o->bench,
       .rate_hz = o->rate_hz,
-      .q_tau_s = o->q_tau_s,
+      .station = &o->st,
       .w_lo_rad_s = o->w_lo * RPM,
       .w_hi_rad_s = o->w_hi * RPM,
       .torque1_nm = isnan(o->t1) ? (kind == PROC_STANDARD ? 3140.09 : 1500.0) : o->t1,
@@ -504,7 +525,7 @@ static int cmd_electrical(const struct opts *o)
     struct proc_cfg c = {.kind = PROC_ELECTRICAL,
                          .bench = o->bench,
                          .rate_hz = o->rate_hz,
-                         .q_tau_s = o->q_tau_s,
+                         .station = &o->st,
                          .w_lo_rad_s = o->w_lo * RPM,
                          .w_hi_rad_s = o->w_hi * RPM,
                          .torque1_nm = (sp[i] + extra) * o->accel1 + res_nm,
@@ -645,7 +666,7 @@ static int cmd_response(const struct opts *o)
 {
   struct resp_cfg c = {.bench = o->bench,
                        .rate_hz = o->rate_hz,
-                       .q_tau_s = o->q_tau_s,
+                       .station = &o->st,
                        .inertia_setpoint_kgm2 = isnan(o->inertia) ? 2227.84 : o->inertia,
                        .torque1_nm = isnan(o->t1) ? 2000.0 : o->t1,
                        .torque2_nm = isnan(o->t2) ? 3000.0 : o->t2,

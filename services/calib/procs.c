@@ -51,7 +51,7 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   size_t cap = (size_t)(4.0 * c->max_time_s * c->rate_hz) + 16;
   struct rig r;
   struct rig_overrides ov = {c->plate_kgm2, c->gear_ratio};
-  int ret = rig_open(&r, c->bench, c->rate_hz, c->q_tau_s, &ov, cap, err, err_len);
+  int ret = rig_open(&r, c->bench, c->rate_hz, c->station, &ov, cap, err, err_len);
   if (ret != TB_OK)
     return ret;
   res->true_kgm2 = tb_plant_load_inertia_kgm2(&r.pcfg);
@@ -161,7 +161,7 @@ int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, 
   const double settle_s = 3.0, after_s = 1.5;
   size_t cap = (size_t)((settle_s + after_s + c->spectrum_duration_s + 2.0) * c->rate_hz) + 16;
   struct rig r;
-  int ret = rig_open(&r, c->bench, c->rate_hz, c->q_tau_s, NULL, cap, err, err_len);
+  int ret = rig_open(&r, c->bench, c->rate_hz, c->station, NULL, cap, err, err_len);
   if (ret != TB_OK)
     return ret;
   double *ar = NULL;

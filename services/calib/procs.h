@@ -10,6 +10,7 @@
 
 #include "tb/analysis.h"
 #include "tb/calib.h"
+#include "tb/station_file.h"
 
 enum proc_kind { PROC_STANDARD, PROC_BASIC, PROC_ELECTRICAL };
 
@@ -17,7 +18,7 @@ struct proc_cfg {
   enum proc_kind kind;
   const char *bench;
   double rate_hz;
-  double q_tau_s; /* DOB filter time constant, 0 for the station default */
+  const struct tb_stc_settings *station; /* the stations' settings (tb/station_file.h) */
   double w_lo_rad_s, w_hi_rad_s;
   double torque1_nm, torque2_nm;
   double inertia_setpoint_kgm2; /* electrical: the right station's set point */
@@ -44,7 +45,8 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
 
 struct resp_cfg {
   const char *bench;
-  double rate_hz, q_tau_s;
+  double rate_hz;
+  const struct tb_stc_settings *station; /* the stations' settings */
   double inertia_setpoint_kgm2;
   double torque1_nm, torque2_nm; /* step test: before and after the step */
   double spectrum_lo_nm, spectrum_hi_nm, spectrum_hold_s, spectrum_duration_s;

@@ -33,12 +33,12 @@ static void rec_free(struct rig_rec *rc)
   memset(rc, 0, sizeof *rc);
 }
 
-int rig_open(struct rig *r, const char *bench_path, double rate_hz, double q_tau_s,
+int rig_open(struct rig *r, const char *bench_path, double rate_hz,
+             const struct tb_stc_settings *station,
              const struct rig_overrides *ov, size_t cap, char *err, size_t err_len)
 {
   memset(r, 0, sizeof *r);
   r->dt_s = 1.0 / rate_hz;
-  r->q_tau_s = q_tau_s;
   struct tb_plant_faults faults = {0};
   int ret = tb_plant_bench_load(bench_path, &r->pcfg, &faults, err, err_len);
   if (ret != TB_OK)
@@ -83,13 +83,7 @@ int rig_open(struct rig *r, const char *bench_path, double rate_hz, double q_tau
     if (!r->active[s])
       continue;
     struct tb_stc_cfg sc;
-    tb_stc_cfg_default(&sc, r->dt_s, RIG_RATED_SPEED_RAD_S, RIG_COMMAND_TORQUE_NM);
-    sc.limits.max_torque_nm = RIG_TORQUE_LIMIT_NM;
-    sc.limits.trip_torque_nm = 1.25 * RIG_TORQUE_LIMIT_NM;
-    sc.limits.tracking_max_rad_s = RIG_TRACKING_RAD_S;
-    sc.limits.tracking_warn_rad_s = 0.5 * RIG_TRACKING_RAD_S;
-    if (q_tau_s > 0.0)
-      sc.ctl.dob.q_tau_s = q_tau_s;
+    tb_stc_settings_apply(station, r->dt_s, &sc);
     char why[200] = "";
     ret = tb_stc_init(&r->core[s], &sc, why, sizeof why);
     if (ret == TB_OK)

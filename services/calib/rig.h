@@ -9,12 +9,7 @@
 
 #include "tb/plant.h"
 #include "tb/station_core.h"
-
-/* Station settings of the in-process rig: deploy/stations/station.yaml's defaults. */
-#define RIG_RATED_SPEED_RAD_S 60.0
-#define RIG_COMMAND_TORQUE_NM 40000.0
-#define RIG_TORQUE_LIMIT_NM   45000.0
-#define RIG_TRACKING_RAD_S    3.0
+#include "tb/station_file.h"
 
 /** Changes to the bench file's flywheel (NAN: keep the file's value). */
 struct rig_overrides {
@@ -40,15 +35,16 @@ struct rig {
   struct tb_plant_outputs out;
   struct tb_stc_in sin[TB_PLANT_SIDES];
   struct rig_rec rec[TB_PLANT_SIDES];
-  double q_tau_s; /* DOB filter time constant, 0: the station's default */
 };
 
 /**
- * Load the bench file, create the plant and a station core per present, powered side,
+ * Load the bench file, create the plant and a station core per present, powered side
+ * (both with the same station settings, as two tb-station processes with one file),
  * configured with a flat-road vehicle (unused by the torque and inertia modes) and brought
  * to READY. cap: samples recorded per side. Allocates. @return TB_OK or an error (err).
  */
-int rig_open(struct rig *r, const char *bench_path, double rate_hz, double q_tau_s,
+int rig_open(struct rig *r, const char *bench_path, double rate_hz,
+             const struct tb_stc_settings *station,
              const struct rig_overrides *ov, size_t cap, char *err, size_t err_len);
 void rig_close(struct rig *r);
 

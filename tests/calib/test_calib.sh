@@ -41,17 +41,20 @@ within "$(get "$tmp/basic.json" "['deviation_pct']")" 0.5 || fail "basic: J_ba $
 [ "$(get "$tmp/basic.json" "['reference_kgm2']")" = 523.96 ] || fail "basic reference"
 echo "basic: J_ba $jba for 523.96"
 
-# Electrical inertia (Fig. 24): three set points, J_a within the project's 0.3 %.
+# Electrical inertia (Fig. 24): four set points over the paper's 1000..30000 kg m^2, J_a
+# within the project's 0.3 %, with the station file's settings (drive-lag compensation and
+# measured-torque feedforward on).
 "$calib" electrical --bench "$root/deploy/benches/calib-back-to-back.yaml" --basic-kgm2 "$jba" \
-  --setpoints 2000,10000,30000 --id cal-test --table-out "$tmp/table.yaml" --db "$tmp/cal.db" \
+  --station "$root/deploy/stations/station.yaml" \
+  --setpoints 1000,2000,10000,30000 --id cal-test --table-out "$tmp/table.yaml" --db "$tmp/cal.db" \
   --json > "$tmp/el.json" || fail "electrical exit $?"
-for i in 0 1 2; do
+for i in 0 1 2 3; do
   d=$(get "$tmp/el.json" "['points'][$i]['deviation_pct']")
   within "$d" 0.3 || fail "electrical point $i: $d %"
 done
 echo "electrical: max |J_a deviation| $(get "$tmp/el.json" "['max_abs_deviation_pct']") %"
 n=$(sqlite3 "$tmp/cal.db" "SELECT count(*) FROM calibrations WHERE calibration_id = 'cal-test' AND kind = 'electrical'")
-[ "$n" = 3 ] || fail "calibrations rows: $n"
+[ "$n" = 4 ] || fail "calibrations rows: $n"
 [ "$(sqlite3 "$tmp/cal.db" "SELECT count(*) FROM calibrations WHERE kind = 'standard'")" = 3 ] || fail "standard rows"
 grep -q "^id: cal-test" "$tmp/table.yaml" || fail "table file"
 
@@ -69,25 +72,41 @@ echo "correct: 2723.6 requested -> $in input (paper 2703.05)"
   || fail "master --calibration --check"
 grep -q "calibration cal-b2b-sim-1: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
 
-# Response (§4.4): the test runs and its figures are consistent. The paper drive cannot meet
-# the goals (docs/calibration.md), so exit 1 is expected there.
-set +e
+# Response (§4.4) with the station file's settings: 40 CFR 1066.245 settling under 100 ms
+# (paper 72 ms) and every continuous event within the project's 30 ms (paper max 68 ms).
 "$calib" response --bench "$root/deploy/benches/calib-back-to-back.yaml" --duration-s 10 \
-  --plot "$tmp/hist.png" --json > "$tmp/r.json"
-rc=$?
-set -e
-[ $rc -le 1 ] || fail "response exit $rc"
+  --station "$root/deploy/stations/station.yaml" --plot "$tmp/hist.png" --json > "$tmp/r.json" \
+  || fail "response exit $?"
 python3 - "$tmp/r.json" <<'PY' || fail "response figures"
 import json, sys
 d = json.load(open(sys.argv[1]))
 c = d["continuous"]
-assert c["events"] > 100, c
-assert 0 < c["mean_s"] <= c["max_s"] <= c["limit_s"], c
+assert c["events"] > 100 and c["unresolved"] == 0, c
+assert 0 < c["mean_s"] <= c["max_s"] <= 0.030, c
 assert sum(c["histogram"]["counts"]) == c["events"] - c["unresolved"] - c["superseded"] - c["truncated"], c
 s = d["step"]
 assert abs(s["accel_before_rad_s2"] - 0.71) < 0.05 and abs(s["accel_after_rad_s2"] - 1.07) < 0.05, s
+assert s["settled"] and s["settle_s"] < 0.1, s
 print("response: step settle %.0f ms, continuous mean %.1f ms max %.1f ms" % (1e3 * s["settle_s"], 1e3 * c["mean_s"], 1e3 * c["max_s"]))
 PY
+# The paper's loop (no drive-lag compensation, the DOB takes the driving torque) on the same
+# rig: the drive's 5.8 Hz ringing keeps the step from settling within 100 ms (exit 1).
+printf 'control:\n  drive_comp_tau_s: 0\n  torque_ff: false\n' > "$tmp/paper-loop.yaml"
+set +e
+"$calib" response --bench "$root/deploy/benches/calib-back-to-back.yaml" --duration-s 5 \
+  --station "$tmp/paper-loop.yaml" --json > "$tmp/r0.json"
+rc=$?
+set -e
+[ $rc = 1 ] || fail "paper loop response: exit $rc, expected 1"
+python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['step']; sys.exit(0 if s['settle_s'] > 0.1 else 1)" "$tmp/r0.json" \
+  || fail "paper loop settled within 100 ms"
+# A bad station file is refused with its line.
+printf 'control:\n  drive_comp_tau_s: 0.0001\n' > "$tmp/bad-station.yaml"
+set +e
+"$calib" response --bench "$root/deploy/benches/calib-back-to-back.yaml" --station "$tmp/bad-station.yaml" 2> "$tmp/bs.err"
+rc=$?
+set -e
+[ $rc = 2 ] && grep -q "bad-station.yaml:2: control.drive_comp_tau_s" "$tmp/bs.err" || fail "bad station file: $rc $(cat "$tmp/bs.err")"
 [ -s "$tmp/hist.png" ] || fail "histogram plot"
 
 # analyse: eq. 47 from two runs in a recorder database (here written by python3 with the
