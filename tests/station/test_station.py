@@ -64,7 +64,7 @@ def case_torque(b):
 
 
 def case_inertia(b):
-    b.benchsim("deploy/benches/back-to-back.yaml", {"left": "L", "right": "R"})
+    b.benchsim("deploy/benches/calib-back-to-back.yaml", {"left": "L", "right": "R"})
     rc, v = run_scenario(b, "tests/station/inertia.yaml", "in", [("left", "L", ()), ("right", "R", ())])
     b.check(rc == 0 and v.get("verdict") == "pass", "tb-master passes the inertia run (exit %d)" % rc)
     b.check(b.wait_rows("SELECT count(*) FROM samples WHERE run_id = 'in-r1' AND seq = 3000", n=2),
@@ -74,16 +74,16 @@ def case_inertia(b):
     t_mean = sum(r[2] for r in rows) / len(rows)
     b.check(alpha > 1.0, "right: the shaft accelerates (α %.4f rad/s²)" % alpha)
     # The right station makes its end behave as J_sim: J_sim α = T_meas (the meter between the
-    # two ends). Least-squares α over 0.5..3 s; 5 %: the meter swings by ±3 kN·m around its
-    # mean as the inertia loop answers the 0.096 rad/s encoder steps (docs/station.md, Tests),
-    # so the window's mean torque moves by 1..2 % from run to run (1.4 and 2.2 % seen).
+    # two ends). Least-squares α over 0.5..3 s against the window's mean torque; 0.5 %: the
+    # meter's noise (5 N·m) and the thermal drift of the rig (tb-calib's sweep: 0.01 %).
     expect = abs(t_mean) / 2000.0
-    b.check(abs(alpha / expect - 1) < 0.05,
-            "right: α %.4f = |T_meas| / J_sim %.4f within 5 %%" % (alpha, expect))
-    # The whole shaft: (J_left + J_sim) α = T_left − 24 ω (left bench, eq. 40), 2 % as above.
+    b.check(abs(alpha / expect - 1) < 0.005,
+            "right: α %.4f = |T_meas| / J_sim %.4f within 0.5 %%" % (alpha, expect))
+    # The whole shaft: (J_left + J_sim) α = T_left − 24 ω (left bench, eq. 40), 1 %: the
+    # left end's thermal drift of friction and motor gain is not in this formula.
     whole = (10000 - 24 * w_mean) / (507 + 2000)
-    b.check(abs(alpha / whole - 1) < 0.02,
-            "shaft: α %.4f = (T − 24 ω) / (507 + J_sim) %.4f within 2 %%" % (alpha, whole))
+    b.check(abs(alpha / whole - 1) < 0.01,
+            "shaft: α %.4f = (T − 24 ω) / (507 + J_sim) %.4f within 1 %%" % (alpha, whole))
     s = b.benchsim_summary()
     b.check(all(x.get("drive_state") != "operation enabled" for x in s.get("sides", {}).values()),
             "drives not enabled after the stop")
@@ -242,19 +242,24 @@ def case_overspeed(b):
 
 
 def case_overtorque(b):
-    # 10 kN·m on the flywheel: the meter carries the flywheel's share, about 8.05 kN·m (peak
-    # 8.55 at the start), above 7.5 kN·m (controlled stop) and below 1.25 x 7.5 (e-stop).
-    # The torque mode slews the command at 0.2 MN/s and the meter lags it (eq. 39), so it goes
-    # on rising after the controlled stop and passes 1.25 x 7.5 kN·m a few cycles later: the
-    # alarm is seen as a controlled stop or, as the status (10 Hz) usually shows, an e-stop.
+    # 10 kN·m on the flywheel: the meter carries the flywheel's share, about 8.05 kN·m, above
+    # 7.5 kN·m (controlled stop) and below 1.25 x 7.5 (e-stop). With the drive-lag
+    # compensation the meter does not overshoot, so this is a controlled stop: the torque
+    # command ramps out at the stop rate (2 x 40 kN·m/s: 10 kN·m in 125 cycles), then the
+    # drive is disabled. Without the compensation (eq. 39 rings) the meter overshoots past
+    # 1.25 x 7.5 kN·m a few cycles later and the alarm is an e-stop: both are accepted.
     fault_case(b, "ALARM_OVERTORQUE", ["controlled_stop", "estop"], STOPPED,
                config="limits: {torque_nm: 7500}\n", bench="deploy/benches/flywheel.yaml",
                scenario="tests/station/fault-torque.yaml")
-    rows = samples(b, 0, "f" + b.case[:8] + "-r1", cols="seq, torque_meas_nm")
+    rows = samples(b, 0, "f" + b.case[:8] + "-r1", cols="seq, torque_meas_nm, torque_cmd_nm")
     over = [r[0] for r in rows if abs(r[1]) > 7500]
-    b.check(bool(over) and rows[-1][0] - over[0] <= 20,
-            "left: the run ended within 20 cycles of the first reading above 7.5 kN·m (%s, last %s)"
-            % (over[:1], rows[-1][0] if rows else None))
+    b.check(bool(over) and rows[-1][0] - over[0] <= 10000 / 80000 * RATE + 20,
+            "left: the run ended within the 125-cycle torque ramp (+20) of the first reading above "
+            "7.5 kN·m (%s, last %s)" % (over[:1], rows[-1][0] if rows else None))
+    after = [abs(r[2]) for r in rows if over and r[0] > over[0]]
+    b.check(bool(after) and max(after) < 12000 and after[-1] < 500,
+            "left: after the alarm the command stays below 12 kN·m and ends near zero (max %.0f, "
+            "last %.0f N·m)" % (max(after) if after else float("nan"), after[-1] if after else float("nan")))
 
 
 def case_tracking_error(b):

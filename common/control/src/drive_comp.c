@@ -46,6 +46,31 @@ double tb_ctl_drive_comp_step(struct tb_ctl_drive_comp *dc, double u)
   return dc->on ? tb_ctl_dss_step(&dc->blk, u) : u;
 }
 
+double tb_ctl_drive_comp_step_limited(struct tb_ctl_drive_comp *dc, double u, double lo, double hi,
+                                      double *u_eff)
+{
+  double ue = u;
+  double y;
+  if (!dc->on) {
+    y = fmin(fmax(u, lo), hi);
+    ue = y;
+  } else {
+    const struct tb_ctl_dss *b = &dc->blk;
+    double cx = 0.0;
+    for (unsigned i = 0; i < b->n; i++)
+      cx += b->c[i] * b->x[i];
+    y = cx + b->d * u;
+    if (y > hi || y < lo) {
+      y = y > hi ? hi : lo;
+      ue = (y - cx) / b->d; /* D = P(s = 2/dt) > 0 for a lag over a faster lag */
+    }
+    (void)tb_ctl_dss_step(&dc->blk, ue);
+  }
+  if (u_eff)
+    *u_eff = ue;
+  return y;
+}
+
 void tb_ctl_drive_comp_reset(struct tb_ctl_drive_comp *dc, double u)
 {
   if (dc->on)

@@ -341,6 +341,9 @@ int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
     c->pi.integ = integ_before;
   if (c->cfg.dob_enable)
     tb_ctl_dob_commit(&c->dob, u);
+  c->last_u = u;
+  c->last_e = e;
+  c->integ_before = integ_before;
 
   out->torque_cmd = u;
   out->dob_estimate = dhat;
@@ -348,6 +351,18 @@ int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
   out->ff_out = uff;
   out->sat_flags = flags;
   return TB_OK;
+}
+
+void tb_ctl_2dof_amend(struct tb_ctl_2dof *c, double u_applied)
+{
+  if (u_applied == c->last_u)
+    return;
+  if (c->cfg.dob_enable)
+    c->dob.u_hist[0] = u_applied;
+  c->rate.y = u_applied;
+  if ((u_applied < c->last_u && c->last_e > 0.0) || (u_applied > c->last_u && c->last_e < 0.0))
+    c->pi.integ = c->integ_before;
+  c->last_u = u_applied;
 }
 
 int tb_ctl_inertia_init(struct tb_ctl_inertia *c, const struct tb_ctl_2dof_cfg *cfg,

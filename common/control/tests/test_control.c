@@ -398,6 +398,57 @@ static void test_drive_comp_makes_the_drive_critically_damped(void **state)
   assert_true(fabs(m.motor_a2_s2 - tau * tau) < 1e-15 && fabs(m.motor_a1_s - 2 * tau) < 1e-15);
 }
 
+/* A step that P would send as a spike of 60x is held at the limit; the request P is advanced
+ * with makes its output exactly the held value, and the drive still settles on the request
+ * without overshoot (P's state stays consistent with what was sent). */
+static void test_drive_comp_limited(void **state)
+{
+  (void)state;
+  const double dt = 1e-3, lim = 5.0;
+  const struct tb_ctl_drive_comp_cfg cfg = {.drive_a2_s2 = A2, .drive_a1_s = A1, .tau_s = 0.003};
+  struct tb_ctl_drive_comp dc, ref;
+  assert_int_equal(tb_ctl_drive_comp_init(&dc, &cfg, dt, NULL, 0), TB_OK);
+  assert_int_equal(tb_ctl_drive_comp_init(&ref, &cfg, dt, NULL, 0), TB_OK);
+  struct tb_ctl_tf lag = motor_lag();
+  struct tb_ctl_dss drive;
+  assert_int_equal(tb_ctl_dss_init_zoh(&drive, &lag, dt), TB_OK);
+  int held = 0;
+  double peak = 0.0, y = 0.0;
+  for (int k = 0; k < 300; k++) {
+    double ue;
+    const double cmd = tb_ctl_drive_comp_step_limited(&dc, 1.0, -lim, lim, &ue);
+    assert_true(cmd <= lim && cmd >= -lim);
+    /* the same request sequence through an unlimited P gives the same output */
+    assert_true(fabs(tb_ctl_drive_comp_step(&ref, ue) - cmd) < 1e-9);
+    held += ue != 1.0;
+    y = tb_ctl_dss_step(&drive, cmd);
+    peak = fmax(peak, y);
+  }
+  y = drive.c[0] * drive.x[0] + drive.c[1] * drive.x[1];
+  print_message("drive comp limited: %d periods held, peak %.4f, end %.6f\n", held, peak, y);
+  assert_true(held >= 1 && held < 20);
+  assert_true(peak < 1.02 && fabs(y - 1.0) < 1e-4); /* Tustin/ZOH mismatch rings a little */
+}
+
+/* The loop told of a held command: the DOB's record and the slew limiter take it. */
+static void test_2dof_amend(void **state)
+{
+  (void)state;
+  struct tb_ctl_2dof_cfg cfg = tb_ctl_2dof_defaults(1e-3);
+  cfg.rate_max = INFINITY;
+  struct tb_ctl_2dof c;
+  assert_int_equal(tb_ctl_2dof_init(&c, &cfg, NULL, 0), TB_OK);
+  tb_ctl_2dof_reset(&c, 10.0, 0.0);
+  const struct tb_ctl_2dof_in in = {.speed_target_rad_s = 12.0, .speed_rad_s = 10.0, .dt_s = 1e-3};
+  struct tb_ctl_2dof_out out;
+  const double integ0 = c.pi.integ;
+  assert_int_equal(tb_ctl_2dof_step(&c, &in, &out), TB_OK);
+  assert_true(out.torque_cmd > 1000.0 && c.pi.integ > integ0);
+  tb_ctl_2dof_amend(&c, 1000.0);
+  assert_true(c.dob.u_hist[0] == 1000.0 && c.rate.y == 1000.0);
+  assert_true(c.pi.integ == integ0); /* held below what the positive error asks: no wind-up */
+}
+
 /* DOB with a measured input: a driving-torque step that the meter sees exactly is taken
  * out of d̂ (d̂ stays near 0); without it d̂ converges to that torque (paper Fig. 11). An
  * unmeasured torque on top is still estimated. Plant: eq. 39 lag and eq. 40, exact ZOH. */
@@ -457,6 +508,8 @@ int main(void)
       cmocka_unit_test(test_inertia_simulation_matches_flywheel),
       cmocka_unit_test(test_drive_comp_makes_the_drive_critically_damped),
       cmocka_unit_test(test_dob_measured_input),
+      cmocka_unit_test(test_drive_comp_limited),
+      cmocka_unit_test(test_2dof_amend),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -232,6 +232,13 @@ static double toward(double x, double goal, double step)
   return x - step < goal ? goal : x - step;
 }
 
+/* The loop that runs in this mode: the inertia mode has its own (inside tb_ctl_inertia), and
+ * its controlled stop must go on with it, not with an idle one (a bump at the stop). */
+static struct tb_ctl_2dof *active_loop(struct tb_stc *c)
+{
+  return c->mode == TB_STC_INERTIA ? &c->inertia.loop : &c->loop;
+}
+
 /* One step of the 2-DOF loop towards (target, accel) with this cycle's measurements. */
 static int track(struct tb_stc *c, const struct tb_stc_in *in, double target_rad_s,
                  double accel_rad_s2, struct tb_ctl_2dof_out *lo)
@@ -241,7 +248,7 @@ static int track(struct tb_stc *c, const struct tb_stc_in *in, double target_rad
                               .speed_rad_s = in->speed_rad_s,
                               .torque_drive_nm = in->torque_nm,
                               .dt_s = in->dt_s};
-  return tb_ctl_2dof_step(&c->loop, &li, lo);
+  return tb_ctl_2dof_step(active_loop(c), &li, lo);
 }
 
 /* Controlled stop: ramp the target speed to zero and track it, then ramp the torque out. */
@@ -385,8 +392,16 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
     u = 0.0;
     tb_ctl_drive_comp_reset(&c->drive_comp, 0.0);
   } else {
-    u_drive = tb_ctl_drive_comp_step(&c->drive_comp, u);
-    u_drive = fmin(fmax(u_drive, c->cfg.ctl.u_min), c->cfg.ctl.u_max);
+    double u_eff = u;
+    u_drive = tb_ctl_drive_comp_step_limited(&c->drive_comp, u, c->cfg.ctl.u_min, c->cfg.ctl.u_max,
+                                             &u_eff);
+    /* A held command: the loop (DOB, slew limit, PI) learns what was applied. */
+    const bool tracking = c->mode == TB_STC_ROAD_LOAD || c->mode == TB_STC_INERTIA;
+    if (u_eff != u && tracking && !(c->sm.state == TB_ST_STOPPING && c->stop_torque_phase))
+      tb_ctl_2dof_amend(active_loop(c), u_eff);
+    if (u_eff != u && c->mode == TB_STC_TORQUE)
+      c->torque_rate.y = u_eff;
+    u = u_eff;
   }
   c->last_cmd_nm = u;
 

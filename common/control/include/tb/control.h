@@ -289,6 +289,7 @@ struct tb_ctl_2dof_out {
 
 struct tb_ctl_2dof {
   struct tb_ctl_2dof_cfg cfg;
+  double last_u, last_e, integ_before; /**< of the last step, for tb_ctl_2dof_amend */
   struct tb_ctl_pi pi;
   struct tb_ctl_dob dob;
   struct tb_ctl_rate rate;
@@ -322,6 +323,14 @@ void tb_ctl_2dof_reset_measured(struct tb_ctl_2dof *c, double speed_rad_s, doubl
  */
 TB_MUST_CHECK int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
                                    struct tb_ctl_2dof_out *out);
+
+/**
+ * The command of the last step was applied as u_applied instead (a limit after the loop,
+ * e.g. the drive-lag compensation's command clamp): the DOB's record of the applied command
+ * and the slew limiter take u_applied, and the PI's last integration is undone if the
+ * change holds the command against the error (anti-windup). Cycle-safe.
+ */
+void tb_ctl_2dof_amend(struct tb_ctl_2dof *c, double u_applied);
 
 /* ---------------------------------------------------------------------------------------
  * Calibration modes.
@@ -394,6 +403,16 @@ TB_MUST_CHECK int tb_ctl_drive_comp_init(struct tb_ctl_drive_comp *dc,
 /** The command for the drive for the loop's request u this period (u itself when off).
  * Cycle-safe. */
 double tb_ctl_drive_comp_step(struct tb_ctl_drive_comp *dc, double u);
+
+/**
+ * The same with the drive command held within [lo, hi]. When the limit acts, the request
+ * that P would have turned into the held command is found from P's direct feedthrough
+ * (u_eff = (y − C x)/D) and P advances with it, so that P's state stays consistent with
+ * what the drive was sent; *u_eff (may be NULL) is that request (u when no limit acted),
+ * to be told to the loop (tb_ctl_2dof_amend). Cycle-safe.
+ */
+double tb_ctl_drive_comp_step_limited(struct tb_ctl_drive_comp *dc, double u, double lo, double hi,
+                                      double *u_eff);
 
 /** Steady state for a constant request u (output u). Cycle-safe. */
 void tb_ctl_drive_comp_reset(struct tb_ctl_drive_comp *dc, double u);
