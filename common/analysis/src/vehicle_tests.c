@@ -5,6 +5,29 @@
 
 #include <math.h>
 
+/* Mean α over the samples [i0, i1): Δω/Δt between the first and the last sample's time, ω at
+ * each edge from an LSQ line through the edge's 5 % of the samples (at least 2), evaluated at
+ * the edge. The mean of α is this for any shape of α(t). A line's value at the end of its
+ * stretch h is off by −(α'/2) h²/6; both edges are off alike, so only the change of α'
+ * between them remains, Δα' h² / (12 T) (h = 0.2 s in a 4 s window of the §5.2 runs, where
+ * α' goes from −0.014 to −0.065 rad/s³: 4e-5 rad/s², 5e-5 of α). For white speed noise σ at n
+ * samples over T the result has a noise of about 2 √2 σ / (√(n/20) T), 3.6 times that of the LSQ
+ * slope over the window. */
+static int mean_accel(const double *t, const double *w, size_t i0, size_t i1, double *alpha)
+{
+  const size_t n = i1 - i0, m = n / 20 > 2 ? n / 20 : 2;
+  struct tb_an_line a, b;
+  int ret;
+  if ((ret = tb_an_lsq_line(t, w, i0, i0 + m, &a)) < 0 ||
+      (ret = tb_an_lsq_line(t, w, i1 - m, i1, &b)) < 0)
+    return ret;
+  const double ta = t[i0], tb = t[i1 - 1];
+  const double wa = a.intercept + a.slope * (ta - a.x_ref);
+  const double wb = b.intercept + b.slope * (tb - b.x_ref);
+  *alpha = (wb - wa) / (tb - ta); /* tb > ta: the fits above need distinct times */
+  return TB_OK;
+}
+
 int tb_an_load_test(const struct tb_an_series *s, double inertia_kgm2, struct tb_an_window w,
                     struct tb_an_load *out)
 {
@@ -18,18 +41,23 @@ int tb_an_load_test(const struct tb_an_series *s, double inertia_kgm2, struct tb
   if (i1 - i0 < 2)
     return TB_ENOENT;
   struct tb_an_line fit;
-  ret = tb_an_lsq_line(s->t_s, s->speed_rad_s, i0, i1, &fit);
-  if (ret < 0)
-    return ret;
-  double road, meas;
-  if ((ret = tb_an_mean(s->road_torque_nm, i0, i1, &road)) < 0 ||
+  double alpha, road, meas;
+  if ((ret = tb_an_lsq_line(s->t_s, s->speed_rad_s, i0, i1, &fit)) < 0 ||
+      (ret = mean_accel(s->t_s, s->speed_rad_s, i0, i1, &alpha)) < 0 ||
+      (ret = tb_an_mean(s->road_torque_nm, i0, i1, &road)) < 0 ||
       (ret = tb_an_mean(s->torque_meas_nm, i0, i1, &meas)) < 0)
     return ret;
-  /* §5.2: T = J α + T_road (2723.6 × 0.63 + 4204 = 5928.03 Nm) */
-  const double t_th = inertia_kgm2 * fit.slope + road;
-  out->accel_rad_s2 = fit.slope;
+  /* §5.2: T = J α + T_road (2723.6 × 0.63 + 4204 = 5928.03 Nm). The torques are means over
+   * the window, so α must be the mean too: mean(J α + T_road) = J ᾱ + mean(T_road) for any
+   * α(t). The LSQ slope is a mean of α weighted by 6 (t − t0)(t1 − t) / T³; it equals ᾱ
+   * only while α is constant or linear in t, and against mean torques it reads a curved α(t)
+   * as a load error (the §5.2 scenario in real time: α from 0.86 to 0.70 rad/s² in 9..13 s,
+   * LSQ 0.819 against ᾱ 0.811, a deviation of 0.32 % where the bench was 0.01 % off). */
+  const double t_th = inertia_kgm2 * alpha + road;
+  out->accel_rad_s2 = alpha;
+  out->accel_lsq_rad_s2 = fit.slope;
   out->inertia_kgm2 = inertia_kgm2;
-  out->inertia_torque_nm = inertia_kgm2 * fit.slope;
+  out->inertia_torque_nm = inertia_kgm2 * alpha;
   out->road_torque_nm = road;
   out->theoretical_torque_nm = t_th;
   out->measured_torque_nm = meas;

@@ -223,10 +223,12 @@ static void test_load_test_paper(void **state)
       .n = n, .t_s = T, .speed_rad_s = W, .torque_meas_nm = TQ, .road_torque_nm = RD};
   struct tb_an_load r;
   assert_int_equal(tb_an_load_test(&s, J, (struct tb_an_window){2.0, 7.0}, &r), TB_OK);
-  /* uniform noise of ±0.01 rad/s (σ = 0.0058) over 5 s at 1 kHz gives an LSQ slope σ of
-   * 0.0058·sqrt(12/(5000·25)) = 5.7e-5 rad/s²: 5e-4 is ~9σ; × J that is 1.4 Nm */
-  assert_true(fabs(r.accel_rad_s2 - 0.633) < 5e-4);
-  assert_true(fabs(r.theoretical_torque_nm - 5928.03) < 1.5);
+  /* uniform noise of ±0.01 rad/s (σ = 0.0058) over 5 s at 1 kHz: α is Δω/Δt between edge
+   * fits over 250 samples each, σ = 2·√2·0.0058/(√250·5) = 2.1e-4 rad/s² (the LSQ slope
+   * has 0.0058·sqrt(12/(5000·25)) = 5.7e-5): 1e-3 is ~5σ; × J that is 2.7 Nm */
+  assert_true(fabs(r.accel_rad_s2 - 0.633) < 1e-3);
+  assert_true(fabs(r.accel_lsq_rad_s2 - 0.633) < 5e-4);
+  assert_true(fabs(r.theoretical_torque_nm - 5928.03) < 3.0);
   assert_true(fabs(r.measured_torque_nm - 5957.2) < 1e-9);
   assert_true(fabs(r.deviation - 0.0049) < 0.0005); /* paper: 0.49 %, printed to 0.01 % */
   assert_int_equal(r.n, 5001);
@@ -255,6 +257,44 @@ static void test_load_test_paper(void **state)
   n = load_run(0.0, 0.0, 1.0, 0.0);
   s.road_torque_nm = RD;
   assert_int_equal(tb_an_load_test(&s, J, (struct tb_an_window){0.0, 10.0}, &r), TB_ERANGE);
+}
+
+/* A bench that is exact (eq. 6 holds in every cycle: T_meas = J α + T_road) while α is not
+ * uniform in the window: α falls from 0.86 to 0.70 rad/s² over 4 s along a parabola, as in
+ * the §5.2 scenario's real-time runs. The torques are means over the window, so the right α
+ * is the window's mean; the LSQ slope weights the middle (6 u (T − u) / T³) and reads the
+ * curvature as a load error. */
+static void test_load_test_curved_alpha(void **state)
+{
+  (void)state;
+  const double J = 2723.6, road = 4204.0, a0 = 0.86, c = 0.01, t0 = 9.0, len = 4.0;
+  size_t n = fill_time(7.0, 1e-3, 8001); /* 7..15 s: the window 9..13 s inside */
+  for (size_t i = 0; i < n; i++) {
+    const double u = T[i] - t0;
+    /* α(u) = a0 − c u², ω = 14 + a0 u − c u³/3 */
+    W[i] = 14.0 + a0 * u - c * u * u * u / 3.0;
+    RD[i] = road;
+    TQ[i] = J * (a0 - c * u * u) + road;
+  }
+  struct tb_an_series s = {
+      .n = n, .t_s = T, .speed_rad_s = W, .torque_meas_nm = TQ, .road_torque_nm = RD};
+  struct tb_an_load r;
+  assert_int_equal(tb_an_load_test(&s, J, (struct tb_an_window){t0, t0 + len}, &r), TB_OK);
+  assert_int_equal(r.n, 4001);
+  /* ᾱ = a0 − c T²/3 = 0.806667 for the cubic speed. A line through the last h = 0.2 s
+   * (200 samples), read at its end, is off by −(α'/2)·h²/6, and α' is −2 c T there and 0 at
+   * the start: ᾱ comes out c h²/6 = 6.7e-5 rad/s² high (8e-5 of it); 1e-4 bounds that */
+  const double mean_alpha = a0 - c * len * len / 3.0;
+  assert_true(fabs(r.accel_rad_s2 - mean_alpha) < 1e-4);
+  /* the LSQ slope is the weighted mean a0 − 0.3 c T² = 0.812, 0.7 % above ᾱ (on the 1 ms
+   * grid 4e-6 lower: 1e-5) */
+  assert_true(fabs(r.accel_lsq_rad_s2 - (a0 - 0.3 * c * len * len)) < 1e-5);
+  /* the deviation left is J·6.7e-5 = 0.18 Nm of 6400 Nm (and 1/4000 of the curvature term
+   * from the sample grid), below 5e-5; with the LSQ slope it is J·0.0053 / 6400 = 0.23 % */
+  assert_true(r.deviation < 5e-5);
+  const double t_lsq = J * r.accel_lsq_rad_s2 + r.road_torque_nm;
+  assert_true(fabs(r.measured_torque_nm - t_lsq) / t_lsq > 2e-3);
+  assert_true(fabs(r.measured_torque_nm - r.theoretical_torque_nm) < 0.3);
 }
 
 static void test_slope_test_paper(void **state)
@@ -520,6 +560,7 @@ int main(void)
       cmocka_unit_test(test_bands_table2),
       cmocka_unit_test(test_detect_two_ramps_steady),
       cmocka_unit_test(test_load_test_paper),
+      cmocka_unit_test(test_load_test_curved_alpha),
       cmocka_unit_test(test_slope_test_paper),
       cmocka_unit_test(test_gear_shift),
       cmocka_unit_test(test_step_response),

@@ -140,7 +140,8 @@ TB_MUST_CHECK int tb_an_detect_accel(const double *t_s, const double *y, size_t 
 
 /** Load test result in one window, for the vehicle or one side. */
 struct tb_an_load {
-  double accel_rad_s2;          /**< α: LSQ slope of the measured sprocket speed */
+  double accel_rad_s2;          /**< ᾱ: mean α of the measured sprocket speed (Δω/Δt) */
+  double accel_lsq_rad_s2;      /**< LSQ slope of the same speed: ᾱ when α is uniform */
   double inertia_kgm2;          /**< J used (whole vehicle's J_e, or one side's share) */
   double inertia_torque_nm;     /**< J α */
   double road_torque_nm;        /**< mean road resistance torque */
@@ -155,6 +156,10 @@ struct tb_an_load {
  * 5928.03 Nm against a measured 5957.2 Nm, 0.49 %; Table 1). Needs t_s, speed_rad_s,
  * torque_meas_nm, road_torque_nm. For the paper's form pass the vehicle series (torques
  * summed over the sides) and the whole J_e; per side pass the side's series and its share.
+ * The torques are means over w and α is the mean α over w, Δω/Δt between the window's
+ * edges (ω at each edge from an LSQ line through the edge's 5 % of the samples), so T_th is
+ * the mean of J α + T_road for any α(t); the LSQ slope, equal to it under the paper's uniform
+ * acceleration, weights the middle of w and is given for comparison. Does not allocate.
  * @return TB_OK, TB_EINVAL (NULL, inertia <= 0), TB_ENOENT (< 2 samples in w),
  *         TB_ERANGE (T_th is 0, so no relative deviation).
  */
