@@ -87,6 +87,13 @@ static void text_load(FILE *f, const struct rep_opts *o, const struct rep_result
       fprintf(f, " %11.2f%%", s[k].deviation * 100.0);
     else
       fprintf(f, " %12s", "-");
+  /* α is the window's mean (Δω/Δt), which the mean torques need; the LSQ slope differs from
+   * it where the acceleration is not uniform (the paper's window is uniform) */
+  fprintf(f, "\n  α is the mean over the window (Δω/Δt); LSQ slope %.4f rad/s² (%+.2f %%)",
+          v->accel_lsq_rad_s2,
+          v->accel_rad_s2 != 0.0
+              ? 100.0 * (v->accel_lsq_rad_s2 - v->accel_rad_s2) / fabs(v->accel_rad_s2)
+              : 0.0);
   if (!isnan(o->load_expected_nm))
     fprintf(f, "\n  expected theoretical torque (scenario) %.2f Nm", o->load_expected_nm);
   fprintf(f, "\n  limit %.2f %%: %s\n\n", o->max_load_dev * 100.0,
@@ -241,6 +248,7 @@ static json_t *jload(const struct tb_an_load *l)
   json_t *o = json_object();
   jnum(o, "inertia_kgm2", l->inertia_kgm2);
   jnum(o, "accel_rad_s2", l->accel_rad_s2);
+  jnum(o, "accel_lsq_rad_s2", l->accel_lsq_rad_s2);
   jnum(o, "inertia_torque_nm", l->inertia_torque_nm);
   jnum(o, "road_torque_nm", l->road_torque_nm);
   jnum(o, "theoretical_torque_nm", l->theoretical_torque_nm);

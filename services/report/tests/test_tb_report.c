@@ -202,6 +202,7 @@ static void test_load_test(void **state)
   assert_true(fabs(json_number("\"load_test\"", "measured_torque_nm") - 5957.2) < 1e-6);
   assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 1e-9);
   assert_true(fabs(json_number("\"load_test\"", "accel_rad_s2") - ALPHA) < 1e-9);
+  assert_true(fabs(json_number("\"load_test\"", "accel_lsq_rad_s2") - ALPHA) < 1e-9);
   /* the detected window is the steady part of the ramp: inside 2..8 s, cut by at most
    * half the 0.2 s fit window at each end */
   double t0 = json_number("\"load_test\"", "t0_s"), t1 = json_number("\"load_test\"", "t1_s");
@@ -217,6 +218,7 @@ static void test_load_test(void **state)
   assert_non_null(strstr(out, "Theoretical torque/Nm"));
   assert_non_null(strstr(out, "5928.03"));
   assert_non_null(strstr(out, "0.49%"));
+  assert_non_null(strstr(out, "LSQ slope 0.6330 rad/s²"));
   assert_non_null(strstr(out, "FAIL"));
   assert_int_equal(run("--db %s --analysis load_test --load-window 3:7 --json", db), 0);
   assert_json(true);
@@ -268,11 +270,13 @@ static void test_load_test_noisy(void **state)
    * 0.0029·sqrt(12/(1000·0.2³)) = 0.0035 rad/s², well inside the 5 % = 0.032 band) */
   double t0 = json_number("\"load_test\"", "t0_s"), t1 = json_number("\"load_test\"", "t1_s");
   assert_true(t0 >= 2.0 && t0 <= 2.3 && t1 <= 8.0 && t1 >= 7.7);
-  /* α over ~5.7 s: σ = 0.0029·sqrt(12/(5700·5.7²)) = 2.3e-5 rad/s², 1e-4 is > 4σ; the
-   * summed torque's mean: σ = 41/sqrt(5700) = 0.5 Nm, so the deviation moves by < 1e-3
-   * of its 0.49 %: 5e-5 absolute covers 4σ of both */
-  assert_true(fabs(json_number("\"load_test\"", "accel_rad_s2") - ALPHA) < 1e-4);
-  assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 5e-5);
+  /* α over ~5.7 s (Δω/Δt between edge fits over 285 samples each): σ = 2·√2·0.0029 /
+   * (√285·5.7) = 8.5e-5 rad/s², 4e-4 is > 4σ (the LSQ slope: 0.0029·sqrt(12/(5700·5.7²)) =
+   * 2.3e-5, 1e-4); the deviation: α's σ × J_e = 0.23 Nm and the summed torque's mean,
+   * σ = 41/sqrt(5700) = 0.54 Nm, together 0.59 Nm of 5928 Nm = 1e-4: 4e-4 is 4σ */
+  assert_true(fabs(json_number("\"load_test\"", "accel_rad_s2") - ALPHA) < 4e-4);
+  assert_true(fabs(json_number("\"load_test\"", "accel_lsq_rad_s2") - ALPHA) < 1e-4);
+  assert_true(fabs(json_number("\"load_test\"", "deviation") - 29.17 / 5928.03) < 4e-4);
   /* the noise is there: the vehicle speed averages two sides' uniform ±0.005 rad/s, so
    * the tracking RMS is 0.00289/√2 = 0.00204 rad/s (10 000 samples: ±2 %) */
   double rms = json_number("\"tracking\"", "rms_rad_s");
