@@ -322,7 +322,8 @@ static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
   static const char *const codes[] = {"NONE",          "PARAM_REJECTED", "OVERSPEED",
                                       "OVERTORQUE",    "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE",
                                       "DRIVE_FAULT",   "HEARTBEAT_LOST", "BUS_OFF",
-                                      "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW"};
+                                      "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW",
+                                      "STOP_TIMEOUT"};
   memset(out, 0, sizeof *out);
   out->state =
       (unsigned)in->state < TB_SCN_ST_COUNT ? (enum tb_scn_state)in->state : TB_SCN_ST_FAULT;

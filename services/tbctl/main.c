@@ -22,7 +22,8 @@ static const char *const sev_names[] = {"info", "warn", "controlled_stop", "esto
 static const char *const alarm_names[] = {"NONE",          "PARAM_REJECTED", "OVERSPEED",
                                           "OVERTORQUE",    "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE",
                                           "DRIVE_FAULT",   "HEARTBEAT_LOST", "BUS_OFF",
-                                          "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW"};
+                                          "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW",
+                                          "STOP_TIMEOUT"};
 static const char *const cmd_names[] = {"idle", "configure", "start", "stop", "estop", "reset"};
 static const char *const side_names[] = {"left", "right"};
 

@@ -177,6 +177,8 @@ void tb_safety_step(struct tb_safety *s, const struct tb_safety_input *in,
     raise_alarm(s, out, TB_ALARM_MASTER_LOST, TB_SAFETY_CONTROLLED_STOP);
   if (in->new_ring_overflows)
     raise_alarm(s, out, TB_ALARM_RING_OVERFLOW, TB_SAFETY_WARN);
+  if (in->stop_overdue)
+    raise_alarm(s, out, TB_ALARM_STOP_TIMEOUT, TB_SAFETY_ESTOP);
   check_overruns(s, in, out);
   check_plausibility(s, in, out);
 
@@ -223,6 +225,7 @@ const char *tb_safety_alarm_name(enum tb_safety_alarm alarm)
   static const char *const names[TB_ALARM_COUNT] = {
       "none",           "parameters rejected", "overspeed",   "overtorque",
       "tracking error", "implausible sensor",  "drive fault", "heartbeat lost",
-      "CAN bus-off",    "cycle overrun",       "master lost", "sample ring overflow"};
+      "CAN bus-off",    "cycle overrun",       "master lost", "sample ring overflow",
+      "controlled stop overdue"};
   return (unsigned)alarm < TB_ALARM_COUNT ? names[alarm] : "unknown";
 }

@@ -19,6 +19,7 @@ void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_
   cfg->stop_decel_rad_s2 = 2.0;
   cfg->stop_torque_rate_nm_s = 2.0 * rated_torque_nm;
   cfg->stop_speed_eps_rad_s = 0.05;
+  cfg->stop_margin_s = 2.0;
   cfg->torque_mode_rate_nm_s = 5.0 * rated_torque_nm;
   cfg->physical_inertia_kgm2 = 0.0;
   /* The paper's drive (eq. 39) compensated to a 3 ms critically damped lag, and the
@@ -49,11 +50,14 @@ int tb_stc_init(struct tb_stc *c, const struct tb_stc_cfg *cfg, char *msg, size_
     return fail(msg, len, "stop_torque_rate_nm_s: must be > 0");
   if (!(cfg->stop_speed_eps_rad_s > 0.0))
     return fail(msg, len, "stop_speed_eps_rad_s: must be > 0");
+  if (!(cfg->stop_margin_s > 0.0))
+    return fail(msg, len, "stop_margin_s: must be > 0");
   if (!(cfg->torque_mode_rate_nm_s > 0.0))
     return fail(msg, len, "torque_mode_rate_nm_s: must be > 0");
   if (!(cfg->physical_inertia_kgm2 >= 0.0))
     return fail(msg, len, "physical_inertia_kgm2: must be >= 0");
   memset(c, 0, sizeof *c);
+  c->stop_elapsed_s = -1.0;
   c->cfg = *cfg;
   c->cfg.ctl.dt_s = cfg->dt_s;
   c->cfg.ctl.dob.dt_s = cfg->dt_s;
@@ -341,7 +345,9 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
                                .bus_off = in->bus_off,
                                .master_alive = in->master_alive,
                                .new_overruns = in->new_overruns,
-                               .new_ring_overflows = in->new_ring_overflows};
+                               .new_ring_overflows = in->new_ring_overflows,
+                               .stop_overdue = c->sm.state == TB_ST_STOPPING &&
+                                               c->stop_elapsed_s > c->stop_budget_s};
   struct tb_safety_result sr;
   tb_safety_step(&c->safety, &si, &sr);
   out->raised_alarms = sr.raised_mask;
@@ -368,6 +374,13 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
   switch (c->sm.state) {
   case TB_ST_RUNNING: ret = running(c, in, &u, &dob); break;
   case TB_ST_STOPPING:
+    if (c->stop_elapsed_s < 0.0) {
+      /* The stop's time budget, from where it starts. */
+      c->stop_elapsed_s = 0.0;
+      c->stop_budget_s = fabs(c->target_speed_rad_s) / c->cfg.stop_decel_rad_s2 +
+                         fabs(c->last_cmd_nm) / c->cfg.stop_torque_rate_nm_s + c->cfg.stop_margin_s;
+    }
+    c->stop_elapsed_s += in->dt_s;
     ret = stopping(c, in, &u, &dob);
     if (ret == TB_OK && c->stop_torque_phase && u == 0.0)
       (void)handle(c, TB_EV_STOP_DONE, &act);
@@ -379,6 +392,8 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
     c->target_accel_rad_s2 = 0.0;
     break;
   }
+  if (c->sm.state != TB_ST_STOPPING)
+    c->stop_elapsed_s = -1.0;
   if (ret != TB_OK) {
     /* The model or the loop failed: nothing safe to command but a quick stop. */
     (void)handle(c, TB_EV_ESTOP, &act);

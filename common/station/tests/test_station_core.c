@@ -288,6 +288,34 @@ static void test_faults_end_in_safe_states(void **state)
   in.master_alive = true;
   assert_int_equal(tb_stc_cmd_reset(&core, &in), TB_OK);
 
+  /* A controlled stop that cannot finish (the motor gives no torque any more, the vehicle
+   * keeps driving): after its budget (speed / 2 rad/s² + command / torque rate + 2 s) the
+   * stop is overdue, ALARM_STOP_TIMEOUT, e-stop and quick stop; not a cycle before. */
+  bring_to_ready();
+  assert_int_equal(tb_stc_cmd_start(&core, TB_STC_ROAD_LOAD, 0, 0, bench.w), TB_OK);
+  for (int i = 0; i < 300; i++)
+    cycle(2964.0, 1e-3, 1.0);
+  assert_int_equal(core.sm.state, TB_ST_RUNNING);
+  bench.gain = 0.0;
+  assert_int_equal(tb_stc_cmd_stop(&core), TB_OK);
+  cycle(2964.0, 1e-3, 1.0);
+  assert_int_equal(core.sm.state, TB_ST_STOPPING);
+  const double budget = core.stop_budget_s;
+  assert_true(budget > 2.0 && budget < 4.0);
+  int n = 1;
+  while (core.sm.state == TB_ST_STOPPING && n < 10000) {
+    cycle(2964.0, 1e-3, 1.0);
+    n++;
+  }
+  print_message("stop overdue: e-stop after %.3f s of a %.3f s budget\n", n * DT, budget);
+  assert_int_equal(core.sm.state, TB_ST_ESTOP);
+  assert_true(fabs(n * DT - budget) <= 2.5 * DT);
+  assert_true(out.raised_alarms & (1u << TB_ALARM_STOP_TIMEOUT));
+  assert_int_equal(out.drive, TB_STC_DRIVE_QUICK_STOP);
+  assert_true(out.torque_cmd_nm == 0.0);
+  bench.gain = 1.0;
+  assert_int_equal(tb_stc_cmd_reset(&core, &in), TB_OK);
+
   /* Rejected parameters: idle, the reason kept, no start possible. */
   assert_int_equal(tb_stc_cmd_reject(&core, "vehicle_params.mass_kg: -3 is below 100"), TB_OK);
   assert_int_equal(core.sm.state, TB_ST_IDLE);

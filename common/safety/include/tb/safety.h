@@ -34,6 +34,7 @@ enum tb_safety_alarm {
   TB_ALARM_CYCLE_OVERRUN = 9,
   TB_ALARM_MASTER_LOST = 10,
   TB_ALARM_RING_OVERFLOW = 11,
+  TB_ALARM_STOP_TIMEOUT = 12, /**< a controlled stop did not finish in its time: e-stop */
   TB_ALARM_COUNT
 };
 
@@ -72,6 +73,7 @@ struct tb_safety_input {
   bool master_alive;           /**< the scenario master's liveliness */
   uint32_t new_overruns;       /**< overruns since the previous cycle */
   uint32_t new_ring_overflows; /**< sample ring overflows since the previous cycle */
+  bool stop_overdue;           /**< a controlled stop is taking longer than its budget */
 };
 
 /** Monitor state, caller memory. */

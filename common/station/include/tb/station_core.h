@@ -43,6 +43,9 @@ struct tb_stc_cfg {
   double stop_decel_rad_s2;       /**< controlled stop: target speed ramp, > 0 */
   double stop_torque_rate_nm_s;   /**< controlled stop: torque ramp to zero, > 0 */
   double stop_speed_eps_rad_s;    /**< |ω| below this counts as stopped, > 0 */
+  double stop_margin_s;           /**< a controlled stop may take its ramps' time (speed
+                                       over stop_decel, command over the torque rate) plus
+                                       this; beyond it: ALARM_STOP_TIMEOUT, e-stop; > 0 */
   double torque_mode_rate_nm_s;   /**< torque mode: setpoint slew limit, > 0 */
   double physical_inertia_kgm2;   /**< inertia of the vehicle side physically on this
                                        shaft (its sprocket, ...), taken off the simulated
@@ -109,6 +112,8 @@ struct tb_stc {
   struct tb_veh_out vout;
   uint64_t seq;
   bool stop_torque_phase;
+  double stop_elapsed_s, stop_budget_s; /**< time in STOPPING and what it may take (< 0: not
+                                             stopping) */
   bool want_enable; /**< the drive is to be enabled (from configure until a stop) */
   char msg[160];    /**< last rejection or fault text */
 };
