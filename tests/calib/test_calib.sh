@@ -70,7 +70,7 @@ echo "correct: 2723.6 requested -> $in input (paper 2703.05)"
 "$bin/tb-master" --scenario "$root/deploy/scenarios/paper-5.2-load-test.yaml" \
   --calibration "$root/deploy/calibration/calib-back-to-back.yaml" --check 2> "$tmp/m.err" > /dev/null \
   || fail "master --calibration --check"
-grep -q "calibration cal-b2b-sim-1: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
+grep -q "calibration cal-b2b-sim-2: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
 
 # Response (§4.4) with the station file's settings: 40 CFR 1066.245 settling under 100 ms
 # (paper 72 ms) and every continuous event within the project's 30 ms (paper max 68 ms).
