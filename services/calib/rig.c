@@ -34,8 +34,8 @@ static void rec_free(struct rig_rec *rc)
 }
 
 int rig_open(struct rig *r, const char *bench_path, double rate_hz,
-             const struct tb_stc_settings *station,
-             const struct rig_overrides *ov, size_t cap, char *err, size_t err_len)
+             const struct tb_stc_settings *station, const struct rig_overrides *ov, size_t cap,
+             char *err, size_t err_len)
 {
   memset(r, 0, sizeof *r);
   r->dt_s = 1.0 / rate_hz;

@@ -120,8 +120,7 @@ double tb_ctl_dob_estimate(struct tb_ctl_dob *dob, double speed_rad_s)
   return dob->estimate;
 }
 
-double tb_ctl_dob_estimate_measured(struct tb_ctl_dob *dob, double speed_rad_s,
-                                    double torque_in_nm)
+double tb_ctl_dob_estimate_measured(struct tb_ctl_dob *dob, double speed_rad_s, double torque_in_nm)
 {
   double d = tb_ctl_dob_estimate(dob, speed_rad_s);
   if (dob->cfg.measured_input)
@@ -217,12 +216,16 @@ int tb_ctl_2dof_init(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_cfg *cfg, c
     return bad(msg, msg_len, "torque_ff", (double)cfg->torque_ff, "0 with the DOB off");
   if (!(cfg->torque_ff_lead_s >= 0.0 && cfg->torque_ff_lead_s <= 0.1))
     return bad(msg, msg_len, "torque_ff_lead_s", cfg->torque_ff_lead_s, "[0, 0.1]");
+  const double pole =
+      cfg->torque_ff_lead_pole_s > 0.0 ? cfg->torque_ff_lead_pole_s : cfg->torque_ff_lead_s / 8.0;
+  if (cfg->torque_ff_lead_s > 0.0 && !(pole >= cfg->dt_s / 4.0 && pole <= cfg->torque_ff_lead_s))
+    return bad(msg, msg_len, "torque_ff_lead_pole_s", pole, "[dt_s/4, torque_ff_lead_s]");
   memset(c, 0, sizeof *c);
   c->cfg = *cfg;
   c->cfg.dob.measured_input = cfg->torque_ff;
   if (cfg->torque_ff && cfg->torque_ff_lead_s > 0.0) {
     const double num[2] = {1.0, cfg->torque_ff_lead_s};
-    const double den[2] = {1.0, cfg->torque_ff_lead_s / 4.0};
+    const double den[2] = {1.0, pole};
     struct tb_ctl_tf lead;
     if (tb_ctl_tf_set(&lead, num, 2, den, 2) != TB_OK ||
         tb_ctl_dss_init_tustin(&c->ff_lead, &lead, cfg->dt_s, 0.0) != TB_OK)
@@ -317,9 +320,9 @@ int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
       te = tb_ctl_dss_step(&c->ff_lead, te);
     uff -= te / c->cfg.dob.model.gain;
   }
-  const double dhat =
-      c->cfg.dob_enable ? tb_ctl_dob_estimate_measured(&c->dob, in->speed_rad_s, in->torque_drive_nm)
-                        : 0.0;
+  const double dhat = c->cfg.dob_enable ? tb_ctl_dob_estimate_measured(&c->dob, in->speed_rad_s,
+                                                                       in->torque_drive_nm)
+                                        : 0.0;
   double u = upi + uff - dhat;
   unsigned flags = 0;
   int limited = 0;

@@ -342,7 +342,6 @@ static void test_inertia_simulation_matches_flywheel(void **state)
   assert_true(fabs(c.speed_target_rad_s - w) < 0.01 * w); /* and it tracks the target */
 }
 
-
 /* Drive-lag compensation: the eq. 39 drive behind P(z) answers a command step like the
  * critically damped 1/(tau s + 1)² (analytic), where the bare drive overshoots by about
  * 66 % and rings for half a second. The drive is simulated exactly (ZOH) at dt; the
@@ -380,10 +379,10 @@ static void test_drive_comp_makes_the_drive_critically_damped(void **state)
   print_message("drive comp: worst |y - ideal| %.4f, peak %.4f (bare %.3f), 1 %% settling %.1f ms "
                 "(bare %.0f ms, analytic %.1f ms)\n",
                 worst, peak, peak_bare, 1e3 * settle, 1e3 * settle_bare, 1e3 * 6.64 * tau);
-  assert_true(worst < 0.07); /* 5.8 %: Tustin at tau/dt = 3 against the exact lag */
-  assert_true(peak < 1.01);              /* no overshoot beyond the 1 % band */
-  assert_true(settle < 0.030);           /* analytic 6.64 tau = 19.9 ms plus the hold */
-  assert_true(peak_bare > 1.5);          /* the bare drive overshoots (damping 0.13) */
+  assert_true(worst < 0.07);    /* 5.8 %: Tustin at tau/dt = 3 against the exact lag */
+  assert_true(peak < 1.01);     /* no overshoot beyond the 1 % band */
+  assert_true(settle < 0.030);  /* analytic 6.64 tau = 19.9 ms plus the hold */
+  assert_true(peak_bare > 1.5); /* the bare drive overshoots (damping 0.13) */
   assert_true(settle_bare > 0.3);
   /* Off (tau 0) passes the request through; a tau below dt/2 is refused by name. */
   const struct tb_ctl_drive_comp_cfg off = {.drive_a2_s2 = A2, .drive_a1_s = A1, .tau_s = 0.0};
@@ -486,8 +485,8 @@ static void test_dob_measured_input(void **state)
   const double with = dob_run(1, 3000.0, 0.0, &peak);
   print_message("dob measured input: d̂ %.3f N·m (peak after 0.1 s %.3f) for a 3000 N·m step\n",
                 with, peak);
-  assert_true(fabs(with) < 3.0);  /* 0.1 % of the measured step */
-  assert_true(peak < 30.0);       /* 1 % after the first 100 ms */
+  assert_true(fabs(with) < 3.0); /* 0.1 % of the measured step */
+  assert_true(peak < 30.0);      /* 1 % after the first 100 ms */
   const double without = dob_run(0, 3000.0, 0.0, &peak);
   assert_true(fabs(without - 3000.0) < 3.0); /* the paper's DOB takes it all */
   const double hidden = dob_run(1, 3000.0, 500.0, &peak);

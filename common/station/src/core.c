@@ -29,6 +29,7 @@ void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_
       .drive_a2_s2 = m.motor_a2_s2, .drive_a1_s = m.motor_a1_s, .tau_s = 0.003};
   cfg->ctl.torque_ff = 1;
   cfg->ctl.torque_ff_lead_s = 0.008;
+  cfg->ctl.torque_ff_lead_pole_s = 0.001;
 }
 
 static int fail(char *msg, size_t len, const char *text)

@@ -18,6 +18,7 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
                                 .drive_comp_tau_s = 0.003,
                                 .torque_ff = true,
                                 .torque_ff_lead_s = 0.008,
+                                .torque_ff_lead_pole_s = 0.001,
                                 .command_torque_nm = 40000.0,
                                 .torque_limit_nm = 45000.0,
                                 .tracking_limit_rad_s = 3.0};
@@ -68,6 +69,15 @@ static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz
   if (ret == TB_OK)
     ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_s", 0, 0.1, s->torque_ff_lead_s,
                             &s->torque_ff_lead_s);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_pole_s", 0.25 / rate_hz, 0.1,
+                            s->torque_ff_lead_pole_s, &s->torque_ff_lead_pole_s);
+  if (ret == TB_OK && s->torque_ff_lead_s > 0.0 && s->torque_ff_lead_pole_s > s->torque_ff_lead_s)
+    ret = tb_cfg_fail(
+        doc,
+        tb_cfg_find(ctl, "torque_ff_lead_pole_s") ? tb_cfg_find(ctl, "torque_ff_lead_pole_s") : ctl,
+        "%g s is above torque_ff_lead_s (%g s): that would be a lag", s->torque_ff_lead_pole_s,
+        s->torque_ff_lead_s);
   return ret;
 }
 
@@ -81,11 +91,17 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
   if (ret == TB_OK)
     ret = tb_cfg_opt_double(doc, root, "physical_inertia_kgm2", 0, 1e5, s->physical_inertia_kgm2,
                             &s->physical_inertia_kgm2);
-  static const char *const ctl_keys[] = {"dob_q_tau_s",      "kp",
-                                         "ki",               "nominal_inertia_kgm2",
-                                         "rate_limit_nm_s",  "drive_lag",
-                                         "drive_comp_tau_s", "torque_ff",
-                                         "torque_ff_lead_s", NULL};
+  static const char *const ctl_keys[] = {"dob_q_tau_s",
+                                         "kp",
+                                         "ki",
+                                         "nominal_inertia_kgm2",
+                                         "rate_limit_nm_s",
+                                         "drive_lag",
+                                         "drive_comp_tau_s",
+                                         "torque_ff",
+                                         "torque_ff_lead_s",
+                                         "torque_ff_lead_pole_s",
+                                         NULL};
   const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
     ret = parse_control(doc, ctl, rate_hz, s);
@@ -138,4 +154,5 @@ void tb_stc_settings_apply(const struct tb_stc_settings *s, double dt_s, struct 
                                                    .tau_s = s->drive_comp_tau_s};
   cfg->ctl.torque_ff = s->torque_ff ? 1 : 0;
   cfg->ctl.torque_ff_lead_s = s->torque_ff_lead_s;
+  cfg->ctl.torque_ff_lead_pole_s = s->torque_ff_lead_pole_s;
 }

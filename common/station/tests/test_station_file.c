@@ -50,6 +50,7 @@ static void test_defaults_are_the_deploy_file(void **state)
   assert_true(file.drive_comp_tau_s == def.drive_comp_tau_s);
   assert_true(file.torque_ff == def.torque_ff);
   assert_true(file.torque_ff_lead_s == def.torque_ff_lead_s);
+  assert_true(file.torque_ff_lead_pole_s == def.torque_ff_lead_pole_s);
   assert_true(file.command_torque_nm == def.command_torque_nm);
   assert_true(file.torque_limit_nm == def.torque_limit_nm);
   assert_true(file.tracking_limit_rad_s == def.tracking_limit_rad_s);
@@ -90,6 +91,8 @@ static void test_bad_values_name_line_and_field(void **state)
   bad("control:\n  drive_lag: {a2_s2: -1}\n", ":2: control.drive_lag.a2_s2");
   bad("control:\n  torque_ff_lead_s: 0.5\n", "control.torque_ff_lead_s");
   bad("control:\n  kp_typo: 1\n", "kp_typo");
+  bad("control:\n  torque_ff_lead_s: 0.002\n  torque_ff_lead_pole_s: 0.004\n",
+      ":3: control.torque_ff_lead_pole_s");
   bad("limits:\n  torque_nm: 0\n", "limits.torque_nm");
 }
 

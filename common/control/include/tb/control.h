@@ -251,9 +251,10 @@ struct tb_ctl_2dof_cfg {
   double ff_tau_s;           /**< Q_ff time constant for TB_CTL_FF_SHAPED, > 0 */
   int torque_ff;             /**< 1: feed the measured driving torque forward (needs the
                                   DOB on; sets dob.measured_input) */
-  double torque_ff_lead_s;   /**< lead of that feedforward, (1 + lead s)/(1 + lead/4 s),
+  double torque_ff_lead_s;   /**< lead of that feedforward, (1 + lead s)/(1 + pole s),
                                   making up for the meter-to-torque delay; [0, 0.1] s,
                                   0: static */
+  double torque_ff_lead_pole_s; /**< the lead's pole, [dt_s/4, lead]; 0: lead/8 */
 };
 
 /** The paper's outer controller C(s) = (0.4 s + 1.48)/s (eq. 43, V per rad/s) times the

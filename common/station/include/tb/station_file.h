@@ -30,6 +30,7 @@ struct tb_stc_settings {
   double drive_comp_tau_s; /**< compensated lag; 0: no compensation */
   bool torque_ff;          /**< feed the measured driving torque forward */
   double torque_ff_lead_s; /**< lead of that feedforward; 0: static */
+  double torque_ff_lead_pole_s; /**< the lead's pole */
   /* limits: */
   double command_torque_nm;    /**< controller output limit */
   double torque_limit_nm;      /**< measured torque: controlled stop above, e-stop at 1.25x */
