@@ -252,6 +252,7 @@ void *station_control_thread(void *arg)
     /* 2. Measurements and health for the core. */
     in.speed_rad_s = ms.shaft_speed_rad_s;
     in.torque_nm = ms.shaft_torque_nm;
+    in.sensor_missing = ms.sensor_pdo_t_ns < 0; /* placeholders until the first TPDO */
     in.drive_enabled = ms.drive_state == TB_CO402_OPERATION_ENABLED;
     in.drive_fault = (ms.faults & (TB_CO_FAULT_DRIVE_EMCY | TB_CO_FAULT_DRIVE_STATE |
                                    TB_CO_FAULT_SENSOR_EMCY | TB_CO_FAULT_STARTUP)) != 0;

@@ -124,6 +124,10 @@ static void check_plausibility(struct tb_safety *s, const struct tb_safety_input
                                struct tb_safety_result *out)
 {
   const struct tb_safety_limits *l = &s->lim;
+  if (in->sensor_missing) {
+    s->have_prev = false;
+    return;
+  }
   if (!isfinite(in->speed_rad_s) || !isfinite(in->torque_nm)) {
     /* Nothing to control with: stop the drive now. */
     raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_ESTOP);
@@ -222,10 +226,18 @@ enum tb_safety_action tb_safety_alarm_action(const struct tb_safety *s, enum tb_
 
 const char *tb_safety_alarm_name(enum tb_safety_alarm alarm)
 {
-  static const char *const names[TB_ALARM_COUNT] = {
-      "none",           "parameters rejected", "overspeed",   "overtorque",
-      "tracking error", "implausible sensor",  "drive fault", "heartbeat lost",
-      "CAN bus-off",    "cycle overrun",       "master lost", "sample ring overflow",
-      "controlled stop overdue"};
+  static const char *const names[TB_ALARM_COUNT] = {"none",
+                                                    "parameters rejected",
+                                                    "overspeed",
+                                                    "overtorque",
+                                                    "tracking error",
+                                                    "implausible sensor",
+                                                    "drive fault",
+                                                    "heartbeat lost",
+                                                    "CAN bus-off",
+                                                    "cycle overrun",
+                                                    "master lost",
+                                                    "sample ring overflow",
+                                                    "controlled stop overdue"};
   return (unsigned)alarm < TB_ALARM_COUNT ? names[alarm] : "unknown";
 }

@@ -272,6 +272,25 @@ static void test_overruns_warn_then_stop(void **state)
   assert_int_equal(a, TB_SAFETY_WARN);
 }
 
+/* Before the first sensor reading the inputs are placeholders (zero): the first real
+ * reading, here 20 rad/s on a bench already turning, is the reference, not a jump. The
+ * same reading after a real zero is a jump (controlled stop). */
+static void test_first_reading_after_missing_sensor(void **state)
+{
+  (void)state;
+  struct tb_safety_input in = healthy(0.0);
+  in.sensor_missing = true;
+  for (int k = 0; k < 5; k++)
+    assert_int_equal(step(in).raised_mask, 0);
+  in = healthy(20.0);
+  for (int k = 0; k < 5; k++)
+    assert_int_equal(step(in).raised_mask, 0);
+  assert_int_equal(tb_safety_alarm_action(&mon, TB_ALARM_SENSOR_IMPLAUSIBLE), TB_SAFETY_NONE);
+  tb_safety_reset(&mon);
+  (void)step(healthy(0.0));
+  assert_true(step(healthy(20.0)).raised_mask & (1u << TB_ALARM_SENSOR_IMPLAUSIBLE));
+}
+
 static void test_ring_overflow_warns(void **state)
 {
   (void)state;
@@ -317,6 +336,7 @@ int main(void)
       cmocka_unit_test_setup(test_master_lost_only_while_running, setup),
       cmocka_unit_test_setup(test_overruns_warn_then_stop, setup),
       cmocka_unit_test_setup(test_ring_overflow_warns, setup),
+      cmocka_unit_test_setup(test_first_reading_after_missing_sensor, setup),
       cmocka_unit_test_setup(test_limits_validation_and_idl_codes, setup),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -175,6 +175,10 @@ int tb_stc_cmd_start(struct tb_stc *c, enum tb_stc_mode mode, double torque_nm, 
     return TB_EINVAL;
   if (mode == TB_STC_TORQUE && !isfinite(torque_nm))
     return TB_EINVAL;
+  if (c->sensor_missing) {
+    snprintf(c->msg, sizeof c->msg, "no sensor reading yet: the run cannot start");
+    return TB_ESTATE;
+  }
   enum tb_st_action act;
   int ret = handle(c, TB_EV_START, &act);
   if (ret != TB_OK || act != TB_ACT_START_CONTROL)
@@ -335,6 +339,7 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
   const bool was_active = c->sm.state == TB_ST_RUNNING || c->sm.state == TB_ST_STOPPING;
 
   c->last_torque_nm = in->torque_nm;
+  c->sensor_missing = in->sensor_missing;
   /* 1. Safety: every check, every cycle, whatever the state. */
   struct tb_safety_input si = {.dt_s = in->dt_s,
                                .speed_rad_s = in->speed_rad_s,
@@ -347,6 +352,7 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
                                .master_alive = in->master_alive,
                                .new_overruns = in->new_overruns,
                                .new_ring_overflows = in->new_ring_overflows,
+                               .sensor_missing = in->sensor_missing,
                                .stop_overdue = c->sm.state == TB_ST_STOPPING &&
                                                c->stop_elapsed_s > c->stop_budget_s};
   struct tb_safety_result sr;

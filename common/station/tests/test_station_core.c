@@ -241,6 +241,13 @@ static void test_torque_mode(void **state)
 {
   (void)state;
   bring_to_ready();
+  /* no sensor reading yet: the start is refused with a reason */
+  in.sensor_missing = true;
+  cycle(0.0, 0.0, 0.0);
+  assert_int_equal(tb_stc_cmd_start(&core, TB_STC_TORQUE, 1500.0, 0, bench.w), TB_ESTATE);
+  assert_non_null(strstr(core.msg, "no sensor reading"));
+  in.sensor_missing = false;
+  cycle(0.0, 0.0, 0.0);
   assert_int_equal(tb_stc_cmd_start(&core, TB_STC_TORQUE, 1500.0, 0, bench.w), TB_OK);
   for (int k = 0; k < 100; k++)
     cycle(0.0, 0.0, 0.0);

@@ -74,6 +74,9 @@ struct tb_safety_input {
   uint32_t new_overruns;       /**< overruns since the previous cycle */
   uint32_t new_ring_overflows; /**< sample ring overflows since the previous cycle */
   bool stop_overdue;           /**< a controlled stop is taking longer than its budget */
+  bool sensor_missing;         /**< no sensor reading has arrived yet: the readings are
+                                    placeholders, the plausibility checks wait for the
+                                    first real one (which becomes their reference) */
 };
 
 /** Monitor state, caller memory. */

@@ -76,6 +76,8 @@ struct tb_stc_in {
   bool master_alive; /**< scenario master's liveliness */
   uint32_t new_overruns;
   uint32_t new_ring_overflows;
+  bool sensor_missing; /**< no sensor reading received yet (the values are placeholders):
+                            no plausibility check on them, and no start */
 };
 
 /** One cycle's record (the station turns it into a tb::StationSample). */
@@ -109,6 +111,7 @@ struct tb_stc {
   double torque_setpoint_nm, inertia_setpoint_kgm2;
   double target_speed_rad_s, target_accel_rad_s2, last_cmd_nm;
   double last_torque_nm; /**< torque meter of the last cycle (bumpless start) */
+  bool sensor_missing;   /**< of the last cycle: a start is refused */
   struct tb_veh_out vout;
   uint64_t seq;
   bool stop_torque_phase;
