@@ -12,6 +12,12 @@ rig: vehicle
 seed: 1
 stations:
   both:
+    thermal:                   # drift on (docs/plant.md): a warm bench (friction 0.8x,
+      capacity_j_k: 5.0e4      # motor gain 1.04x at 40 °C) that goes on warming with the
+      conductance_w_k: 20      # bench friction's heat; CHOSEN, not from the paper
+      initial_c: 40
+      friction_per_k: -0.01
+      motor_gain_per_k: 0.002
     torque_meter: {noise_sd_nm: 10.0, lsb_nm: 1.0}
     encoder: {counts_per_rev: 1048576}   # a 2^20-count (interpolated sin/cos) bench encoder
 vehicle:

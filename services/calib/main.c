@@ -55,6 +55,9 @@ static void usage(FILE *f)
       "  --reference-kgm2 J    compare with J (default: the rig's true value)\n"
       "  --means speed|time    eq. 47 on speed-weighted means (default: cancels any R(w)) or\n"
       "                        on the paper's LSQ slope and time-mean torque (both reported)\n"
+      "  --sequence aba|ab     stages T1, T2, T1 (default: phase 1 is the mean of both T1\n"
+      "                        runs, which cancels a resistance drifting linearly in time) or\n"
+      "                        the paper's T1, T2\n"
       "  --no-coast            skip the coast-down deceleration check\n"
       "  --decel-tol-pct P     deceleration spread counted as steady resistance (10)\n"
       "  --max-time-s S        simulated time limit of each phase (300)\n"
@@ -74,6 +77,7 @@ struct opts {
   const char *runs[2];
   size_t n_runs;
   int side;
+  int aba; /* --sequence aba */
   double torque_sign;
   const char *cmd, *bench, *id, *db, *table, *table_out, *csv, *plot;
   const char *station;
@@ -154,6 +158,7 @@ static int parse(int argc, char **argv, struct opts *o)
                      .seed = 1,
                      .coast = 1,
                      .means = TB_CAL_SPEED_MEANS,
+                     .aba = 1,
                      .side = 1,
                      .torque_sign = 1.0};
   static const struct option lo[] = {{"bench", 1, 0, 'b'},
@@ -192,6 +197,7 @@ static int parse(int argc, char **argv, struct opts *o)
                                      {"csv", 1, 0, 'c'},
                                      {"plot", 1, 0, 'P'},
                                      {"means", 1, 0, 'N'},
+                                     {"sequence", 1, 0, 'Q'},
                                      {"run", 1, 0, 'U'},
                                      {"side", 1, 0, 'W'},
                                      {"torque-sign", 1, 0, 'G'},
@@ -289,6 +295,12 @@ static int parse(int argc, char **argv, struct opts *o)
         o->torque_sign = atof(optarg);
       else
         r = bad("--torque-sign", optarg, "1, -1");
+      break;
+    case 'Q':
+      if (strcmp(optarg, "aba") == 0 || strcmp(optarg, "ab") == 0)
+        o->aba = strcmp(optarg, "aba") == 0;
+      else
+        r = bad("--sequence", optarg, "aba, ab");
       break;
     case 'N':
       if (strcmp(optarg, "speed") == 0)
@@ -423,7 +435,8 @@ static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
       .max_time_s = o->max_time_s,
       .plate_kgm2 = o->plate,
       .gear_ratio = o->ratio,
-      .means = o->means};
+      .means = o->means,
+      .aba = o->aba != 0};
   char err[512] = "";
   struct proc_result res;
   /* The reference defaults to the rig's true value, known only once the rig is loaded:
@@ -448,6 +461,10 @@ static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
                 "max_deviation_pct", lim, "resistance_nm", res.j.resistance1_nm,
                 res.j.resistance2_nm, "sim_time_s", res.sim_time_s, "pass", pass);
   json_object_set_new(j, "means", json_string(o->means == TB_CAL_SPEED_MEANS ? "speed" : "time"));
+  json_object_set_new(j, "sequence", json_string(o->aba ? "aba" : "ab"));
+  if (o->aba)
+    json_object_set_new(j, "phase1_runs",
+                        json_pack("[o,o]", phase_json(&res.p1a), phase_json(&res.p1b)));
   json_object_set_new(j, "time_means",
                       json_pack("{s:f,s:f}", "inertia_kgm2", res.j_time.inertia_kgm2,
                                 "deviation_pct", 100.0 * dev_time));
@@ -536,7 +553,8 @@ static int cmd_electrical(const struct opts *o)
                          .max_time_s = o->max_time_s,
                          .plate_kgm2 = NAN,
                          .gear_ratio = NAN,
-                         .means = o->means};
+                         .means = o->means,
+                         .aba = o->aba != 0};
     char err[512] = "";
     struct proc_result res;
     if (proc_two_torque(&c, &res, err, sizeof err) != TB_OK) {

@@ -43,6 +43,21 @@ static int fit(const struct rig_rec *rc, const double *torque_into, size_t i0, s
   return tb_cal_phase_fit(&s, lo, hi, decel, scratch, out);
 }
 
+/* The mean of two fits of one stage (the T1 runs before and after T2): every mean
+ * field averaged, so that a resistance drifting linearly in time cancels between them. */
+static struct tb_cal_phase phase_mean(const struct tb_cal_phase *a, const struct tb_cal_phase *b)
+{
+  struct tb_cal_phase m = *a;
+  m.accel_rad_s2 = 0.5 * (a->accel_rad_s2 + b->accel_rad_s2);
+  m.torque_nm = 0.5 * (a->torque_nm + b->torque_nm);
+  m.accel_sw_rad_s2 = 0.5 * (a->accel_sw_rad_s2 + b->accel_sw_rad_s2);
+  m.torque_sw_nm = 0.5 * (a->torque_sw_nm + b->torque_sw_nm);
+  m.t1_s = b->t1_s;
+  m.rms_resid_rad_s = fmax(a->rms_resid_rad_s, b->rms_resid_rad_s);
+  m.n = a->n + b->n;
+  return m;
+}
+
 int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err, size_t err_len)
 {
   memset(res, 0, sizeof *res);
@@ -103,7 +118,18 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   size_t b0 = rc->n;
   if ((ret = run_until(&r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len)))
     goto out_rig;
-  size_t b1 = rc->n, c0 = b1, c1 = b1;
+  size_t b1 = rc->n, d0 = b1, d1 = b1;
+  if (c->aba) {
+    rig_set_torque(&r, LEFT, -fabs(c->torque1_nm));
+    if ((ret = run_until(&r, side, c->w_lo_rad_s - margin, false, c->max_time_s, err, err_len)))
+      goto out_rig;
+    rig_set_torque(&r, LEFT, c->torque1_nm);
+    d0 = rc->n;
+    if ((ret = run_until(&r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len)))
+      goto out_rig;
+    d1 = rc->n;
+  }
+  size_t c0 = rc->n, c1 = c0;
   if (c->coast) {
     rig_set_torque(&r, LEFT, 0.0);
     if ((ret =
@@ -123,9 +149,14 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   }
   for (size_t i = 0; i < rc->n; i++)
     tq[i] = sign * rc->torque_meas_nm[i];
-  ret = fit(rc, tq, a0, a1, c->w_lo_rad_s, c->w_hi_rad_s, false, scratch, &res->p1);
+  ret = fit(rc, tq, a0, a1, c->w_lo_rad_s, c->w_hi_rad_s, false, scratch, &res->p1a);
   if (ret == TB_OK)
     ret = fit(rc, tq, b0, b1, c->w_lo_rad_s, c->w_hi_rad_s, false, scratch, &res->p2);
+  res->p1 = res->p1a;
+  if (ret == TB_OK && c->aba) {
+    ret = fit(rc, tq, d0, d1, c->w_lo_rad_s, c->w_hi_rad_s, false, scratch, &res->p1b);
+    res->p1 = phase_mean(&res->p1a, &res->p1b);
+  }
   if (ret == TB_OK)
     ret = tb_cal_two_torque(&res->p1, &res->p2, TB_CAL_TIME_MEANS, c->reference_kgm2, &res->j_time);
   if (ret == TB_OK)

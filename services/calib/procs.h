@@ -28,10 +28,13 @@ struct proc_cfg {
   double max_time_s;             /* simulated time limit of each phase */
   double plate_kgm2, gear_ratio; /* flywheel overrides (NAN: the bench file's) */
   enum tb_cal_means means;       /* for the result j (j_time is always the paper's) */
+  bool aba; /* stages T1, T2, T1 again: phase 1 is the mean of both T1 runs, which cancels
+               a resistance drifting linearly in time (the paper: T1, T2) */
 };
 
 struct proc_result {
   struct tb_cal_phase p1, p2;
+  struct tb_cal_phase p1a, p1b; /* with aba: the two T1 runs p1 is the mean of */
   struct tb_cal_inertia j;      /* on the chosen means */
   struct tb_cal_inertia j_time; /* on the paper's time means, for comparison */
   bool decel_done;

@@ -34,12 +34,20 @@ run_std 750 2.36 4220.38 4919.48 4177.2
 run_std 250 6.48 7206.53 8500 10497.6
 [ "$(get "$tmp/std.json" "['decel']['accel_rad_s2'].__len__()")" = 3 ] || fail "deceleration check intervals"
 
-# Basic inertia (Fig. 20, 21): a true 523.96 kg m^2 back within 0.5 %.
+# Basic inertia (Fig. 20, 21): a true 523.96 kg m^2 back within 0.5 %, with the bench's
+# thermal drift on (its friction falls as it warms); the T1, T2, T1 sequence cancels the
+# drift, the paper's T1, T2 does not (off by more than 2 %: the drift does matter here).
 "$calib" basic --bench "$root/deploy/benches/basic-inertia.yaml" --json > "$tmp/basic.json" || fail "basic exit $?"
 jba=$(get "$tmp/basic.json" "['inertia_kgm2']")
 within "$(get "$tmp/basic.json" "['deviation_pct']")" 0.5 || fail "basic: J_ba $jba"
 [ "$(get "$tmp/basic.json" "['reference_kgm2']")" = 523.96 ] || fail "basic reference"
-echo "basic: J_ba $jba for 523.96"
+[ "$(get "$tmp/basic.json" "['sequence']")" = aba ] || fail "basic sequence"
+set +e
+"$calib" basic --bench "$root/deploy/benches/basic-inertia.yaml" --sequence ab --json > "$tmp/basic-ab.json"
+set -e
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); sys.exit(0 if abs(d['deviation_pct']) > 2 else 1)" "$tmp/basic-ab.json" \
+  || fail "basic with the paper's sequence under drift: $(get "$tmp/basic-ab.json" "['deviation_pct']") %"
+echo "basic: J_ba $jba for 523.96 (paper sequence under drift: $(get "$tmp/basic-ab.json" "['deviation_pct']") %)"
 
 # Electrical inertia (Fig. 24): four set points over the paper's 1000..30000 kg m^2, J_a
 # within the project's 0.3 %, with the station file's settings (drive-lag compensation and
@@ -70,7 +78,7 @@ echo "correct: 2723.6 requested -> $in input (paper 2703.05)"
 "$bin/tb-master" --scenario "$root/deploy/scenarios/paper-5.2-load-test.yaml" \
   --calibration "$root/deploy/calibration/calib-back-to-back.yaml" --check 2> "$tmp/m.err" > /dev/null \
   || fail "master --calibration --check"
-grep -q "calibration cal-b2b-sim-2: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
+grep -q "calibration cal-b2b-sim-3: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
 
 # Response (§4.4) with the station file's settings: 40 CFR 1066.245 settling under 100 ms
 # (paper 72 ms) and every continuous event within the project's 30 ms (paper max 68 ms).
