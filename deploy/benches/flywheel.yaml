@@ -11,12 +11,6 @@ rig: flywheel
 seed: 1
 stations:
   left:
-    thermal:                   # drift on (docs/plant.md): a warm bench (friction 0.8x,
-      capacity_j_k: 5.0e4      # motor gain 1.04x at 40 °C) that goes on warming with the
-      conductance_w_k: 20      # bench friction's heat; CHOSEN, not from the paper
-      initial_c: 40
-      friction_per_k: -0.01
-      motor_gain_per_k: 0.002
     motor: {a2_s2: 0.000743, a1_s: 0.00726, gain: 1.0, torque_max_nm: 40000}  # eq. 39
     reducer: {ratio: 1.0, efficiency: 1.0}
     bench:

@@ -7,4 +7,4 @@ control:
   drive_lag: {a2_s2: 4.053e-7, a1_s: 8.913e-4}
   drive_comp_tau_s: 0.001
   torque_ff_lead_s: 0.008
-  torque_ff_lead_pole_s: 0.002  # a 1 ms pole is unstable on this drive (docs/calibration.md)
+  torque_ff_lead_pole_s: 0.002

@@ -27,8 +27,10 @@ control:
                              # place (0: off; at least half the control period)
   torque_ff: true            # feed the measured driving torque forward (the DOB then
                              # estimates only the rest)
-  torque_ff_lead_s: 0.008    # lead on it for the meter-to-torque delay (0: static):
-  torque_ff_lead_pole_s: 0.001  # (1 + 8 ms s) / (1 + 1 ms s)
+  torque_ff_lead_s: 0.008    # inertia mode: a lead on it for the meter-to-torque delay,
+  torque_ff_lead_pole_s: 0.002  # (1 + 8 ms s) / (1 + 2 ms s); 0: static
+  road_torque_ff_lead_s: 0   # road-load mode: static (a lead there is unstable on a warm
+                             # bench: the vehicle's drivetrain behind the meter, docs/control.md)
 limits:
   command_torque_nm: 40000   # controller output, sprocket side (the motor's limit)
   torque_nm: 45000           # measured torque: controlled stop above, e-stop at 1.25x

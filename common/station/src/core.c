@@ -29,7 +29,8 @@ void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_
       .drive_a2_s2 = m.motor_a2_s2, .drive_a1_s = m.motor_a1_s, .tau_s = 0.003};
   cfg->ctl.torque_ff = 1;
   cfg->ctl.torque_ff_lead_s = 0.008;
-  cfg->ctl.torque_ff_lead_pole_s = 0.001;
+  cfg->ctl.torque_ff_lead_pole_s = 0.002;
+  cfg->road_torque_ff_lead_s = 0.0;
 }
 
 static int fail(char *msg, size_t len, const char *text)
@@ -67,7 +68,14 @@ int tb_stc_init(struct tb_stc *c, const struct tb_stc_cfg *cfg, char *msg, size_
     return ret;
   /* Through the compensation the loop sees the compensated lag: the DOB's model. */
   tb_ctl_drive_comp_model(&cfg->drive_comp, &c->cfg.ctl.dob.model);
-  ret = tb_ctl_2dof_init(&c->loop, &c->cfg.ctl, msg, len);
+  if (!(cfg->road_torque_ff_lead_s >= 0.0 && cfg->road_torque_ff_lead_s <= 0.1))
+    return fail(msg, len, "road_torque_ff_lead_s: must be in [0, 0.1] s");
+  /* The road-load loop: its own lead (see road_torque_ff_lead_s). */
+  struct tb_ctl_2dof_cfg road = c->cfg.ctl;
+  road.torque_ff_lead_s = cfg->road_torque_ff_lead_s;
+  if (road.torque_ff_lead_s > 0.0 && road.torque_ff_lead_pole_s > road.torque_ff_lead_s)
+    road.torque_ff_lead_pole_s = 0.0; /* lead/8 */
+  ret = tb_ctl_2dof_init(&c->loop, &road, msg, len);
   if (ret == TB_OK)
     ret = tb_ctl_inertia_init(&c->inertia, &c->cfg.ctl, 1000.0, msg, len);
   if (ret == TB_OK)

@@ -18,7 +18,8 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
                                 .drive_comp_tau_s = 0.003,
                                 .torque_ff = true,
                                 .torque_ff_lead_s = 0.008,
-                                .torque_ff_lead_pole_s = 0.001,
+                                .torque_ff_lead_pole_s = 0.002,
+                                .road_torque_ff_lead_s = 0.0,
                                 .command_torque_nm = 40000.0,
                                 .torque_limit_nm = 45000.0,
                                 .tracking_limit_rad_s = 3.0};
@@ -70,6 +71,9 @@ static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz
     ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_s", 0, 0.1, s->torque_ff_lead_s,
                             &s->torque_ff_lead_s);
   if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "road_torque_ff_lead_s", 0, 0.1, s->road_torque_ff_lead_s,
+                            &s->road_torque_ff_lead_s);
+  if (ret == TB_OK)
     ret = tb_cfg_opt_double(doc, ctl, "torque_ff_lead_pole_s", 0.25 / rate_hz, 0.1,
                             s->torque_ff_lead_pole_s, &s->torque_ff_lead_pole_s);
   if (ret == TB_OK && s->torque_ff_lead_s > 0.0 && s->torque_ff_lead_pole_s > s->torque_ff_lead_s)
@@ -101,6 +105,7 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
                                          "torque_ff",
                                          "torque_ff_lead_s",
                                          "torque_ff_lead_pole_s",
+                                         "road_torque_ff_lead_s",
                                          NULL};
   const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
@@ -155,4 +160,5 @@ void tb_stc_settings_apply(const struct tb_stc_settings *s, double dt_s, struct 
   cfg->ctl.torque_ff = s->torque_ff ? 1 : 0;
   cfg->ctl.torque_ff_lead_s = s->torque_ff_lead_s;
   cfg->ctl.torque_ff_lead_pole_s = s->torque_ff_lead_pole_s;
+  cfg->road_torque_ff_lead_s = s->road_torque_ff_lead_s;
 }

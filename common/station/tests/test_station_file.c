@@ -51,6 +51,7 @@ static void test_defaults_are_the_deploy_file(void **state)
   assert_true(file.torque_ff == def.torque_ff);
   assert_true(file.torque_ff_lead_s == def.torque_ff_lead_s);
   assert_true(file.torque_ff_lead_pole_s == def.torque_ff_lead_pole_s);
+  assert_true(file.road_torque_ff_lead_s == def.road_torque_ff_lead_s);
   assert_true(file.command_torque_nm == def.command_torque_nm);
   assert_true(file.torque_limit_nm == def.torque_limit_nm);
   assert_true(file.tracking_limit_rad_s == def.tracking_limit_rad_s);

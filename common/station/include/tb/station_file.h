@@ -29,8 +29,9 @@ struct tb_stc_settings {
   double drive_lag_a1_s;
   double drive_comp_tau_s; /**< compensated lag; 0: no compensation */
   bool torque_ff;          /**< feed the measured driving torque forward */
-  double torque_ff_lead_s; /**< lead of that feedforward; 0: static */
+  double torque_ff_lead_s;      /**< lead of that feedforward in inertia mode; 0: static */
   double torque_ff_lead_pole_s; /**< the lead's pole */
+  double road_torque_ff_lead_s; /**< the lead in road-load mode; 0: static */
   /* limits: */
   double command_torque_nm;    /**< controller output limit */
   double torque_limit_nm;      /**< measured torque: controlled stop above, e-stop at 1.25x */
