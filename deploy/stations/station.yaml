@@ -35,6 +35,8 @@ limits:
   command_torque_nm: 40000   # controller output, sprocket side (the motor's limit)
   torque_nm: 45000           # measured torque: controlled stop above, e-stop at 1.25x
   tracking_rad_s: 3.0        # tracking error: warn above half, stop after 0.5 s above
+  overrun_stop_count: 10     # missed control periods (1..64) within overrun_window_s:
+  overrun_window_s: 1.0      # controlled stop (one overrun warns)
 realtime:
   lock_memory: true          # mlockall; a warning where not permitted
   priority: 80               # SCHED_FIFO of the control thread; 0 leaves it time-shared

@@ -18,5 +18,6 @@ add_test(NAME scenario_paper-5.2-load-test_realtime
   COMMAND ${scenario_test} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
           ${CMAKE_BINARY_DIR}/scenario-runs/paper-5.2-load-test-realtime
           ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2-load-test.yaml
-          --max-load-error-pct 0.2 --clock realtime)
+          --max-load-error-pct 0.2 --clock realtime
+          --station ${CMAKE_CURRENT_SOURCE_DIR}/realtime-station.yaml)
 set_tests_properties(scenario_paper-5.2-load-test_realtime PROPERTIES LABELS integration TIMEOUT 600)

@@ -392,8 +392,9 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
     if (c->stop_elapsed_s < 0.0) {
       /* The stop's time budget, from where it starts. */
       c->stop_elapsed_s = 0.0;
-      c->stop_budget_s = fabs(c->target_speed_rad_s) / c->cfg.stop_decel_rad_s2 +
-                         fabs(c->last_cmd_nm) / c->cfg.stop_torque_rate_nm_s + c->cfg.stop_margin_s;
+      c->stop_budget_s =
+          fmax(fabs(c->target_speed_rad_s), fabs(in->speed_rad_s)) / c->cfg.stop_decel_rad_s2 +
+          fabs(c->last_cmd_nm) / c->cfg.stop_torque_rate_nm_s + c->cfg.stop_margin_s;
     }
     c->stop_elapsed_s += in->dt_s;
     ret = stopping(c, in, &u, &dob);

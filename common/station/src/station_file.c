@@ -22,7 +22,9 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
                                 .road_torque_ff_lead_s = 0.0,
                                 .command_torque_nm = 40000.0,
                                 .torque_limit_nm = 45000.0,
-                                .tracking_limit_rad_s = 3.0};
+                                .tracking_limit_rad_s = 3.0,
+                                .overrun_stop_count = 10,
+                                .overrun_window_s = 1.0};
 }
 
 /* Optional sub-mapping: absent is fine, present must be a mapping with known keys. */
@@ -110,7 +112,8 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
   const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
     ret = parse_control(doc, ctl, rate_hz, s);
-  static const char *const lim_keys[] = {"command_torque_nm", "torque_nm", "tracking_rad_s", NULL};
+  static const char *const lim_keys[] = {"command_torque_nm",  "torque_nm",        "tracking_rad_s",
+                                         "overrun_stop_count", "overrun_window_s", NULL};
   const tb_cfg_node *lim = section(doc, root, "limits", lim_keys, &ret);
   if (lim && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, lim, "command_torque_nm", 1, 1e6, s->command_torque_nm,
@@ -120,6 +123,14 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
   if (lim && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, lim, "tracking_rad_s", 0.01, 1000, s->tracking_limit_rad_s,
                             &s->tracking_limit_rad_s);
+  if (lim && ret == TB_OK) {
+    long n = (long)s->overrun_stop_count;
+    ret = tb_cfg_opt_long(doc, lim, "overrun_stop_count", 1, 64, n, &n);
+    s->overrun_stop_count = (unsigned)n;
+  }
+  if (lim && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lim, "overrun_window_s", 0.01, 60, s->overrun_window_s,
+                            &s->overrun_window_s);
   return ret;
 }
 
@@ -148,6 +159,8 @@ void tb_stc_settings_apply(const struct tb_stc_settings *s, double dt_s, struct 
   cfg->limits.trip_torque_nm = 1.25 * s->torque_limit_nm;
   cfg->limits.tracking_max_rad_s = s->tracking_limit_rad_s;
   cfg->limits.tracking_warn_rad_s = 0.5 * s->tracking_limit_rad_s;
+  cfg->limits.overrun_stop_count = s->overrun_stop_count;
+  cfg->limits.overrun_window_s = s->overrun_window_s;
   cfg->physical_inertia_kgm2 = s->physical_inertia_kgm2;
   cfg->ctl.dob.q_tau_s = s->q_tau_s;
   cfg->ctl.kp = s->kp;

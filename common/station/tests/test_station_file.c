@@ -55,6 +55,8 @@ static void test_defaults_are_the_deploy_file(void **state)
   assert_true(file.command_torque_nm == def.command_torque_nm);
   assert_true(file.torque_limit_nm == def.torque_limit_nm);
   assert_true(file.tracking_limit_rad_s == def.tracking_limit_rad_s);
+  assert_true(file.overrun_stop_count == def.overrun_stop_count);
+  assert_true(file.overrun_window_s == def.overrun_window_s);
   /* and they reach the core's configuration */
   struct tb_stc_cfg cfg;
   tb_stc_settings_apply(&def, 1e-3, &cfg);
@@ -95,6 +97,7 @@ static void test_bad_values_name_line_and_field(void **state)
   bad("control:\n  torque_ff_lead_s: 0.002\n  torque_ff_lead_pole_s: 0.004\n",
       ":3: control.torque_ff_lead_pole_s");
   bad("limits:\n  torque_nm: 0\n", "limits.torque_nm");
+  bad("limits:\n  overrun_stop_count: 65\n", ":2: limits.overrun_stop_count");
 }
 
 int main(void)

@@ -43,8 +43,9 @@ struct tb_stc_cfg {
   double stop_decel_rad_s2;       /**< controlled stop: target speed ramp, > 0 */
   double stop_torque_rate_nm_s;   /**< controlled stop: torque ramp to zero, > 0 */
   double stop_speed_eps_rad_s;    /**< |ω| below this counts as stopped, > 0 */
-  double stop_margin_s;           /**< a controlled stop may take its ramps' time (speed
-                                       over stop_decel, command over the torque rate) plus
+  double stop_margin_s;           /**< a controlled stop may take its ramps' time (the larger
+                                       of target and measured speed over stop_decel, the
+                                       command over the torque rate) plus
                                        this; beyond it: ALARM_STOP_TIMEOUT, e-stop; > 0 */
   double torque_mode_rate_nm_s;   /**< torque mode: setpoint slew limit, > 0 */
   double physical_inertia_kgm2;   /**< inertia of the vehicle side physically on this

@@ -36,6 +36,8 @@ struct tb_stc_settings {
   double command_torque_nm;    /**< controller output limit */
   double torque_limit_nm;      /**< measured torque: controlled stop above, e-stop at 1.25x */
   double tracking_limit_rad_s; /**< tracking error: warn above half, stop after 0.5 s above */
+  unsigned overrun_stop_count; /**< missed periods within overrun_window_s: controlled stop */
+  double overrun_window_s;
 };
 
 /** The defaults: the values written in deploy/stations/station.yaml. Does not allocate. */
