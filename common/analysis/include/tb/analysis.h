@@ -325,11 +325,6 @@ struct tb_an_resp {
  * counted as superseded (not resolved, not unresolved) and a new event starts there. On a
  * monotone ramp the target keeps moving away from α_r, so delayed events still resolve.
  * An event that the end of the data cuts short is counted as truncated.
- * When α_t(t0) is a peak, α_r (delayed, and smoothed by the differentiator) may never
- * reach it: once α_t has turned back towards α_r by more than event_delta the event is
- * counted as superseded (not resolved, not unresolved) and a new event starts there. On a
- * monotone ramp the target keeps moving away from α_r, so delayed events still resolve.
- * An event that the end of the data cuts short is counted as truncated.
  * @param events_out every evaluated event in order, resolved or not (may be NULL;
  *        cap_events entries, the rest are counted but not stored)
  * @param hist histogram of resolved times, hist[k] counts [k·bin, (k+1)·bin), the last
