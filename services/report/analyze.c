@@ -68,11 +68,12 @@ static void sampling(const struct rep_opts *o, const struct rep_run *r, struct r
       sm->expected = NAN;
     res->sampling_ok[s] = true;
     /* every cycle is numbered: no hole, no disorder; count against duration × rate within
-     * 0.1 % (clock-rate difference between the nominal and the station's clock) */
+     * --max-rate-error-pct (0.1 %: the clock-rate difference between the nominal and the
+     * station's clock; periods the station missed, its overruns, count against it) */
     bool ok = sm->seq_missing == 0 && sm->seq_disorder == 0 && sm->time_disorder == 0 &&
               r->gap_rows[s] == 0;
     if (!isnan(sm->expected))
-      ok = ok && fabs((double)sm->count - sm->expected) <= fmax(2.0, 1e-3 * sm->expected);
+      ok = ok && fabs((double)sm->count - sm->expected) <= fmax(2.0, o->max_rate_dev * sm->expected);
     res->sampling_pass = res->sampling_pass && ok;
   }
 }

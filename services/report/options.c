@@ -54,6 +54,8 @@ static const char usage_text[] =
     "  --max-unresolved-pct P     continuous events never resolved (1)\n"
     "  --max-band-time-error-pct P, --max-band-accel-error-pct P\n"
     "                             bands against expected Table 2 values (5)\n"
+    "  --max-rate-error-pct P     samples against duration x rate, real time (0.1; missed\n"
+    "                             control periods, overruns, count against it)\n"
     "\n"
     "Settings:\n"
     "  --fit-window-s S       sliding LSQ window of the acceleration estimate (0.2)\n"
@@ -94,6 +96,7 @@ void rep_opts_defaults(struct rep_opts *o)
   o->max_resp_s = 0.1;   /* §4.4: 68 ms maximum observed */
   o->max_unresolved = 0.01;
   o->max_band_time_dev = o->max_band_accel_dev = 0.05;
+  o->max_rate_dev = 1e-3; /* the clocks' rate difference; missed periods count against it */
   o->fit_window_s = 0.2;
   o->min_accel = 0.02;
   o->min_band_s = 1.0;
@@ -252,6 +255,7 @@ static const struct num_opt num_opts[] = {
     NUM("max-unresolved-pct", max_unresolved, 0, 100, 0.01),
     NUM("max-band-time-error-pct", max_band_time_dev, 0, 100, 0.01),
     NUM("max-band-accel-error-pct", max_band_accel_dev, 0, 100, 0.01),
+    NUM("max-rate-error-pct", max_rate_dev, 0, 100, 0.01),
     NUM("fit-window-s", fit_window_s, 1e-4, 60, 1),
     NUM("min-accel", min_accel, 1e-6, 1000, 1),
     NUM("min-band-s", min_band_s, 0, 3600, 1),

@@ -67,6 +67,7 @@ struct rep_opts {
   /* thresholds */
   double max_load_dev, max_slope_dev, max_shift_kmh, max_shift_settle_s, max_settle_s, max_resp_s,
       max_unresolved, max_band_time_dev, max_band_accel_dev;
+  double max_rate_dev; /* sample count against duration × rate (real-time runs) */
   /* analysis settings */
   double fit_window_s, min_accel, min_band_s, shift_tol_kmh, shift_window_s, step_min_rad_s,
       step_window_s, resp_fit_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;

@@ -19,5 +19,6 @@ add_test(NAME scenario_paper-5.2-load-test_realtime
           ${CMAKE_BINARY_DIR}/scenario-runs/paper-5.2-load-test-realtime
           ${PROJECT_SOURCE_DIR}/deploy/scenarios/paper-5.2-load-test.yaml
           --max-load-error-pct 0.2 --clock realtime
-          --station ${CMAKE_CURRENT_SOURCE_DIR}/realtime-station.yaml)
+          --station ${CMAKE_CURRENT_SOURCE_DIR}/realtime-station.yaml
+          --report-opt --max-rate-error-pct=2)
 set_tests_properties(scenario_paper-5.2-load-test_realtime PROPERTIES LABELS integration TIMEOUT 600)

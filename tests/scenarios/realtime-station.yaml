@@ -4,7 +4,9 @@
 # Its benchsim, two stations, recorder and master share the two cores; a 10..20 ms stall of
 # the VM is 10..20 missed periods and, with the default 10 within 1 s, a controlled stop
 # (seen about once in three runs). 64 within 1 s still stops a station that is really
-# starved; a real bench keeps the default.
+# starved; a real bench keeps the default. The missed periods are also fewer samples than
+# duration x rate (141 of 41 000 once, 0.3 %): the test gives tb-report
+# --max-rate-error-pct=2 for that (default 0.1 %); continuity (no sequence gap) is still exact.
 limits:
   overrun_stop_count: 64
   overrun_window_s: 1.0
