@@ -46,16 +46,6 @@ static int opt_u16(tb_cfg_doc *doc, const tb_cfg_node *m, const char *key, long 
   return ret;
 }
 
-/* Optional sub-mapping: absent is fine, present must be a mapping with known keys. */
-static const tb_cfg_node *section(tb_cfg_doc *doc, const tb_cfg_node *root, const char *name,
-                                  const char *const *keys, int *ret)
-{
-  const tb_cfg_node *n = tb_cfg_find(root, name);
-  if (n && *ret == TB_OK)
-    *ret = tb_cfg_check_keys(doc, n, keys);
-  return n;
-}
-
 int station_config_load(struct station_config *c, const char *path, char *err, size_t len)
 {
   tb_cfg_doc *doc = NULL;
@@ -93,7 +83,7 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (ret == TB_OK)
     ret = load_can(doc, root, c);
   static const char *const node_keys[] = {"master", "drive", "sensor", NULL};
-  const tb_cfg_node *nodes = section(doc, root, "nodes", node_keys, &ret);
+  const tb_cfg_node *nodes = tb_cfg_section(doc, root, "nodes", node_keys, &ret);
   if (nodes && ret == TB_OK)
     ret = opt_u8(doc, nodes, "master", 1, 127, &c->master_node);
   if (nodes && ret == TB_OK)
@@ -101,7 +91,7 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (nodes && ret == TB_OK)
     ret = opt_u8(doc, nodes, "sensor", 1, 127, &c->sensor_node);
   static const char *const hb_keys[] = {"master", "drive", "sensor", "timeout", NULL};
-  const tb_cfg_node *hb = section(doc, root, "heartbeat_ms", hb_keys, &ret);
+  const tb_cfg_node *hb = tb_cfg_section(doc, root, "heartbeat_ms", hb_keys, &ret);
   if (hb && ret == TB_OK)
     ret = opt_u16(doc, hb, "master", 1, 10000, &c->master_hb_ms);
   if (hb && ret == TB_OK)
@@ -111,7 +101,7 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (hb && ret == TB_OK)
     ret = opt_u16(doc, hb, "timeout", 2, 60000, &c->hb_timeout_ms);
   static const char *const drive_keys[] = {"rated_torque_nm", "gear_ratio", NULL};
-  const tb_cfg_node *drive = section(doc, root, "drive", drive_keys, &ret);
+  const tb_cfg_node *drive = tb_cfg_section(doc, root, "drive", drive_keys, &ret);
   if (drive && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, drive, "rated_torque_nm", 1, 1e6, c->rated_torque_nm,
                             &c->rated_torque_nm);
@@ -120,7 +110,7 @@ int station_config_load(struct station_config *c, const char *path, char *err, s
   if (ret == TB_OK)
     ret = tb_stc_settings_parse(doc, root, c->rate_hz, &c->core);
   static const char *const rt_keys[] = {"lock_memory", "priority", "cpu", NULL};
-  const tb_cfg_node *rt = section(doc, root, "realtime", rt_keys, &ret);
+  const tb_cfg_node *rt = tb_cfg_section(doc, root, "realtime", rt_keys, &ret);
   if (rt && ret == TB_OK) {
     int lock = c->rt.lock_memory;
     ret = tb_cfg_opt_bool(doc, rt, "lock_memory", lock, &lock);

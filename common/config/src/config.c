@@ -808,3 +808,12 @@ int tb_cfg_get_seq(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key, siz
                        min_len, max_len);
   return TB_OK;
 }
+
+const tb_cfg_node *tb_cfg_section(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key,
+                                  const char *const *allowed, int *ret)
+{
+  const tb_cfg_node *n = tb_cfg_find(map, key);
+  if (n && *ret == TB_OK)
+    *ret = tb_cfg_check_keys(doc, n, allowed);
+  return n;
+}

@@ -223,6 +223,29 @@ static void test_load_errors(void **state)
   assert_int_equal(tb_cfg_load_file(NULL, "x"), TB_EINVAL);
 }
 
+/* Optional sections: absent is NULL with ret untouched; present has its keys checked; a
+ * failure already in ret is kept (and the section still found). */
+static void test_sections(void **state)
+{
+  (void)state;
+  const char *s = "a:\n  x: 1\nb:\n  y: 2\n";
+  tb_cfg_doc *doc = NULL;
+  assert_int_equal(tb_cfg_load_string(&doc, "s.yaml", s, strlen(s)), TB_OK);
+  static const char *const xs[] = {"x", NULL};
+  int ret = TB_OK;
+  assert_null(tb_cfg_section(doc, tb_cfg_root(doc), "c", xs, &ret));
+  assert_int_equal(ret, TB_OK);
+  assert_non_null(tb_cfg_section(doc, tb_cfg_root(doc), "a", xs, &ret));
+  assert_int_equal(ret, TB_OK);
+  assert_non_null(tb_cfg_section(doc, tb_cfg_root(doc), "b", xs, &ret));
+  assert_int_equal(ret, TB_ERANGE);
+  assert_non_null(strstr(tb_cfg_error(doc), "s.yaml:4: b.y: unknown key"));
+  ret = TB_EPARSE;
+  assert_non_null(tb_cfg_section(doc, tb_cfg_root(doc), "a", xs, &ret));
+  assert_int_equal(ret, TB_EPARSE);
+  tb_cfg_free(&doc);
+}
+
 static void test_load_file(void **state)
 {
   (void)state;
@@ -254,7 +277,7 @@ int main(void)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_tree_lines_paths), cmocka_unit_test(test_getters_ok),
       cmocka_unit_test(test_error_messages),   cmocka_unit_test(test_load_errors),
-      cmocka_unit_test(test_load_file),
+      cmocka_unit_test(test_load_file),        cmocka_unit_test(test_sections),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

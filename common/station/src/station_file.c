@@ -27,16 +27,6 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
                                 .overrun_window_s = 1.0};
 }
 
-/* Optional sub-mapping: absent is fine, present must be a mapping with known keys. */
-static const tb_cfg_node *section(tb_cfg_doc *doc, const tb_cfg_node *map, const char *name,
-                                  const char *const *keys, int *ret)
-{
-  const tb_cfg_node *n = tb_cfg_find(map, name);
-  if (n && *ret == TB_OK)
-    *ret = tb_cfg_check_keys(doc, n, keys);
-  return n;
-}
-
 static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz,
                          struct tb_stc_settings *s)
 {
@@ -59,7 +49,7 @@ static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz
                       "%g s is below half the control period (%g s); 0 turns it off",
                       s->drive_comp_tau_s, 0.5 / rate_hz);
   static const char *const lag_keys[] = {"a2_s2", "a1_s", NULL};
-  const tb_cfg_node *lag = section(doc, ctl, "drive_lag", lag_keys, &ret);
+  const tb_cfg_node *lag = tb_cfg_section(doc, ctl, "drive_lag", lag_keys, &ret);
   if (lag && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, lag, "a2_s2", 0, 0.1, s->drive_lag_a2_s2, &s->drive_lag_a2_s2);
   if (lag && ret == TB_OK)
@@ -109,12 +99,12 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
                                          "torque_ff_lead_pole_s",
                                          "road_torque_ff_lead_s",
                                          NULL};
-  const tb_cfg_node *ctl = section(doc, root, "control", ctl_keys, &ret);
+  const tb_cfg_node *ctl = tb_cfg_section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
     ret = parse_control(doc, ctl, rate_hz, s);
   static const char *const lim_keys[] = {"command_torque_nm",  "torque_nm",        "tracking_rad_s",
                                          "overrun_stop_count", "overrun_window_s", NULL};
-  const tb_cfg_node *lim = section(doc, root, "limits", lim_keys, &ret);
+  const tb_cfg_node *lim = tb_cfg_section(doc, root, "limits", lim_keys, &ret);
   if (lim && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, lim, "command_torque_nm", 1, 1e6, s->command_torque_nm,
                             &s->command_torque_nm);

@@ -109,6 +109,14 @@ const tb_cfg_node *tb_cfg_find(const tb_cfg_node *map, const char *key);
 TB_MUST_CHECK int tb_cfg_check_keys(tb_cfg_doc *doc, const tb_cfg_node *map,
                                     const char *const *allowed);
 
+/**
+ * An optional sub-mapping: the value under key (NULL when absent). When present and *ret is
+ * TB_OK, its keys are checked against allowed (tb_cfg_check_keys) into *ret; a failed *ret
+ * is kept. For chains of optional sections without an if at every step.
+ */
+const tb_cfg_node *tb_cfg_section(tb_cfg_doc *doc, const tb_cfg_node *map, const char *key,
+                                  const char *const *allowed, int *ret);
+
 /*
  * Typed getters. get_* require the key; opt_* leave *out = def when the key is absent.
  * map must be a mapping. Numbers are parsed in full (strtod/strtol, no trailing text) and
