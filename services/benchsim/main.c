@@ -451,11 +451,12 @@ static void print_json(const struct app *a, const char *reason)
            ",\"extra_syncs\":%" PRIu64 ",\"tx_frames\":%" PRIu64 ",\"dropped\":%" PRIu64
            ",\"delayed\":%" PRIu64 ",\"rx_bus_off\":%" PRIu64 ",\"drive_faults\":%" PRIu64
            ",\"send_refused\":%" PRIu64 ",\"backlog_full\":%" PRIu64 ",\"syncs_ignored\":%" PRIu64
-           ",\"rpdo_replaced\":%" PRIu64 ",\"outbox_full\":%" PRIu64 ",\"drive_state\":\"%s\"}",
+           ",\"rpdo_replaced\":%" PRIu64 ",\"outbox_full\":%" PRIu64
+           ",\"answered_at_sync\":%" PRIu64 ",\"drive_state\":\"%s\"}",
            first ? "" : ",", i ? "right" : "left", s->rx_frames, s->syncs, s->steps_no_sync,
            s->extra_syncs, s->tx_frames, s->dropped, s->delayed, s->rx_bus_off, s->drive_faults,
            a->send_refused[i], s->backlog_full, s->syncs_ignored, s->rpdo_replaced, s->outbox_full,
-           tb_co402_state_name(tb_co_drive_state(tb_bsim_drive(a->sim, i))));
+           s->answered_at_sync, tb_co402_state_name(tb_co_drive_state(tb_bsim_drive(a->sim, i))));
     first = false;
   }
   printf("}}\n");

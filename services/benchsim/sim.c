@@ -262,6 +262,8 @@ static void drain_devices(tb_bsim *s, int side, int64_t t_dev)
   }
 }
 
+static void send_owed_tpdos(tb_bsim *s, int side, int64_t t_dev);
+
 static void clock_sync(tb_bsim *s, int side, int64_t now_ns)
 {
   struct bsim_side *b = &s->side[side];
@@ -312,6 +314,15 @@ static int process_frame(tb_bsim *s, int side, const struct can_frame *f, int64_
     if (b->sync_pending)
       b->st.extra_syncs++;
     clock_sync(s, side, now_ns);
+    /* The side the clock does not follow has its SYNC at any phase of the step period;
+     * waiting for the next step would hand it, when its SYNC came just after a step, last
+     * period's values again at its next cycle (5-7 % of its cycles). Its sensor and drive
+     * answer at once instead, with the last step's values, as real nodes that sample at
+     * SYNC would. */
+    if (s->ref_side != side && s->steps > 0) {
+      send_owed_tpdos(s, side, t_dev);
+      b->st.answered_at_sync++;
+    }
   }
   b->sync_pending = true;
   return 1;

@@ -69,6 +69,8 @@ struct tb_bsim_side_stats {
   uint64_t syncs;         /**< SYNC frames received */
   uint64_t steps_no_sync; /**< real time: steps taken without this side's SYNC */
   uint64_t extra_syncs;   /**< real time: more than one SYNC in one period */
+  uint64_t answered_at_sync; /**< real time, the side the clock does not follow: SYNCs whose
+                                  TPDOs went out at once (the last step's values) */
   uint64_t tx_frames;     /**< frames given out by tb_bsim_poll_tx */
   uint64_t dropped;       /**< frames lost to frame-drop, silent-node, bus-off */
   uint64_t delayed;       /**< frames held back by frame-delay */
