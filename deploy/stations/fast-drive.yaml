@@ -8,3 +8,4 @@ control:
   drive_comp_tau_s: 0.001
   torque_ff_lead_s: 0.008
   torque_ff_lead_pole_s: 0.002
+  dob_q_tau_s: 0.005          # 3 ms (station.yaml) is unstable with this drive's faster lag

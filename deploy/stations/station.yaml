@@ -15,7 +15,7 @@ drive:
 rated_speed_rad_s: 60        # sprocket side; overspeed warns above, stops at 1.1x, trips at 1.2x
 physical_inertia_kgm2: 0     # vehicle inertia physically on this shaft (its sprocket, ...)
 control:
-  dob_q_tau_s: 0.005         # disturbance-observer filter time constant (docs/control.md)
+  dob_q_tau_s: 0.003         # disturbance-observer filter time constant (docs/control.md)
   kp: 8000                   # PI on the speed error, N·m per rad/s
   ki: 30000                  # N·m per rad
   nominal_inertia_kgm2: 1000 # DOB nominal inertia: the bench's 507 plus a typical share of

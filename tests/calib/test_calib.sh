@@ -78,7 +78,7 @@ echo "correct: 2723.6 requested -> $in input (paper 2703.05)"
 "$bin/tb-master" --scenario "$root/deploy/scenarios/paper-5.2-load-test.yaml" \
   --calibration "$root/deploy/calibration/calib-back-to-back.yaml" --check 2> "$tmp/m.err" > /dev/null \
   || fail "master --calibration --check"
-grep -q "calibration cal-b2b-sim-3: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
+grep -q "calibration cal-b2b-sim-4: J_e 2723.59 kg·m² requested" "$tmp/m.err" || fail "master: $(cat "$tmp/m.err")"
 
 # Response (§4.4) with the station file's settings: 40 CFR 1066.245 settling under 100 ms
 # (paper 72 ms) and every continuous event within the project's 30 ms (paper max 68 ms).
@@ -91,7 +91,7 @@ d = json.load(open(sys.argv[1]))
 c = d["continuous"]
 assert c["events"] > 100 and c["unresolved"] == 0, c
 assert 0 < c["mean_s"] <= c["max_s"] <= 0.030, c
-assert c["mean_s"] <= 0.013, c  # 11 ms here against the goal's 10 (docs/calibration.md)
+assert c["mean_s"] <= 0.013, c  # 10.5 ms here against the goal's 10 (docs/calibration.md)
 assert sum(c["histogram"]["counts"]) == c["events"] - c["unresolved"] - c["superseded"] - c["truncated"], c
 s = d["step"]
 assert abs(s["accel_before_rad_s2"] - 0.71) < 0.05 and abs(s["accel_after_rad_s2"] - 1.07) < 0.05, s
@@ -100,7 +100,7 @@ print("response: step settle %.0f ms, continuous mean %.1f ms max %.1f ms" % (1e
 PY
 # The paper's loop (no drive-lag compensation, the DOB takes the driving torque) on the same
 # rig: the drive's 5.8 Hz ringing keeps the step from settling within 100 ms (exit 1).
-printf 'control:\n  drive_comp_tau_s: 0\n  torque_ff: false\n' > "$tmp/paper-loop.yaml"
+printf 'control:\n  drive_comp_tau_s: 0\n  torque_ff: false\n  dob_q_tau_s: 0.005\n' > "$tmp/paper-loop.yaml"
 set +e
 "$calib" response --bench "$root/deploy/benches/calib-back-to-back.yaml" --duration-s 5 \
   --station "$tmp/paper-loop.yaml" --json > "$tmp/r0.json"

@@ -8,7 +8,7 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
 {
   *s = (struct tb_stc_settings){.rated_speed_rad_s = 60.0,
                                 .physical_inertia_kgm2 = 0.0,
-                                .q_tau_s = 0.005,
+                                .q_tau_s = 0.003,
                                 .kp = 8000.0,
                                 .ki = 30000.0,
                                 .nominal_inertia_kgm2 = 1000.0,
