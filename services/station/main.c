@@ -12,6 +12,7 @@
 #include <systemd/sd-daemon.h>
 
 #include "station.h"
+#include "tb/cli.h"
 #include "tb/topics.h"
 #include "tb/wire.h"
 
@@ -360,7 +361,6 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
                                            {NULL, 0, NULL, 0}};
   int opt;
   bool side_given = false;
-  char *end;
   while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
     switch (opt) {
     case 's':
@@ -377,11 +377,8 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
     case 'c': *config = optarg; break;
     case 'b': *can = optarg; break;
     case 'r':
-      *rate = strtod(optarg, &end);
-      if (*end || !(*rate >= 100 && *rate <= 5000)) {
-        fprintf(stderr, "tb-station: --rate-hz: '%s' is not in 100..5000\n", optarg);
+      if (tb_cli_double("tb-station", "--rate-hz", optarg, 100, 5000, rate) != TB_OK)
         return 2;
-      }
       break;
     case 'k':
       if (strcmp(optarg, "realtime") == 0)
@@ -394,30 +391,23 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
       }
       break;
     case 'D': {
-      long v = strtol(optarg, &end, 10);
-      if (*end || v < 0 || v > 230) {
-        fprintf(stderr, "tb-station: --domain: '%s' is not in 0..230\n", optarg);
+      long v;
+      if (tb_cli_long("tb-station", "--domain", optarg, 0, 230, &v) != TB_OK)
         return 2;
-      }
       c->domain = (dds_domainid_t)v;
       break;
     }
     case 'p': c->partition = optarg; break;
     case 't':
-      c->duration_s = strtod(optarg, &end);
-      if (*end || !(c->duration_s > 0)) {
-        fprintf(stderr, "tb-station: --duration-s: '%s' is not a positive number\n", optarg);
+      if (tb_cli_double("tb-station", "--duration-s", optarg, 1e-3, 1e7, &c->duration_s) != TB_OK)
         return 2;
-      }
       break;
     case 'n': *no_rt = true; break;
     case 'q': c->quiet = true; break;
     case 'W': {
-      long v = strtol(optarg, &end, 10);
-      if (*end || v < 1 || v > 60000) {
-        fprintf(stderr, "tb-station: --test-stall-writer-ms: '%s' is not in 1..60000\n", optarg);
+      long v;
+      if (tb_cli_long("tb-station", "--test-stall-writer-ms", optarg, 1, 60000, &v) != TB_OK)
         return 2;
-      }
       c->test_writer_stall_ms = (uint32_t)v;
       break;
     }
