@@ -15,6 +15,7 @@
 #include "procs.h"
 #include "tb/calib.h"
 #include "tb/calib_file.h"
+#include "tb/cli.h"
 #include "tb/store.h"
 
 enum { EXIT_FAIL = 1, EXIT_USAGE = 2 };
@@ -101,16 +102,7 @@ static int bad(const char *opt, const char *val, const char *allowed)
 
 static int num(const char *opt, const char *s, double lo, double hi, double *out)
 {
-  char *end = NULL;
-  errno = 0;
-  double v = strtod(s, &end);
-  if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi) {
-    char allowed[64];
-    snprintf(allowed, sizeof allowed, "%g..%g", lo, hi);
-    return bad(opt, s, allowed);
-  }
-  *out = v;
-  return 0;
+  return tb_cli_double("tb-calib", opt, s, lo, hi, out) == TB_OK ? 0 : EXIT_USAGE;
 }
 
 static int pair(const char *opt, const char *s, double lo, double hi, double *a, double *b)

@@ -144,6 +144,7 @@ expect2 "two --run ID are required" "$calib" analyse --db "$tmp/rec.db" --run ca
 expect2 "has no samples of the left side" "$calib" analyse --db "$tmp/rec.db" --run cal-r1 --run cal-r2 --side left
 expect2 "allowed standard, basic" "$calib" frobnicate
 expect2 "--window-rpm: '200:150'" "$calib" standard --bench x --window-rpm 200:150
+expect2 "--rate-hz: 'fast' is not a number in 100..5000" "$calib" standard --bench x --rate-hz fast
 expect2 "--basic-kgm2 J is required" "$calib" electrical --bench x
 expect2 "needs rig: flywheel" "$calib" standard --bench "$root/deploy/benches/basic-inertia.yaml"
 expect2 "powered must be false" "$calib" basic --bench "$root/deploy/benches/back-to-back.yaml"
