@@ -27,6 +27,7 @@ void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_
   const struct tb_ctl_model m = tb_ctl_model_station();
   cfg->drive_comp = (struct tb_ctl_drive_comp_cfg){
       .drive_a2_s2 = m.motor_a2_s2, .drive_a1_s = m.motor_a1_s, .tau_s = 0.003};
+  cfg->ctl.dob.q_tau_s = 0.003; /* with the compensated drive (docs/control.md) */
   cfg->ctl.torque_ff = 1;
   cfg->ctl.torque_ff_lead_s = 0.008;
   cfg->ctl.torque_ff_lead_pole_s = 0.002;
