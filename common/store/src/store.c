@@ -85,6 +85,8 @@ enum stmt_id {
   ST_COUNT_SIDE,
   ST_COUNT_ALL,
   ST_CALIBRATION,
+  ST_RUN_FILL_PARAMS,
+  ST_RUN_FILL_PROFILE,
   ST_N
 };
 
@@ -107,6 +109,14 @@ static const char *const stmt_sql[ST_N] = {
         " (SELECT json_extract(params_json, '$.calibration_id') FROM vehicle_params"
         "  WHERE vehicle_id = ?3 ORDER BY rowid DESC LIMIT 1),"
         " ?5, ?6)",
+    /* Parameters or a profile that reach the recorder after the run's START (topics are
+     * read one after the other, and DDS orders samples only within a topic) fill the runs
+     * that name them and have none yet. */
+    [ST_RUN_FILL_PARAMS] = "UPDATE runs SET params_json = ?2,"
+                           " calibration_id = json_extract(?2, '$.calibration_id')"
+                           " WHERE vehicle_id = ?1 AND params_json IS NULL",
+    [ST_RUN_FILL_PROFILE] = "UPDATE runs SET profile_json = ?2"
+                            " WHERE profile_id = ?1 AND profile_json IS NULL",
     [ST_RUN_END] = "UPDATE runs SET ended_realtime_ns = ?2, end_command = ?3 WHERE run_id = ?1"
                    " AND ended_realtime_ns IS NULL",
     [ST_GAP] = "INSERT INTO gaps VALUES(?,?,?,?,?)",
@@ -347,6 +357,12 @@ int tb_store_add_vehicle(tb_store *s, const tb_VehicleParams *v, int64_t rx_real
   bind_text(st, 2, v->vehicle_id);
   bind_text(st, 3, json);
   int ret = run(st);
+  if (ret == TB_OK) {
+    st = s->st[ST_RUN_FILL_PARAMS];
+    bind_text(st, 1, v->vehicle_id);
+    bind_text(st, 2, json);
+    ret = run(st);
+  }
   free(json);
   return ret;
 }
@@ -371,6 +387,12 @@ int tb_store_add_profile(tb_store *s, const tb_SlopeProfile *p, int64_t rx_realt
   bind_text(st, 2, p->profile_id);
   bind_text(st, 3, json);
   int ret = run(st);
+  if (ret == TB_OK) {
+    st = s->st[ST_RUN_FILL_PROFILE];
+    bind_text(st, 1, p->profile_id);
+    bind_text(st, 2, json);
+    ret = run(st);
+  }
   free(json);
   return ret;
 }

@@ -204,6 +204,38 @@ static void test_runs_table_keeps_parameters_in_force(void **state)
   assert_string_equal(text, "2");
 }
 
+/* The run's START can come before its parameters and profile (DDS orders samples only within
+ * one topic): they fill the run when they come, and do not replace ones already there. */
+static void test_runs_table_filled_by_late_parameters(void **state)
+{
+  (void)state;
+  char path[128], err[256], text[512];
+  db_path(path, sizeof path, "runs-late.db");
+  tb_store *s = NULL;
+  assert_int_equal(tb_store_open(&s, path, err, sizeof err), TB_OK);
+  tb_RunControl rc = {.command_seq = 1, .command = tb_CMD_START, .issued_realtime_ns = 1000};
+  snprintf(rc.run_id, sizeof rc.run_id, "run-late");
+  snprintf(rc.vehicle_id, sizeof rc.vehicle_id, "tracked-30t");
+  snprintf(rc.profile_id, sizeof rc.profile_id, "flat");
+  assert_int_equal(tb_store_add_run_control(s, &rc, 1), TB_OK);
+  tb_VehicleParams v = {.mass_kg = 30000.0, .equivalent_inertia_kgm2 = 2723.6};
+  snprintf(v.vehicle_id, sizeof v.vehicle_id, "tracked-30t");
+  snprintf(v.calibration_id, sizeof v.calibration_id, "cal-8");
+  assert_int_equal(tb_store_add_vehicle(s, &v, 2), TB_OK);
+  tb_SlopeSegment seg[1] = {{100.0, 0.0}};
+  tb_SlopeProfile p = {.segments = {._buffer = seg, ._length = 1, ._maximum = 1}};
+  snprintf(p.profile_id, sizeof p.profile_id, "flat");
+  assert_int_equal(tb_store_add_profile(s, &p, 3), TB_OK);
+  v.equivalent_inertia_kgm2 = 9999.0; /* a later change does not rewrite the run */
+  assert_int_equal(tb_store_add_vehicle(s, &v, 4), TB_OK);
+  tb_store_close(&s);
+  assert_true(query_text(path,
+                         "SELECT json_extract(params_json, '$.equivalent_inertia_kgm2')"
+                         " || ' ' || calibration_id || ' ' || profile_json FROM runs",
+                         text, sizeof text));
+  assert_string_equal(text, "2723.6 cal-8 [[100,0]]");
+}
+
 /* A child writes batches of 100 samples, one transaction each, and reports each commit
  * on a pipe; it is killed with SIGKILL mid-stream. Every reported batch must be in the
  * database, which must pass SQLite's integrity check. */
@@ -305,6 +337,7 @@ int main(void)
       cmocka_unit_test(test_seq_tracker),
       cmocka_unit_test(test_samples_dedup_resume_and_csv),
       cmocka_unit_test(test_runs_table_keeps_parameters_in_force),
+      cmocka_unit_test(test_runs_table_filled_by_late_parameters),
       cmocka_unit_test(test_kill_9_keeps_every_committed_batch),
       cmocka_unit_test(test_calibrations_table),
       cmocka_unit_test(test_open_errors),
