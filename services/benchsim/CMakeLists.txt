@@ -7,4 +7,4 @@ target_link_libraries(tb_bsim PUBLIC tb_plant tb_canopen tb_signal tb_error
 target_link_libraries(tb_bsim INTERFACE tb_sanitizers)
 
 tb_add_program(tb-benchsim SOURCES main.c truth.c
-  DEPS tb_bsim tb_can tb_topics tb_ring tb_rt Threads::Threads m)
+  DEPS tb_bsim tb_cli tb_can tb_topics tb_ring tb_rt Threads::Threads m)

@@ -19,6 +19,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "tb/cli.h"
 #include "sim.h"
 #include "tb/can.h"
 #include "tb/plant_bench.h"
@@ -123,14 +124,7 @@ static int parse_u(const char *opt, const char *s, unsigned long lo, unsigned lo
 
 static int parse_d(const char *opt, const char *s, double lo, double hi, double *v)
 {
-  char *end;
-  double x = strtod(s, &end);
-  if (*end || end == s || !isfinite(x) || x < lo || x > hi) {
-    fprintf(stderr, PROG ": %s: '%s' is not a number in %g..%g\n", opt, s, lo, hi);
-    return -1;
-  }
-  *v = x;
-  return 0;
+  return tb_cli_double(PROG, opt, s, lo, hi, v) == TB_OK ? 0 : -1;
 }
 
 static int parse_args(int argc, char **argv, struct options *o)

@@ -12,6 +12,7 @@
 
 #include <dds/dds.h>
 
+#include "tb/cli.h"
 #include "tb/calib.h"
 #include "tb/calib_file.h"
 #include "tb/scenario.h"
@@ -632,7 +633,6 @@ int main(int argc, char **argv)
                                            {NULL, 0, NULL, 0}};
   struct options opt = {.partition = TB_DEFAULT_PARTITION, .discover_s = 2.0};
   int c;
-  char *end;
   while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
     switch (c) {
     case 's': opt.scenario = optarg; break;
@@ -643,23 +643,16 @@ int main(int argc, char **argv)
     case 'j': opt.json = 1; break;
     case 'q': opt.quiet = 1; break;
     case 'D': {
-      long v = strtol(optarg, &end, 10);
-      if (*end || end == optarg || v < 0 || v > 230) {
-        fprintf(stderr, "tb-master: --domain: '%s' is not in 0..230\n", optarg);
+      long v;
+      if (tb_cli_long("tb-master", "--domain", optarg, 0, 230, &v) != TB_OK)
         return 2;
-      }
       opt.domain = (dds_domainid_t)v;
       break;
     }
-    case 'd': {
-      double v = strtod(optarg, &end);
-      if (*end || end == optarg || !(v >= 0 && v <= 60)) {
-        fprintf(stderr, "tb-master: --discover-s: '%s' is not in 0..60\n", optarg);
+    case 'd':
+      if (tb_cli_double("tb-master", "--discover-s", optarg, 0, 60, &opt.discover_s) != TB_OK)
         return 2;
-      }
-      opt.discover_s = v;
       break;
-    }
     case 'h': usage(stdout); return 0;
     default: usage(stderr); return 2;
     }

@@ -13,6 +13,7 @@
 
 #include <dds/dds.h>
 
+#include "tb/cli.h"
 #include "tb/store.h"
 #include "tb/topics.h"
 
@@ -427,38 +428,28 @@ int main(int argc, char **argv)
   struct options opt = {
       .db_path = "trackbench.db", .partition = TB_DEFAULT_PARTITION, .commit_ms = 100};
   int c;
-  char *end;
   while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
     switch (c) {
     case 'd': opt.db_path = optarg; break;
     case 'p': opt.partition = optarg; break;
     case 'D': {
-      long v = strtol(optarg, &end, 10);
-      if (*end || v < 0 || v > 230) {
-        fprintf(stderr, "tb-recorder: --domain: '%s' is not in 0..230\n", optarg);
+      long v;
+      if (tb_cli_long("tb-recorder", "--domain", optarg, 0, 230, &v) != TB_OK)
         return 2;
-      }
       opt.domain = (dds_domainid_t)v;
       break;
     }
     case 'c': {
-      long v = strtol(optarg, &end, 10);
-      if (*end || v < 1 || v > 10000) {
-        fprintf(stderr, "tb-recorder: --commit-ms: '%s' is not in 1..10000\n", optarg);
+      long v;
+      if (tb_cli_long("tb-recorder", "--commit-ms", optarg, 1, 10000, &v) != TB_OK)
         return 2;
-      }
       opt.commit_ms = (int)v;
       break;
     }
-    case 't': {
-      double v = strtod(optarg, &end);
-      if (*end || !(v > 0)) {
-        fprintf(stderr, "tb-recorder: --duration-s: '%s' is not a positive number\n", optarg);
+    case 't':
+      if (tb_cli_double("tb-recorder", "--duration-s", optarg, 1e-3, 1e7, &opt.duration_s) != TB_OK)
         return 2;
-      }
-      opt.duration_s = v;
       break;
-    }
     case 'q': opt.quiet = 1; break;
     case 'h': usage(stdout); return 0;
     default: usage(stderr); return 2;
