@@ -65,22 +65,22 @@ struct tb_bsim_cfg {
 
 /** Counters of one side (readable). */
 struct tb_bsim_side_stats {
-  uint64_t rx_frames;     /**< frames handed to tb_bsim_rx */
-  uint64_t syncs;         /**< SYNC frames received */
-  uint64_t steps_no_sync; /**< real time: steps taken without this side's SYNC */
-  uint64_t extra_syncs;   /**< real time: more than one SYNC in one period */
+  uint64_t rx_frames;        /**< frames handed to tb_bsim_rx */
+  uint64_t syncs;            /**< SYNC frames received */
+  uint64_t steps_no_sync;    /**< real time: steps taken without this side's SYNC */
+  uint64_t extra_syncs;      /**< real time: more than one SYNC in one period */
   uint64_t answered_at_sync; /**< real time, the side the clock does not follow: SYNCs whose
                                   TPDOs went out at once (the last step's values) */
-  uint64_t tx_frames;     /**< frames given out by tb_bsim_poll_tx */
-  uint64_t dropped;       /**< frames lost to frame-drop, silent-node, bus-off */
-  uint64_t delayed;       /**< frames held back by frame-delay */
-  uint64_t rx_bus_off;    /**< frames not heard by the devices because the bus was off */
-  uint64_t backlog_full;  /**< lock-step: frames lost because the backlog was full */
-  uint64_t syncs_ignored; /**< lock-step: SYNCs of a station TB_BSIM_AHEAD_MAX ahead */
-  uint64_t rpdo_replaced; /**< lock-step: held RPDO1s replaced by a newer one */
-  uint64_t outbox_full;   /**< frames lost because the outbox was full */
-  uint64_t drive_faults;  /**< drive faults raised (EMCY sent) */
-  uint64_t range_clamped; /**< actual values clamped to their object range */
+  uint64_t tx_frames;        /**< frames given out by tb_bsim_poll_tx */
+  uint64_t dropped;          /**< frames lost to frame-drop, silent-node, bus-off */
+  uint64_t delayed;          /**< frames held back by frame-delay */
+  uint64_t rx_bus_off;       /**< frames not heard by the devices because the bus was off */
+  uint64_t backlog_full;     /**< lock-step: frames lost because the backlog was full */
+  uint64_t syncs_ignored;    /**< lock-step: SYNCs of a station TB_BSIM_AHEAD_MAX ahead */
+  uint64_t rpdo_replaced;    /**< lock-step: held RPDO1s replaced by a newer one */
+  uint64_t outbox_full;      /**< frames lost because the outbox was full */
+  uint64_t drive_faults;     /**< drive faults raised (EMCY sent) */
+  uint64_t range_clamped;    /**< actual values clamped to their object range */
 };
 
 struct tb_bsim_stats {

@@ -44,8 +44,8 @@ struct rig {
  * to READY. cap: samples recorded per side. Allocates. @return TB_OK or an error (err).
  */
 int rig_open(struct rig *r, const char *bench_path, double rate_hz,
-             const struct tb_stc_settings *station,
-             const struct rig_overrides *ov, size_t cap, char *err, size_t err_len);
+             const struct tb_stc_settings *station, const struct rig_overrides *ov, size_t cap,
+             char *err, size_t err_len);
 void rig_close(struct rig *r);
 
 /** Start a side in torque (setpoint N·m) or inertia (J kg·m²) mode. */

@@ -73,7 +73,8 @@ static void sampling(const struct rep_opts *o, const struct rep_run *r, struct r
     bool ok = sm->seq_missing == 0 && sm->seq_disorder == 0 && sm->time_disorder == 0 &&
               r->gap_rows[s] == 0;
     if (!isnan(sm->expected))
-      ok = ok && fabs((double)sm->count - sm->expected) <= fmax(2.0, o->max_rate_dev * sm->expected);
+      ok =
+          ok && fabs((double)sm->count - sm->expected) <= fmax(2.0, o->max_rate_dev * sm->expected);
     res->sampling_pass = res->sampling_pass && ok;
   }
 }

@@ -40,8 +40,8 @@ struct station_config {
   double bitrate_bps;
   uint8_t master_node, drive_node, sensor_node;
   uint16_t master_hb_ms, drive_hb_ms, sensor_hb_ms, hb_timeout_ms;
-  double rated_torque_nm;   /* motor side */
-  double gear_ratio;        /* motor : sprocket */
+  double rated_torque_nm;      /* motor side */
+  double gear_ratio;           /* motor : sprocket */
   struct tb_stc_settings core; /* rated speed, control and limits (tb/station_file.h) */
   struct tb_rt_cfg rt;
   dds_domainid_t domain;

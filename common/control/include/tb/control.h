@@ -239,21 +239,21 @@ void tb_ctl_dob_reset_measured(struct tb_ctl_dob *dob, double speed_rad_s, doubl
 enum tb_ctl_ff { TB_CTL_FF_NONE = 0, TB_CTL_FF_ACCEL = 1, TB_CTL_FF_SHAPED = 2 };
 
 struct tb_ctl_2dof_cfg {
-  double dt_s;               /**< control period, (0, 0.1] s (1e-3 for 1 kHz) */
-  double kp;                 /**< PI proportional gain, command units per rad/s, >= 0 */
-  double ki;                 /**< PI integral gain, command units per rad, >= 0 */
-  double u_min;              /**< command lower limit (N·m for a torque drive) */
-  double u_max;              /**< command upper limit, > u_min */
-  double rate_max;           /**< command slew limit per s, > 0 (INFINITY: none) */
-  int dob_enable;            /**< 1: PI + DOB (2-DOF), 0: PI alone (1-DOF) */
-  struct tb_ctl_dob_cfg dob; /**< DOB settings; dob.dt_s must equal dt_s */
-  enum tb_ctl_ff ff;         /**< feedforward mode */
-  double ff_tau_s;           /**< Q_ff time constant for TB_CTL_FF_SHAPED, > 0 */
-  int torque_ff;             /**< 1: feed the measured driving torque forward (needs the
-                                  DOB on; sets dob.measured_input) */
-  double torque_ff_lead_s;   /**< lead of that feedforward, (1 + lead s)/(1 + pole s),
-                                  making up for the meter-to-torque delay; [0, 0.1] s,
-                                  0: static */
+  double dt_s;                  /**< control period, (0, 0.1] s (1e-3 for 1 kHz) */
+  double kp;                    /**< PI proportional gain, command units per rad/s, >= 0 */
+  double ki;                    /**< PI integral gain, command units per rad, >= 0 */
+  double u_min;                 /**< command lower limit (N·m for a torque drive) */
+  double u_max;                 /**< command upper limit, > u_min */
+  double rate_max;              /**< command slew limit per s, > 0 (INFINITY: none) */
+  int dob_enable;               /**< 1: PI + DOB (2-DOF), 0: PI alone (1-DOF) */
+  struct tb_ctl_dob_cfg dob;    /**< DOB settings; dob.dt_s must equal dt_s */
+  enum tb_ctl_ff ff;            /**< feedforward mode */
+  double ff_tau_s;              /**< Q_ff time constant for TB_CTL_FF_SHAPED, > 0 */
+  int torque_ff;                /**< 1: feed the measured driving torque forward (needs the
+                                     DOB on; sets dob.measured_input) */
+  double torque_ff_lead_s;      /**< lead of that feedforward, (1 + lead s)/(1 + pole s),
+                                     making up for the meter-to-torque delay; [0, 0.1] s,
+                                     0: static */
   double torque_ff_lead_pole_s; /**< the lead's pole, [dt_s/4, lead]; 0: lead/8 */
 };
 

@@ -51,10 +51,10 @@ struct tb_stc_cfg {
   double physical_inertia_kgm2;   /**< inertia of the vehicle side physically on this
                                        shaft (its sprocket, ...), taken off the simulated
                                        share of J_e; >= 0 */
-  double road_torque_ff_lead_s; /**< the measured-torque lead in road-load mode (ctl's
-                                     torque_ff_lead_s is the inertia mode's): the vehicle's
-                                     drivetrain behind the meter makes a lead there unstable
-                                     on a warm bench (docs/control.md); 0: static */
+  double road_torque_ff_lead_s;   /**< the measured-torque lead in road-load mode (ctl's
+                                       torque_ff_lead_s is the inertia mode's): the vehicle's
+                                       drivetrain behind the meter makes a lead there unstable
+                                       on a warm bench (docs/control.md); 0: static */
   struct tb_ctl_drive_comp_cfg drive_comp; /**< drive-lag compensation of every mode's
                                                 command (tau_s 0: off); when on, the DOB's
                                                 nominal motor lag is the compensated one */

@@ -27,8 +27,8 @@ struct tb_stc_settings {
   double rate_limit_nm_s;      /**< command slew limit */
   double drive_lag_a2_s2;      /**< the drive's torque lag (eq. 39) */
   double drive_lag_a1_s;
-  double drive_comp_tau_s; /**< compensated lag; 0: no compensation */
-  bool torque_ff;          /**< feed the measured driving torque forward */
+  double drive_comp_tau_s;      /**< compensated lag; 0: no compensation */
+  bool torque_ff;               /**< feed the measured driving torque forward */
   double torque_ff_lead_s;      /**< lead of that feedforward in inertia mode; 0: static */
   double torque_ff_lead_pole_s; /**< the lead's pole */
   double road_torque_ff_lead_s; /**< the lead in road-load mode; 0: static */
@@ -59,8 +59,8 @@ TB_MUST_CHECK int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root
  * them). The control rate is the file's control_rate_hz (1000 if absent). Allocates while
  * loading. @return TB_OK, or an error with err = "FILE:LINE: field: problem".
  */
-TB_MUST_CHECK int tb_stc_settings_load(const char *path, struct tb_stc_settings *s,
-                                       double *rate_hz, char *err, size_t err_len);
+TB_MUST_CHECK int tb_stc_settings_load(const char *path, struct tb_stc_settings *s, double *rate_hz,
+                                       char *err, size_t err_len);
 
 /**
  * The station core's configuration for a control period: tb_stc_cfg_default with these
