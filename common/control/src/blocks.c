@@ -226,13 +226,20 @@ int tb_ctl_dss_init_zoh(struct tb_ctl_dss *blk, const struct tb_ctl_tf *tf, doub
   return TB_OK;
 }
 
+double tb_ctl_dss_output(const struct tb_ctl_dss *blk, double u)
+{
+  double y = blk->d * u;
+  for (unsigned i = 0; i < blk->n; i++)
+    y += blk->c[i] * blk->x[i];
+  return y;
+}
+
 double tb_ctl_dss_step(struct tb_ctl_dss *blk, double u)
 {
   const unsigned n = blk->n;
-  double y = blk->d * u;
+  const double y = tb_ctl_dss_output(blk, u);
   double xn[TB_CTL_MAX_ORDER];
   for (unsigned i = 0; i < n; i++) {
-    y += blk->c[i] * blk->x[i];
     double s = blk->gam[i] * u;
     for (unsigned j = 0; j < n; j++)
       s += blk->phi[i][j] * blk->x[j];

@@ -55,14 +55,11 @@ double tb_ctl_drive_comp_step_limited(struct tb_ctl_drive_comp *dc, double u, do
     y = fmin(fmax(u, lo), hi);
     ue = y;
   } else {
-    const struct tb_ctl_dss *b = &dc->blk;
-    double cx = 0.0;
-    for (unsigned i = 0; i < b->n; i++)
-      cx += b->c[i] * b->x[i];
-    y = cx + b->d * u;
+    const double cx = tb_ctl_dss_output(&dc->blk, 0.0); /* y = C x + D u */
+    y = cx + dc->blk.d * u;
     if (y > hi || y < lo) {
       y = y > hi ? hi : lo;
-      ue = (y - cx) / b->d; /* D = P(s = 2/dt) > 0 for a lag over a faster lag */
+      ue = (y - cx) / dc->blk.d; /* D = P(s = 2/dt) > 0 for a lag over a faster lag */
     }
     (void)tb_ctl_dss_step(&dc->blk, ue);
   }

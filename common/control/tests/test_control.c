@@ -364,8 +364,8 @@ static void test_drive_comp_makes_the_drive_critically_damped(void **state)
     (void)tb_ctl_dss_step(&drive, tb_ctl_drive_comp_step(&dc, 1.0));
     (void)tb_ctl_dss_step(&bare, 1.0);
     /* output after the step: torque at t = (k + 1) dt */
-    const double y = drive.c[0] * drive.x[0] + drive.c[1] * drive.x[1];
-    const double yb = bare.c[0] * bare.x[0] + bare.c[1] * bare.x[1];
+    const double y = tb_ctl_dss_output(&drive, 0.0); /* ZOH lag: no feedthrough */
+    const double yb = tb_ctl_dss_output(&bare, 0.0);
     const double te = t - dt / 2.0;
     const double ideal = 1.0 - (1.0 + te / tau) * exp(-te / tau);
     worst = fmax(worst, fabs(y - ideal));
@@ -423,7 +423,7 @@ static void test_drive_comp_limited(void **state)
     y = tb_ctl_dss_step(&drive, cmd);
     peak = fmax(peak, y);
   }
-  y = drive.c[0] * drive.x[0] + drive.c[1] * drive.x[1];
+  y = tb_ctl_dss_output(&drive, 0.0);
   print_message("drive comp limited: %d periods held, peak %.4f, end %.6f\n", held, peak, y);
   assert_true(held >= 1 && held < 20);
   assert_true(peak < 1.02 && fabs(y - 1.0) < 1e-4); /* Tustin/ZOH mismatch rings a little */

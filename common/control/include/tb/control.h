@@ -94,6 +94,9 @@ TB_MUST_CHECK int tb_ctl_dss_init_zoh(struct tb_ctl_dss *blk, const struct tb_ct
 /** One sample: returns y[k] = C x + D u and advances x. Cycle-safe. */
 double tb_ctl_dss_step(struct tb_ctl_dss *blk, double u);
 
+/** y[k] = C x + D u for an input u, without advancing x. Cycle-safe. */
+double tb_ctl_dss_output(const struct tb_ctl_dss *blk, double u);
+
 /** Put the block at its steady state for a constant input u (zero state if it has a pole
  * at z = 1). Cycle-safe. */
 void tb_ctl_dss_reset(struct tb_ctl_dss *blk, double u);
