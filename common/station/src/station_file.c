@@ -6,25 +6,30 @@
 
 void tb_stc_settings_default(struct tb_stc_settings *s)
 {
-  *s = (struct tb_stc_settings){.rated_speed_rad_s = 60.0,
-                                .physical_inertia_kgm2 = 0.0,
-                                .q_tau_s = 0.003,
-                                .kp = 8000.0,
-                                .ki = 30000.0,
+  /* The loop's defaults are the station core's (tb_stc_cfg_default); the file's own are the
+   * DOB nominal inertia, the slew limit and the limits. */
+  const double rated_speed_rad_s = 60.0, command_torque_nm = 40000.0;
+  struct tb_stc_cfg d;
+  tb_stc_cfg_default(&d, 1e-3, rated_speed_rad_s, command_torque_nm);
+  *s = (struct tb_stc_settings){.rated_speed_rad_s = rated_speed_rad_s,
+                                .physical_inertia_kgm2 = d.physical_inertia_kgm2,
+                                .q_tau_s = d.ctl.dob.q_tau_s,
+                                .kp = d.ctl.kp,
+                                .ki = d.ctl.ki,
                                 .nominal_inertia_kgm2 = 1000.0,
                                 .rate_limit_nm_s = 1.0e7,
-                                .drive_lag_a2_s2 = 0.000743,
-                                .drive_lag_a1_s = 0.00726,
-                                .drive_comp_tau_s = 0.003,
-                                .torque_ff = true,
-                                .torque_ff_lead_s = 0.008,
-                                .torque_ff_lead_pole_s = 0.002,
-                                .road_torque_ff_lead_s = 0.0,
-                                .command_torque_nm = 40000.0,
+                                .drive_lag_a2_s2 = d.drive_comp.drive_a2_s2,
+                                .drive_lag_a1_s = d.drive_comp.drive_a1_s,
+                                .drive_comp_tau_s = d.drive_comp.tau_s,
+                                .torque_ff = d.ctl.torque_ff != 0,
+                                .torque_ff_lead_s = d.ctl.torque_ff_lead_s,
+                                .torque_ff_lead_pole_s = d.ctl.torque_ff_lead_pole_s,
+                                .road_torque_ff_lead_s = d.road_torque_ff_lead_s,
+                                .command_torque_nm = command_torque_nm,
                                 .torque_limit_nm = 45000.0,
                                 .tracking_limit_rad_s = 3.0,
-                                .overrun_stop_count = 10,
-                                .overrun_window_s = 1.0};
+                                .overrun_stop_count = d.limits.overrun_stop_count,
+                                .overrun_window_s = d.limits.overrun_window_s};
 }
 
 static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz,

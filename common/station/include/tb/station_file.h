@@ -40,7 +40,9 @@ struct tb_stc_settings {
   double overrun_window_s;
 };
 
-/** The defaults: the values written in deploy/stations/station.yaml. Does not allocate. */
+/** The defaults: the values written in deploy/stations/station.yaml (the loop's from
+ * tb_stc_cfg_default, so that the two cannot differ; test_station_file checks the file).
+ * Does not allocate. */
 void tb_stc_settings_default(struct tb_stc_settings *s);
 
 /**
