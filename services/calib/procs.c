@@ -32,6 +32,22 @@ static int run_until(struct rig *r, int side, double speed_rad_s, bool above, do
   return TB_ETIMEDOUT;
 }
 
+/* The next stage: brake at -T1 back below the window, then drive torque_nm up through it;
+ * [*i0, *i1) is the rise. */
+static int next_stage(struct rig *r, int side, const struct proc_cfg *c, double margin,
+                      double torque_nm, size_t *i0, size_t *i1, char *err, size_t err_len)
+{
+  rig_set_torque(r, LEFT, -fabs(c->torque1_nm));
+  int ret = run_until(r, side, c->w_lo_rad_s - margin, false, c->max_time_s, err, err_len);
+  if (ret != TB_OK)
+    return ret;
+  rig_set_torque(r, LEFT, torque_nm);
+  *i0 = r->rec[side].n;
+  ret = run_until(r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len);
+  *i1 = r->rec[side].n;
+  return ret;
+}
+
 /* The phase [i0, i1) of side's record, with the torque into the calibrated inertia. */
 static int fit(const struct rig_rec *rc, const double *torque_into, size_t i0, size_t i1, double lo,
                double hi, bool decel, double *scratch, struct tb_cal_phase *out)
@@ -110,25 +126,11 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   size_t a0 = rc->n;
   if ((ret = run_until(&r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len)))
     goto out_rig;
-  size_t a1 = rc->n;
-  rig_set_torque(&r, LEFT, -fabs(c->torque1_nm)); /* brake back below the window */
-  if ((ret = run_until(&r, side, c->w_lo_rad_s - margin, false, c->max_time_s, err, err_len)))
+  size_t a1 = rc->n, b0, b1, d0 = 0, d1 = 0;
+  if ((ret = next_stage(&r, side, c, margin, c->torque2_nm, &b0, &b1, err, err_len)))
     goto out_rig;
-  rig_set_torque(&r, LEFT, c->torque2_nm);
-  size_t b0 = rc->n;
-  if ((ret = run_until(&r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len)))
+  if (c->aba && (ret = next_stage(&r, side, c, margin, c->torque1_nm, &d0, &d1, err, err_len)))
     goto out_rig;
-  size_t b1 = rc->n, d0 = b1, d1 = b1;
-  if (c->aba) {
-    rig_set_torque(&r, LEFT, -fabs(c->torque1_nm));
-    if ((ret = run_until(&r, side, c->w_lo_rad_s - margin, false, c->max_time_s, err, err_len)))
-      goto out_rig;
-    rig_set_torque(&r, LEFT, c->torque1_nm);
-    d0 = rc->n;
-    if ((ret = run_until(&r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len)))
-      goto out_rig;
-    d1 = rc->n;
-  }
   size_t c0 = rc->n, c1 = c0;
   if (c->coast) {
     rig_set_torque(&r, LEFT, 0.0);
