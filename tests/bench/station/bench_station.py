@@ -156,6 +156,13 @@ def main():
     args = ap.parse_args()
     if not (args.seconds > 0 and 100 <= args.rate_hz <= 5000):
         ap.error("--seconds > 0 and --rate-hz 100..5000")
+    # Absolute from here on: the scenario file written to a temporary folder names the
+    # vehicle by path (resolved from that folder), and CYCLONEDDS_URI is a file:// URL.
+    args.build, args.src = os.path.abspath(args.build), os.path.abspath(args.src)
+    for what, path in (("--build", os.path.join(args.build, "bin", "tb-station")),
+                       ("--src", os.path.join(args.src, "deploy", "vehicles", "tracked-30t.yaml"))):
+        if not os.path.exists(path):
+            ap.error("%s: %s does not exist" % (what, path))
     work = tempfile.mkdtemp(prefix="tb-bench-station-")
     r = subprocess.run([os.path.join(args.build, "tests", "rt_baseline"), "--seconds",
                         str(args.seconds), "--rate-hz", str(args.rate_hz), "--json"],
