@@ -369,6 +369,17 @@ static int do_step(struct app *a, int64_t now)
   return TB_OK;
 }
 
+/* Lock-step under tb-master's pacing: the next period only once its grant and commands are
+ * in (docs/lockstep.md). */
+static bool gate_open(struct app *a)
+{
+  if (!a->truth)
+    return true;
+  struct tb_bsim_stats st;
+  tb_bsim_stats(a->sim, &st);
+  return tb_bsim_truth_gate_open(a->truth, st.steps);
+}
+
 /* Drain every bus; in lock-step step whenever all SYNCs of the period are in. */
 static int drain_rx(struct app *a, int64_t now, bool *stepped)
 {
@@ -394,7 +405,7 @@ static int drain_rx(struct app *a, int64_t now, bool *stepped)
       }
       if (tb_bsim_rx(a->sim, i, &rx.frame, t_rx) < 0)
         return TB_EINVAL;
-      while (!a->done && tb_bsim_step_due(a->sim)) {
+      while (!a->done && tb_bsim_step_due(a->sim) && gate_open(a)) {
         if ((ret = do_step(a, now)))
           return ret;
         *stepped = true;
@@ -460,13 +471,19 @@ static void print_json(const struct app *a, const char *reason)
 static int run(struct app *a)
 {
   const struct options *o = a->opt;
-  struct pollfd pfd[TB_PLANT_SIDES + 1];
+  struct pollfd pfd[TB_PLANT_SIDES + 2];
   nfds_t nfd = 0;
   for (int i = 0; i < TB_PLANT_SIDES; i++)
     if (a->can[i]) {
       pfd[nfd] = (struct pollfd){.fd = tb_can_fd(a->can[i]), .events = POLLIN};
       nfd++;
     }
+  int wake_at = -1;
+  if (a->truth && a->truth->wake_fd >= 0) {
+    wake_at = (int)nfd;
+    pfd[nfd] = (struct pollfd){.fd = a->truth->wake_fd, .events = POLLIN};
+    nfd++;
+  }
   pfd[nfd] = (struct pollfd){.fd = a->sfd, .events = POLLIN};
   nfd++;
 
@@ -496,9 +513,19 @@ static int run(struct app *a)
         break;
       }
     }
+    if (wake_at >= 0 && pr > 0 && (pfd[wake_at].revents & POLLIN)) {
+      uint64_t v;
+      (void)!read(a->truth->wake_fd, &v, sizeof v);
+    }
     bool stepped = false;
     if (drain_rx(a, now, &stepped))
       return 1;
+    /* A period held at the gate goes once its grant is in (no frame wakes it). */
+    while (!rt && !a->done && tb_bsim_step_due(a->sim) && gate_open(a)) {
+      if (do_step(a, now) || flush_tx(a, now))
+        return 1;
+      stepped = true;
+    }
     if (rt) {
       now = tb_mono_ns();
       if (tb_bsim_next_tick_ns(a->sim, &next_tick) == TB_OK && now >= next_tick) {

@@ -6,6 +6,16 @@
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
+#include <errno.h>
+#include <sys/eventfd.h>
+
+static void wake(struct tb_bsim_truth *tp)
+{
+  uint64_t one = 1;
+  if (tp->wake_fd >= 0)
+    (void)!write(tp->wake_fd, &one, sizeof one);
+}
 
 /* The newest run-control command: a start begins the run, a stop or e-stop ends it. */
 static void follow_run_control(struct tb_bsim_truth *tp)
@@ -23,7 +33,36 @@ static void follow_run_control(struct tb_bsim_truth *tp)
     else if (rc.command == tb_CMD_STOP || rc.command == tb_CMD_ESTOP ||
              rc.command == tb_CMD_CONFIGURE)
       atomic_store(&tp->run_state, 0);
+    atomic_store(&tp->cmd_seq, rc.command_seq);
+    atomic_store(&tp->cmd_seen, true);
+    wake(tp);
   }
+}
+
+static void follow_grant(struct tb_bsim_truth *tp)
+{
+  tb_LockstepGrant g;
+  void *samples[1] = {&g};
+  dds_sample_info_t info;
+  while (dds_take(tp->grant_reader, samples, &info, 1, 1) == 1) {
+    if (!info.valid_data)
+      continue;
+    atomic_store(&tp->grant_seq, g.command_seq);
+    atomic_store(&tp->grant_until, g.until_cycle);
+    atomic_store(&tp->grant_seen, true);
+    wake(tp);
+  }
+}
+
+bool tb_bsim_truth_gate_open(struct tb_bsim_truth *tp, uint64_t steps)
+{
+  if (!tp || !atomic_load(&tp->grant_seen))
+    return true;
+  if (steps >= atomic_load(&tp->grant_until))
+    return false;
+  uint32_t need = atomic_load(&tp->grant_seq);
+  return need == 0 ||
+         (atomic_load(&tp->cmd_seen) && (int32_t)(atomic_load(&tp->cmd_seq) - need) >= 0);
 }
 
 static void *truth_thread(void *arg)
@@ -33,6 +72,7 @@ static void *truth_thread(void *arg)
   for (;;) {
     bool stopping = atomic_load(&tp->stop);
     follow_run_control(tp);
+    follow_grant(tp);
     while (tb_ring_pop(&tp->ring, &rec) == TB_OK) {
       if (dds_write(tp->writer, &rec) < 0)
         tp->write_errors++;
@@ -41,8 +81,8 @@ static void *truth_thread(void *arg)
     }
     if (stopping)
       break;
-    struct timespec ts = {0, 5000000};
-    nanosleep(&ts, NULL);
+    dds_attach_t trig[2];
+    (void)dds_waitset_wait(tp->waitset, trig, 2, DDS_MSECS(2));
   }
   return NULL;
 }
@@ -52,6 +92,11 @@ int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partit
   if (!tp || !partition ||
       tb_ring_init(&tp->ring, tp->storage, TB_BSIM_TRUTH_RING, sizeof tp->storage[0]))
     return TB_EINVAL;
+  tp->wake_fd = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  if (tp->wake_fd < 0) {
+    fprintf(stderr, "tb-benchsim: eventfd: %s\n", strerror(errno));
+    return TB_EIO;
+  }
   tp->participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
   if (tp->participant < 0) {
     fprintf(stderr, "tb-benchsim: cannot create DDS participant on domain %d: %s\n", domain,
@@ -78,6 +123,19 @@ int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partit
     fprintf(stderr, "tb-benchsim: cannot create the run-control reader\n");
     goto err_dds;
   }
+  dds_qos_t *g_qos = tb_topic_qos(TB_TOPIC_LOCKSTEP_GRANT);
+  tp->grant_reader = dds_create_reader(
+      sub, tb_topic_create(tp->participant, TB_TOPIC_LOCKSTEP_GRANT), g_qos, NULL);
+  dds_delete_qos(g_qos);
+  tp->waitset = dds_create_waitset(tp->participant);
+  if (tp->grant_reader < 0 || tp->waitset < 0 ||
+      dds_waitset_attach(tp->waitset, dds_create_readcondition(tp->run_reader, DDS_ANY_STATE), 1) <
+          0 ||
+      dds_waitset_attach(tp->waitset, dds_create_readcondition(tp->grant_reader, DDS_ANY_STATE),
+                         2) < 0) {
+    fprintf(stderr, "tb-benchsim: cannot create the lock-step grant reader\n");
+    goto err_dds;
+  }
   if (tp->writer < 0) {
     fprintf(stderr, "tb-benchsim: cannot create the truth writer: %s\n",
             dds_strretcode(tp->writer));
@@ -93,6 +151,8 @@ int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partit
 err_dds:
   dds_delete(tp->participant);
   tp->participant = 0;
+  close(tp->wake_fd);
+  tp->wake_fd = -1;
   return TB_EIO;
 }
 
@@ -104,6 +164,8 @@ void tb_bsim_truth_stop(struct tb_bsim_truth *tp)
   pthread_join(tp->thread, NULL);
   dds_delete(tp->participant);
   tp->participant = 0;
+  close(tp->wake_fd);
+  tp->wake_fd = -1;
 }
 
 void tb_bsim_truth_fill(const tb_bsim *sim, const char *bench_id, tb_BenchTruth *t)

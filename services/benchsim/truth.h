@@ -33,7 +33,22 @@ struct tb_bsim_truth {
   atomic_int run_state; /**< 1 running, 0 not (last start / stop / e-stop seen) */
   uint32_t last_seq;
   bool have_seq;
+  /* tb-master's lock-step grant (docs/lockstep.md): a period is stepped only once the grant
+   * covering it and every command it names are in, so that the driver starts with the run
+   * at the same step on any machine. wake_fd (an eventfd) wakes the stepping loop. */
+  dds_entity_t grant_reader, waitset;
+  atomic_bool grant_seen;
+  _Atomic uint64_t grant_until;
+  _Atomic uint32_t grant_seq, cmd_seq;
+  atomic_bool cmd_seen;
+  int wake_fd;
 };
+
+/**
+ * May the lock-step period after `steps` periods be stepped? True without a grant writer
+ * (no tb-master: the stations are not paced either). Cycle-safe.
+ */
+bool tb_bsim_truth_gate_open(struct tb_bsim_truth *t, uint64_t steps);
 
 /**
  * Create the participant, the tb_bench_truth writer in the partition (QoS from

@@ -16,10 +16,16 @@
 #include "tb/calib.h"
 #include "tb/calib_file.h"
 #include "tb/scenario.h"
+#include "tb/scenario_pace.h"
 #include "tb/topics.h"
 #include "tb/wire.h"
 
 #define TAKE_MAX 32
+/* Lock-step pacing (docs/lockstep.md): station time granted per sync point, and how long
+ * the wall clock may go without a sync point before the master gives pacing up (a hung
+ * process: not a verdict on the bench, which is judged on station time only). */
+#define PACE_GRANT_S  0.1
+#define PACE_STALL_NS 60000000000LL
 
 struct options {
   const char *scenario;
@@ -40,13 +46,16 @@ struct master {
   const struct tb_scn *scn;
   struct tb_scn_seq *seq;
   dds_entity_t participant, guard, waitset;
-  dds_entity_t w_vehicle, w_profile, w_control;
+  dds_entity_t w_vehicle, w_profile, w_control, w_grant;
   dds_entity_t r_status, r_samples, r_control;
   uint32_t max_seq_seen;
   int seen[2];
   int paced[2]; /* a sample with a non-zero wake-up latency was seen: a real-time clock */
   uint64_t n_samples[2];
   volatile int signo;
+  struct tb_scn_pace pace;
+  struct tb_scn_status held[2]; /* paced: the status to feed at the next sync point */
+  int have_held[2];
 };
 
 static void usage(FILE *out)
@@ -304,7 +313,8 @@ static int setup_dds(struct master *m)
   m->w_vehicle = make_writer(pub, m->participant, TB_TOPIC_VEHICLE_PARAMS);
   m->w_profile = make_writer(pub, m->participant, TB_TOPIC_SLOPE_PROFILE);
   m->w_control = make_writer(pub, m->participant, TB_TOPIC_RUN_CONTROL);
-  if (m->w_vehicle < 0 || m->w_profile < 0 || m->w_control < 0)
+  m->w_grant = make_writer(pub, m->participant, TB_TOPIC_LOCKSTEP_GRANT);
+  if (m->w_vehicle < 0 || m->w_profile < 0 || m->w_control < 0 || m->w_grant < 0)
     goto fail;
   m->r_status = make_reader(m, sub, TB_TOPIC_STATION_STATUS, 0,
                             DDS_REQUESTED_DEADLINE_MISSED_STATUS | DDS_LIVELINESS_CHANGED_STATUS);
@@ -369,10 +379,19 @@ static int drain_status(struct master *m, int64_t now)
     m->seen[side] = 1;
     if (st->command_seq > m->max_seq_seen)
       m->max_seq_seen = st->command_seq;
-    if (m->seq) {
-      struct tb_scn_status s;
-      status_to_scn(st, &s);
-      tb_scn_seq_status(m->seq, side, &s, now);
+    struct tb_scn_pace_side ps = {.paced = st->lockstep_paced,
+                                  .held = st->lockstep_held,
+                                  .cycle = st->lockstep_cycle,
+                                  .run_samples = st->run_samples};
+    snprintf(ps.run_id, sizeof ps.run_id, "%s", st->run_id);
+    tb_scn_pace_status(&m->pace, side, &ps, now);
+    struct tb_scn_status s;
+    status_to_scn(st, &s);
+    if (m->pace.active) { /* fed at the sync point, on station time */
+      m->held[side] = s;
+      m->have_held[side] = 1;
+    } else if (m->seq) {
+      tb_scn_seq_status(m->seq, side, &s, tb_scn_pace_now(&m->pace, 0, now));
     }
   }
   if (n > 0)
@@ -504,6 +523,17 @@ static int publish(struct master *m, const struct tb_scn_command *c)
   return TB_OK;
 }
 
+static int publish_grant(struct master *m, uint64_t until_cycle)
+{
+  tb_LockstepGrant g = {.until_cycle = until_cycle, .command_seq = m->seq ? m->seq->seq : 0};
+  dds_return_t r = dds_write(m->w_grant, &g);
+  if (r < 0) {
+    fprintf(stderr, "tb-master: publishing the lock-step grant failed: %s\n", dds_strretcode(r));
+    return TB_EIO;
+  }
+  return TB_OK;
+}
+
 static void print_progress(const struct master *m, const char *text)
 {
   if (m->opt->quiet || !text)
@@ -528,6 +558,10 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
     tb_scn_default_run_base(scn, realtime_ns() / 1000000000, base, sizeof base);
   int exit_code = 1;
   pthread_t sig_thread;
+  if (tb_scn_pace_init(&m.pace, scn->control_rate_hz, PACE_GRANT_S) != TB_OK) {
+    fprintf(stderr, "tb-master: control rate %g Hz cannot be paced\n", scn->control_rate_hz);
+    return 2;
+  }
   if (setup_dds(&m) != TB_OK)
     goto out_dds;
   int perr = pthread_create(&sig_thread, NULL, signal_thread, &m);
@@ -577,26 +611,75 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
     if (m.signo != 0 && !signalled) {
       char why[64];
       snprintf(why, sizeof why, "stopped by signal %d (%s)", m.signo, strsignal(m.signo));
-      tb_scn_seq_abort(&seq, why, mono_ns());
+      tb_scn_seq_abort(&seq, why, tb_scn_pace_now(&m.pace, m.pace.last_cycle, mono_ns()));
       signalled = 1;
     }
     if (drain_all(&m) != TB_OK) {
       fprintf(stderr, "tb-master: DDS read failed\n");
-      tb_scn_seq_abort(&seq, "DDS read failed", mono_ns());
+      tb_scn_seq_abort(&seq, "DDS read failed",
+                       tb_scn_pace_now(&m.pace, m.pace.last_cycle, mono_ns()));
     }
     struct tb_scn_command cmd;
     const char *progress;
-    going = tb_scn_seq_step(&seq, mono_ns(), &cmd, &progress);
-    print_progress(&m, progress);
-    if (cmd.kind != TB_SCN_CMD_NONE && publish(&m, &cmd) != TB_OK)
-      tb_scn_seq_abort(&seq, "publishing failed", mono_ns());
-    if (!going)
-      break;
+    int64_t wall = mono_ns();
+    if (m.pace.active) {
+      /* Lock-step pacing: decide only at sync points, on station time. */
+      uint64_t cycle = 0;
+      int lost = seq.station[0].lost || seq.station[1].lost;
+      if (lost || m.signo != 0 || wall - m.pace.last_sync_wall > PACE_STALL_NS) {
+        if (!lost && m.signo == 0) {
+          char why[256];
+          snprintf(why, sizeof why,
+                   "lock-step stalled: no sync point for %.0f s of wall time (left %s at cycle "
+                   "%llu, right %s at cycle %llu, granted %llu)",
+                   (double)PACE_STALL_NS * 1e-9, m.pace.side[0].held ? "held" : "running",
+                   (unsigned long long)m.pace.side[0].cycle,
+                   m.pace.side[1].held ? "held" : "running",
+                   (unsigned long long)m.pace.side[1].cycle, (unsigned long long)m.pace.granted);
+          tb_scn_seq_abort(&seq, why, tb_scn_pace_now(&m.pace, m.pace.last_cycle, wall));
+        }
+        tb_scn_pace_end(&m.pace, wall);
+        (void)publish_grant(&m, UINT64_MAX); /* the stations run on freely */
+        if (!opt->quiet)
+          fprintf(stderr, "tb-master: lock-step pacing given up, on the wall clock from here\n");
+        continue;
+      }
+      if (tb_scn_pace_ready(&m.pace, &seq, &cycle)) {
+        int64_t now = tb_scn_pace_now(&m.pace, cycle, wall);
+        for (int k = 0; k < 2; k++)
+          if (m.have_held[k])
+            tb_scn_seq_status(&seq, k, &m.held[k], now);
+        /* Every decision this station time allows, up to one command. */
+        for (int pass = 0; pass < 16; pass++) {
+          size_t step0 = seq.step;
+          enum tb_scn_phase phase0 = seq.phase;
+          going = tb_scn_seq_step(&seq, now, &cmd, &progress);
+          print_progress(&m, progress);
+          if (cmd.kind != TB_SCN_CMD_NONE && publish(&m, &cmd) != TB_OK)
+            tb_scn_seq_abort(&seq, "publishing failed", now);
+          if (!going || cmd.kind != TB_SCN_CMD_NONE || (seq.step == step0 && seq.phase == phase0))
+            break;
+        }
+        if (publish_grant(&m, tb_scn_pace_grant(&m.pace, cycle, wall)) != TB_OK)
+          tb_scn_seq_abort(&seq, "publishing failed", now);
+        if (!going)
+          break;
+      }
+    } else {
+      int64_t now = tb_scn_pace_now(&m.pace, 0, wall);
+      going = tb_scn_seq_step(&seq, now, &cmd, &progress);
+      print_progress(&m, progress);
+      if (cmd.kind != TB_SCN_CMD_NONE && publish(&m, &cmd) != TB_OK)
+        tb_scn_seq_abort(&seq, "publishing failed", now);
+      if (!going)
+        break;
+    }
     dds_attach_t trig[8];
-    dds_return_t n = dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(50));
+    dds_return_t n = dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(m.pace.active ? 5 : 50));
     if (n < 0) {
       fprintf(stderr, "tb-master: waitset: %s\n", dds_strretcode(n));
-      tb_scn_seq_abort(&seq, "waitset failed", mono_ns());
+      tb_scn_seq_abort(&seq, "waitset failed",
+                       tb_scn_pace_now(&m.pace, m.pace.last_cycle, mono_ns()));
     }
     (void)dds_take_guardcondition(m.guard, &(bool){false});
   }

@@ -187,6 +187,39 @@ static bool await_tpdos(struct station *st, int64_t t_co, int64_t wait_ns)
   }
 }
 
+/* Lock-step pacing: hold before the next SYNC cycle until tb-master grants it. The writer is
+ * told to flush (the master counts the samples before it grants more), and the snapshot says
+ * where the station holds. A running station whose master is gone runs on freely, so that
+ * its master-lost reaction (a controlled stop) plays out. */
+static void await_grant(struct station *st, uint64_t ls_cycle)
+{
+  if (ls_cycle < atomic_load(&st->grant_until))
+    return;
+  snapshot_begin(st);
+  st->snap.lockstep_held = true;
+  st->snap.lockstep_cycle = ls_cycle;
+  snapshot_end(st);
+  atomic_store(&st->hold_mark, ls_cycle + 1);
+  sem_post(&st->writer_sem);
+  while (ls_cycle >= atomic_load(&st->grant_until) && !atomic_load(&st->stop)) {
+    enum tb_st_state s = st->core.sm.state;
+    if (!atomic_load(&st->master_alive) && (s == TB_ST_RUNNING || s == TB_ST_STOPPING))
+      break;
+    struct timespec until;
+    clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_nsec += 50000000;
+    if (until.tv_nsec >= 1000000000) {
+      until.tv_sec++;
+      until.tv_nsec -= 1000000000;
+    }
+    (void)sem_timedwait(&st->grant_sem, &until);
+  }
+  atomic_store(&st->hold_mark, 0);
+  snapshot_begin(st);
+  st->snap.lockstep_held = false;
+  snapshot_end(st);
+}
+
 void *station_control_thread(void *arg)
 {
   struct station *st = arg;
@@ -228,8 +261,18 @@ void *station_control_thread(void *arg)
   struct tb_stc_in in = {.dt_s = dt};
   struct tb_stc_out out;
   struct can_frame frames[FRAMES_MAX];
+  uint64_t ls_cycle = 0, run_samples = 0;
+  const bool paced = c->clock == CLOCK_LOCKSTEP && c->lockstep_paced;
 
   while (!atomic_load_explicit(&st->stop, memory_order_relaxed)) {
+    if (paced) {
+      struct tb_co_master_status ms0;
+      tb_co_master_status(&st->co, &ms0);
+      if (ms0.phase == TB_CO_MASTER_RUNNING)
+        await_grant(st, ls_cycle);
+      if (atomic_load_explicit(&st->stop, memory_order_relaxed))
+        break;
+    }
     if (c->clock == CLOCK_REALTIME_MODE) {
       int err = 0;
       if (tb_periodic_wait(&per, &lat, &err) != TB_OK)
@@ -297,6 +340,7 @@ void *station_control_thread(void *arg)
                                  .cycle_time_ns = cycle_ns,
                                  .wakeup_latency_ns = (int32_t)lat};
       memcpy(r.run_id, st->run_id, sizeof r.run_id);
+      run_samples = out.sample.seq + 1;
       /* Lock-step has no deadline: wait for the writer rather than lose a sample. In real
        * time a full ring is counted and alarmed (the cycle never waits). */
       while (c->clock == CLOCK_LOCKSTEP &&
@@ -340,6 +384,8 @@ void *station_control_thread(void *arg)
     s->cycle_time_max_ns = cycle_max;
     s->ring_overflows = ovf;
     s->lockstep_timeouts = lockstep_timeouts;
+    s->lockstep_cycle = ls_cycle + (ms.phase == TB_CO_MASTER_RUNNING && c->clock == CLOCK_LOCKSTEP);
+    s->run_samples = run_samples;
     for (int k = 0; k < 2; k++)
       s->vehicle_slot_in_use[k] = st->core.veh == &st->vehicle[k];
     snapshot_end(st);
@@ -347,6 +393,7 @@ void *station_control_thread(void *arg)
     /* Lock-step: the bench simulator answers each SYNC with both TPDOs; wait for them. */
     if (c->clock == CLOCK_LOCKSTEP) {
       if (ms.phase == TB_CO_MASTER_RUNNING) {
+        ls_cycle++;
         if (await_tpdos(st, t_co, tpdo_wait_ns)) {
           tpdo_wait_ns = LOCKSTEP_WAIT_NS;
           tpdos_seen = true;

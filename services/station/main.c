@@ -40,6 +40,10 @@ static void usage(FILE *out)
           "  --rate-hz HZ        control rate, 100..5000 (refused above 60 %% CAN bus load)\n"
           "  --clock realtime|lockstep  lockstep: one period per SYNC exchange, no sleeping\n"
           "                      (tests, with tb-benchsim --clock lockstep)\n"
+          "  --lockstep-pace master|free  lock-step only: master (default) runs cycles only\n"
+          "                      as far as tb-master's time grant allows, so that a run is\n"
+          "                      the same on any machine; free runs them at once (no\n"
+          "                      master; docs/lockstep.md)\n"
           "  --domain N          DDS domain (default 0)\n"
           "  --partition NAME    DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
           "  --duration-s S      stop after S seconds of station time\n"
@@ -79,6 +83,7 @@ static void config_defaults(struct station_config *c)
   tb_stc_settings_default(&c->core);
   c->rt = (struct tb_rt_cfg){.lock_memory = true, .priority = 80, .cpu = -1};
   c->partition = TB_DEFAULT_PARTITION;
+  c->lockstep_paced = true;
 }
 
 /* ---- signals --------------------------------------------------------------------------- */
@@ -97,8 +102,16 @@ static void *signal_thread(void *arg)
 /* ---- DDS: run control and parameters ---------------------------------------------------- */
 
 struct dds_side {
-  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, wr_status, wr_samples, waitset;
+  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, rd_grant, wr_status, wr_samples, waitset;
   uint32_t last_cmd_seq;
+  /* Lock-step pacing: the last command handled (posted, rejected or ignored; a configure
+   * waiting for its parameters is not), the grant waiting for a command, and the hold
+   * whose status was published. */
+  uint32_t handled_seq;
+  bool handled_any;
+  tb_LockstepGrant grant;
+  bool grant_pending;
+  uint64_t status_mark;
   bool have_cmd;
   tb_RunControl pending; /* a configure waiting for its parameters */
   bool pending_configure;
@@ -203,6 +216,9 @@ static void handle_run_control(struct station *st, struct dds_side *d)
       continue;
     d->have_cmd = true;
     d->last_cmd_seq = rc.command_seq;
+    /* handled once this pass is through, unless a configure waits for its parameters */
+    d->handled_seq = rc.command_seq;
+    d->handled_any = true;
     const tb_SideCommand *sc = &rc.side[st->cfg.side];
     struct station_cmd cmd = {.command_seq = rc.command_seq};
     switch (rc.command) {
@@ -211,6 +227,8 @@ static void handle_run_control(struct station *st, struct dds_side *d)
       d->pending = rc;
       d->pending_configure = !try_configure(st, d, &rc);
       d->pending_since_ns = tb_mono_ns();
+      if (d->pending_configure)
+        d->handled_seq = rc.command_seq - 1;
       continue;
     case tb_CMD_START:
       if ((unsigned)sc->mode > tb_MODE_INERTIA) {
@@ -235,19 +253,44 @@ static void handle_run_control(struct station *st, struct dds_side *d)
   }
   /* Parameters may arrive after the command that names them (different topics). */
   if (d->pending_configure) {
-    if (try_configure(st, d, &d->pending))
+    if (try_configure(st, d, &d->pending)) {
       d->pending_configure = false;
-    else if (tb_mono_ns() - d->pending_since_ns > 3000000000LL) {
+      d->handled_seq = d->pending.command_seq;
+    } else if (tb_mono_ns() - d->pending_since_ns > 3000000000LL) {
       char why[160];
       snprintf(why, sizeof why, "vehicle '%s' or profile '%s' not received within 3 s",
                d->pending.vehicle_id, d->pending.profile_id);
       reject(st, d, d->pending.command_seq, why);
       d->pending_configure = false;
+      d->handled_seq = d->pending.command_seq;
     }
   }
   dds_liveliness_changed_status_t live;
   if (dds_get_liveliness_changed_status(d->rd_control, &live) == DDS_RETCODE_OK)
     atomic_store(&st->master_alive, live.alive_count > 0);
+}
+
+/* Lock-step pacing: the newest grant goes to the control thread once every command it
+ * names has been handed over (commands and grants come on two topics, in any order). */
+static void handle_grant(struct station *st, struct dds_side *d)
+{
+  tb_LockstepGrant g;
+  void *samples[1] = {&g};
+  dds_sample_info_t info;
+  while (dds_take(d->rd_grant, samples, &info, 1, 1) == 1)
+    if (info.valid_data) {
+      d->grant = g;
+      d->grant_pending = true;
+    }
+  if (!d->grant_pending)
+    return;
+  bool commands_in = d->grant.command_seq == 0 ||
+                     (d->handled_any && (int32_t)(d->handled_seq - d->grant.command_seq) >= 0);
+  if (!commands_in)
+    return;
+  d->grant_pending = false;
+  atomic_store(&st->grant_until, d->grant.until_cycle);
+  sem_post(&st->grant_sem);
 }
 
 static void publish_status(struct station *st, struct dds_side *d)
@@ -272,7 +315,12 @@ static void publish_status(struct station *st, struct dds_side *d)
                           .can_errors = s.can.error_frames,
                           .can_drops = s.can.tx_dropped + s.can.rx_overflow_drops + s.can.rx_lost,
                           .can_bus_load = s.can.bus_load,
-                          .can_bus_off = s.can.bus_off};
+                          .can_bus_off = s.can.bus_off,
+                          .lockstep_paced =
+                              st->cfg.clock == CLOCK_LOCKSTEP && st->cfg.lockstep_paced,
+                          .lockstep_held = s.lockstep_held,
+                          .lockstep_cycle = s.lockstep_cycle,
+                          .run_samples = s.run_samples};
   memcpy(out.run_id, s.run_id, sizeof out.run_id);
   snprintf(out.message, sizeof out.message, "%s", s.message);
   uint32_t n = 0;
@@ -328,6 +376,16 @@ static int dds_setup(struct station *st, struct dds_side *d)
     if (cond < 0 || dds_waitset_attach(d->waitset, cond, i) < 0)
       return -1;
   }
+  dds_qos_t *gq = tb_topic_qos(TB_TOPIC_LOCKSTEP_GRANT);
+  d->rd_grant = dds_create_reader(sub, tb_topic_create(d->pp, TB_TOPIC_LOCKSTEP_GRANT), gq, NULL);
+  dds_delete_qos(gq);
+  if (d->rd_grant < 0)
+    return -1;
+  dds_entity_t gcond = dds_create_readcondition(d->rd_grant, DDS_ANY_STATE);
+  st->wake_guard = dds_create_guardcondition(d->pp);
+  if (gcond < 0 || dds_waitset_attach(d->waitset, gcond, 10) < 0 || st->wake_guard < 0 ||
+      dds_waitset_attach(d->waitset, st->wake_guard, 11) < 0)
+    return -1;
   const enum tb_topic out_topics[] = {TB_TOPIC_STATION_STATUS, TB_TOPIC_STATION_SAMPLES};
   dds_entity_t *writers[] = {&d->wr_status, &d->wr_samples};
   for (int i = 0; i < 2; i++) {
@@ -358,6 +416,7 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
                                            {"help", no_argument, NULL, 'h'},
                                            {"test-stall-writer-ms", required_argument, NULL, 'W'},
                                            {"allow-test-faults", no_argument, NULL, 'A'},
+                                           {"lockstep-pace", required_argument, NULL, 'P'},
                                            {NULL, 0, NULL, 0}};
   int opt;
   bool side_given = false;
@@ -412,6 +471,14 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
       break;
     }
     case 'A': allow_test_faults = true; break;
+    case 'P':
+      if (strcmp(optarg, "master") == 0 || strcmp(optarg, "free") == 0)
+        c->lockstep_paced = strcmp(optarg, "master") == 0;
+      else {
+        fprintf(stderr, "tb-station: --lockstep-pace: '%s' is not master or free\n", optarg);
+        return 2;
+      }
+      break;
     case 'h': usage(stdout); return 1;
     default: usage(stderr); return 2;
     }
@@ -449,6 +516,7 @@ int main(int argc, char **argv)
   const char *partition = st.cfg.partition;
   dds_domainid_t domain = st.cfg.domain;
   uint32_t test_writer_stall_ms = st.cfg.test_writer_stall_ms;
+  bool lockstep_paced = st.cfg.lockstep_paced;
   char err[512] = "";
   if (config && station_config_load(&st.cfg, config, err, sizeof err) != TB_OK) {
     fprintf(stderr, "tb-station: %s\n", err);
@@ -462,6 +530,7 @@ int main(int argc, char **argv)
   st.cfg.partition = partition;
   st.cfg.domain = domain;
   st.cfg.test_writer_stall_ms = test_writer_stall_ms;
+  st.cfg.lockstep_paced = lockstep_paced;
   if (can)
     snprintf(st.cfg.can_spec[side], sizeof st.cfg.can_spec[side], "%s", can);
   if (rate > 0)
@@ -471,6 +540,10 @@ int main(int argc, char **argv)
   if (no_rt)
     st.cfg.rt = (struct tb_rt_cfg){.lock_memory = false, .priority = 0, .cpu = -1};
 
+  if (sem_init(&st.grant_sem, 0, 0) != 0 || sem_init(&st.writer_sem, 0, 0) != 0) {
+    fprintf(stderr, "tb-station: sem_init: %s\n", strerror(errno));
+    return 1;
+  }
   /* Set up in dependency order: control (CAN, CANopen, core), DDS, threads. */
   int ret = station_control_setup(&st, err, sizeof err);
   if (ret != TB_OK) {
@@ -525,9 +598,14 @@ int main(int argc, char **argv)
   while (!atomic_load(&st.stop) && stopped_by == 0) {
     dds_attach_t trig[4];
     (void)dds_waitset_wait(d.waitset, trig, 4, DDS_MSECS(20));
+    (void)dds_take_guardcondition(st.wake_guard, &(bool){false});
     handle_run_control(&st, &d);
+    handle_grant(&st, &d);
     int64_t now = tb_mono_ns();
-    if (now - last_status >= TB_STATUS_PERIOD_NS) {
+    uint64_t flushed = atomic_load(&st.flushed_mark);
+    bool hold_news = flushed != 0 && flushed != d.status_mark;
+    if (hold_news || now - last_status >= TB_STATUS_PERIOD_NS) {
+      d.status_mark = flushed;
       publish_status(&st, &d);
       last_status = now;
       if (watchdog)

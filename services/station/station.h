@@ -5,6 +5,7 @@
 #define TB_STATION_SERVICE_H
 
 #include <pthread.h>
+#include <semaphore.h>
 #include <stdatomic.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -52,6 +53,9 @@ struct station_config {
    * writer sleeps this long when it takes the first sample of the first run, so that the
    * sample ring overflows (tests/station, case ring-overflow). 0: never. */
   uint32_t test_writer_stall_ms;
+  /* Lock-step only: true (default, --lockstep-pace master) runs SYNC cycles only as far as
+   * tb-master's tb::LockstepGrant allows (docs/lockstep.md); false (free) runs them at once. */
+  bool lockstep_paced;
 };
 
 /** Commands from the main thread to the control thread. */
@@ -93,7 +97,10 @@ struct station_snapshot {
   struct tb_can_stats can;
   bool vehicle_slot_in_use[2];
   uint64_t lockstep_timeouts;
-  bool finished; /* the control thread has ended */
+  bool lockstep_held;      /* waiting for the next grant, every granted cycle run */
+  uint64_t lockstep_cycle; /* SYNC cycles run */
+  uint64_t run_samples;    /* samples of run_id pushed to the ring */
+  bool finished;           /* the control thread has ended */
 };
 
 struct station {
@@ -114,6 +121,14 @@ struct station {
   _Atomic bool stop;         /* every thread ends */
   _Atomic bool master_alive; /* the master's liveliness, from the main thread */
   _Atomic uint64_t samples_published;
+  /* Lock-step pacing: the grant (main thread → control thread, posted on grant_sem), the
+   * hold the control thread is in (cycle + 1, 0 when running; posted on writer_sem so that
+   * the writer flushes), and the hold the writer has flushed (the main thread then publishes
+   * the status at once; wake_guard wakes it). */
+  _Atomic uint64_t grant_until;
+  sem_t grant_sem, writer_sem;
+  _Atomic uint64_t hold_mark, flushed_mark;
+  dds_entity_t wake_guard;
   char run_id[33]; /* the run in progress (control thread) */
 };
 

@@ -65,8 +65,8 @@ void *station_writer_thread(void *arg)
   uint32_t per_batch = (uint32_t)(st->cfg.rate_hz / TB_SAMPLE_BATCHES_PER_S);
   if (per_batch < 1)
     per_batch = 1;
-  if (per_batch > 128)
-    per_batch = 128;
+  if (per_batch > 128 || st->cfg.clock == CLOCK_LOCKSTEP)
+    per_batch = 128; /* lock-step: full batches, flushed at every hold (docs/lockstep.md) */
   static tb_StationSample buf[128];
   tb_StationSampleBatch b = {.side = st->cfg.side};
   b.samples._buffer = buf;
@@ -93,6 +93,16 @@ void *station_writer_thread(void *arg)
       if (b.samples._length == per_batch && flush(w, &b) != 0)
         return NULL;
     }
+    /* A lock-step hold: every sample before it goes out now, and the main thread is woken
+     * to publish the status that tb-master waits for. */
+    uint64_t hold = atomic_load(&st->hold_mark);
+    if (hold != 0 && hold != atomic_load(&st->flushed_mark) &&
+        tb_ring_count(&st->sample_ring) == 0) {
+      if (flush(w, &b) != 0)
+        return NULL;
+      atomic_store(&st->flushed_mark, hold);
+      dds_set_guardcondition(st->wake_guard, true);
+    }
     if (got) {
       idle_ms = 0;
     } else if (b.samples._length > 0 && ++idle_ms >= 20) {
@@ -104,7 +114,13 @@ void *station_writer_thread(void *arg)
       (void)flush(w, &b);
       return NULL;
     }
-    struct timespec ts = {.tv_sec = 0, .tv_nsec = 1000000};
-    nanosleep(&ts, NULL);
+    struct timespec until;
+    clock_gettime(CLOCK_REALTIME, &until);
+    until.tv_nsec += 1000000;
+    if (until.tv_nsec >= 1000000000) {
+      until.tv_sec++;
+      until.tv_nsec -= 1000000000;
+    }
+    (void)sem_timedwait(&st->writer_sem, &until);
   }
 }

@@ -17,6 +17,7 @@ static const struct topic_row topics[TB_TOPIC_COUNT] = {
     [TB_TOPIC_STATION_STATUS] = {"tb_station_status", &tb_StationStatus_desc},
     [TB_TOPIC_BENCH_TRUTH] = {"tb_bench_truth", &tb_BenchTruth_desc},
     [TB_TOPIC_RECORDER_STATUS] = {"tb_recorder_status", &tb_RecorderStatus_desc},
+    [TB_TOPIC_LOCKSTEP_GRANT] = {"tb_lockstep_grant", &tb_LockstepGrant_desc},
 };
 
 const char *tb_topic_name(enum tb_topic topic)
@@ -72,6 +73,12 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 100);
     break;
   case TB_TOPIC_RECORDER_STATUS:
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
+    break;
+  case TB_TOPIC_LOCKSTEP_GRANT:
+    /* The latest grant for late joiners; the master's liveliness frees held stations. */
     dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
     dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);

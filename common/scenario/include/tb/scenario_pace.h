@@ -1,0 +1,69 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-master's lock-step pacing: when both stations say they are paced, the master grants
+ * station time in steps, decides only when both hold at the grant with every sample in,
+ * and runs its sequencer on station time (docs/lockstep.md). Pure logic: no DDS, no clock. */
+#ifndef TB_SCENARIO_PACE_H
+#define TB_SCENARIO_PACE_H
+
+#include <stdint.h>
+
+#include "tb/error.h"
+#include "tb/scenario.h"
+
+/** What one station's latest status says about pacing. */
+struct tb_scn_pace_side {
+  int seen;             /**< a status has come */
+  int paced;            /**< it runs lock-step cycles only as granted */
+  int held;             /**< it has run every granted cycle and waits */
+  uint64_t cycle;       /**< SYNC cycles run */
+  uint64_t run_samples; /**< samples of run_id it has handed to DDS */
+  char run_id[TB_SCN_ID_MAX + 1];
+};
+
+/** The pacer: caller-owned, set up by tb_scn_pace_init; no heap. */
+struct tb_scn_pace {
+  int active;             /**< lock-step pacing in force (both sides paced, none lost) */
+  int ended;              /**< pacing was given up (a station lost, a stall): wall clock */
+  uint64_t granted;       /**< until_cycle of the newest grant */
+  uint64_t grant_cycles;  /**< cycles per grant */
+  int64_t period_ns;      /**< one control period */
+  int64_t offset_ns;      /**< sequencer clock = offset + station time (or + wall time) */
+  int64_t last_sync_wall; /**< wall time of the last sync point (stall detection) */
+  uint64_t last_cycle;    /**< station time of the last sync point, cycles */
+  struct tb_scn_pace_side side[2];
+};
+
+/**
+ * Set up a pacer for a control rate (1..100000 Hz) and a grant of grant_s seconds of station
+ * time (at least one cycle). Starts inactive, on the wall clock. No allocation, cycle-safe.
+ * @return TB_OK or TB_EINVAL.
+ */
+TB_MUST_CHECK int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double grant_s);
+
+/**
+ * A station's status. Activates pacing (sequencer clock continuous across the switch) once
+ * both sides are paced, unless pacing has ended. wall_ns: the caller's monotonic clock.
+ */
+void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pace_side *s,
+                        int64_t wall_ns);
+
+/**
+ * Is this a sync point? Both sides held at the same cycle, at or past the newest grant, and
+ * every sample of the current run (q->run_id) they reported handed over has reached the
+ * sequencer. On 1, *cycle is the station time in cycles.
+ */
+int tb_scn_pace_ready(const struct tb_scn_pace *p, const struct tb_scn_seq *q, uint64_t *cycle);
+
+/** The sequencer's clock: station time while active, wall time otherwise (continuous). */
+int64_t tb_scn_pace_now(const struct tb_scn_pace *p, uint64_t cycle, int64_t wall_ns);
+
+/** Record a sync point at cycle and return the next grant's until_cycle. */
+uint64_t tb_scn_pace_grant(struct tb_scn_pace *p, uint64_t cycle, int64_t wall_ns);
+
+/**
+ * Give pacing up (a station lost, no sync for too long): the clock goes on from the last
+ * station time on the wall clock, and the stations are freed (grant of UINT64_MAX).
+ */
+void tb_scn_pace_end(struct tb_scn_pace *p, int64_t wall_ns);
+
+#endif

@@ -1,0 +1,106 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* tb-master's lock-step pacer: when a sync point is, the sequencer's clock on station time
+ * and across the switches, and the grants. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "tb/scenario_pace.h"
+
+static struct tb_scn_pace_side held_at(uint64_t cycle, const char *run, uint64_t samples)
+{
+  struct tb_scn_pace_side s = {.paced = 1, .held = 1, .cycle = cycle, .run_samples = samples};
+  strcpy(s.run_id, run);
+  return s;
+}
+
+static void test_init_refuses_bad_rates(void **state)
+{
+  (void)state;
+  struct tb_scn_pace p;
+  assert_int_equal(tb_scn_pace_init(NULL, 1000, 0.1), TB_EINVAL);
+  assert_int_equal(tb_scn_pace_init(&p, 0, 0.1), TB_EINVAL);
+  assert_int_equal(tb_scn_pace_init(&p, 1000, 0), TB_EINVAL);
+  assert_int_equal(tb_scn_pace_init(&p, 1000, 0.1), TB_OK);
+  assert_int_equal(p.grant_cycles, 100);
+  assert_int_equal(p.period_ns, 1000000);
+  assert_int_equal(tb_scn_pace_init(&p, 1000, 1e-6), TB_OK);
+  assert_int_equal(p.grant_cycles, 1); /* never a grant of nothing */
+}
+
+/* Active only once both sides are paced; the clock does not jump at the switch. */
+static void test_switch_keeps_the_clock_continuous(void **state)
+{
+  (void)state;
+  struct tb_scn_pace p;
+  assert_int_equal(tb_scn_pace_init(&p, 1000, 0.1), TB_OK);
+  assert_int_equal(tb_scn_pace_now(&p, 0, 5000), 5000); /* wall clock before */
+  struct tb_scn_pace_side s = held_at(40, "", 0);
+  tb_scn_pace_status(&p, 0, &s, 7000000000LL);
+  assert_false(p.active);
+  tb_scn_pace_status(&p, 1, &s, 7000000000LL);
+  assert_true(p.active);
+  assert_int_equal(tb_scn_pace_now(&p, 40, 0), 7000000000LL);
+  assert_int_equal(tb_scn_pace_now(&p, 140, 0), 7100000000LL); /* +100 cycles = 100 ms */
+  uint64_t c = 0;
+  assert_true(tb_scn_pace_ready(&p, NULL, &c));
+  assert_int_equal(c, 40);
+  assert_int_equal(tb_scn_pace_grant(&p, c, 7000000000LL), 140);
+  /* Given up: the clock goes on from the last sync point's station time, on the wall. */
+  tb_scn_pace_end(&p, 9000000000LL);
+  assert_false(p.active);
+  assert_int_equal(p.granted, UINT64_MAX);
+  assert_int_equal(tb_scn_pace_now(&p, 0, 9000000000LL), 7000000000LL);
+  assert_int_equal(tb_scn_pace_now(&p, 0, 9500000000LL), 7500000000LL);
+  /* Ended pacing does not come back on its own. */
+  tb_scn_pace_status(&p, 0, &s, 9600000000LL);
+  assert_false(p.active);
+}
+
+/* A sync point needs both held at the same cycle, at or past the grant, samples all in. */
+static void test_ready_needs_both_held_and_every_sample(void **state)
+{
+  (void)state;
+  struct tb_scn_pace p;
+  static struct tb_scn_seq q;
+  memset(&q, 0, sizeof q);
+  strcpy(q.run_id, "r1");
+  assert_int_equal(tb_scn_pace_init(&p, 1000, 0.1), TB_OK);
+  struct tb_scn_pace_side a = held_at(100, "r1", 80), b = held_at(100, "r1", 80);
+  tb_scn_pace_status(&p, 0, &a, 0);
+  tb_scn_pace_status(&p, 1, &b, 0);
+  (void)tb_scn_pace_grant(&p, 0, 0); /* granted 100 */
+  q.station[0].next_seq = 80;
+  q.station[1].next_seq = 79; /* one sample on its way */
+  assert_false(tb_scn_pace_ready(&p, &q, NULL));
+  q.station[1].next_seq = 80;
+  assert_true(tb_scn_pace_ready(&p, &q, NULL));
+  /* another run's samples are not waited for */
+  strcpy(q.run_id, "r2");
+  q.station[1].next_seq = 0;
+  assert_true(tb_scn_pace_ready(&p, &q, NULL));
+  /* not held, or held at different cycles, or behind the grant: no sync point */
+  b.held = 0;
+  tb_scn_pace_status(&p, 1, &b, 0);
+  assert_false(tb_scn_pace_ready(&p, &q, NULL));
+  b = held_at(99, "r1", 80);
+  tb_scn_pace_status(&p, 1, &b, 0);
+  assert_false(tb_scn_pace_ready(&p, &q, NULL));
+  a = held_at(99, "r1", 80);
+  tb_scn_pace_status(&p, 0, &a, 0);
+  assert_false(tb_scn_pace_ready(&p, &q, NULL)); /* 99 < granted 100: an old hold */
+}
+
+int main(void)
+{
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_init_refuses_bad_rates),
+      cmocka_unit_test(test_switch_keeps_the_clock_continuous),
+      cmocka_unit_test(test_ready_needs_both_held_and_every_sample),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
