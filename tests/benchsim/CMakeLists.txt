@@ -16,11 +16,13 @@ foreach(case startup determinism silent-node frame-drop frame-delay stuck-sensor
             ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(benchsim_${case} PROPERTIES TIMEOUT 120 LABELS integration)
 endforeach()
-# Real time on wall-clock SYNC: its bounds assume a machine that is not overloaded.
+# Real time on wall-clock SYNC, judged against the machine's bare loop (rt_baseline, run
+# beside it by tests/lib/rtqual.py); exit 77 (skipped) where the machine does not hold 1 kHz.
 add_test(NAME benchsim_realtime
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_benchsim.py ${CMAKE_BINARY_DIR}/bin
           ${CMAKE_BINARY_DIR}/tests ${PROJECT_SOURCE_DIR} realtime)
-set_tests_properties(benchsim_realtime PROPERTIES TIMEOUT 60 LABELS integration RUN_SERIAL TRUE)
+set_tests_properties(benchsim_realtime PROPERTIES TIMEOUT 60 LABELS realtime RUN_SERIAL TRUE
+                     SKIP_RETURN_CODE 77)
 
 # Benchmark: 60 s of the vehicle bench in lock-step, printed as a figure.
 add_test(NAME bench_benchsim

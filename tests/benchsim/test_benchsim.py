@@ -16,6 +16,10 @@ import sys
 import tempfile
 import time
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+import rtqual  # noqa: E402  (tests/lib: real-time qualification)
+
 BIN, TBIN, SRC, CASE = sys.argv[1:5]
 SIM = os.path.join(BIN, "tb-benchsim")
 MASTER = os.path.join(TBIN, "tb-bsim-master")
@@ -241,19 +245,33 @@ def case_bus_off():
 
 
 def case_realtime():
-    # A wall-clock test on a shared machine: when the load average is above the number of
-    # CPUs and the first attempt fails, it is run once more (both printed).
-    global FAILS
-    saved = list(FAILS)
-    realtime_attempt("rt1")
-    load = os.getloadavg()[0]
-    if len(FAILS) > len(saved) and load > (os.cpu_count() or 1):
-        print("load average %.1f on %d CPUs: one more attempt" % (load, os.cpu_count() or 1))
-        FAILS = saved
-        realtime_attempt("rt2")
+    # On the wall clock: the machine is qualified first (tests/lib/rtqual.py): a bare
+    # clock_nanosleep loop alone, then beside the run; exit 77 (skip) with its figures where
+    # it does not hold 1 kHz. Its priority is the master's (time-shared): tb-bsim-master's
+    # SYNC clock is what the phase figures judge (tb-benchsim itself has SCHED_FIFO 40).
+    rt = rtqual.Qualifier(os.path.join(TBIN, "rt_baseline"), "benchsim_realtime", 1000.0,
+                          priority=0)
+    rt.precheck()
+    rt.start()
+    try:
+        s, m = realtime_run("rt")
+    finally:
+        own = "; ".join(FAILS) or "no check failed"
+        rt.stop(own=own)
+    L = s["sides"]["left"]
+    # The simulator steps 250 us (0.25 period) after SYNC: a SYNC later than that makes a
+    # step without SYNC and then an extra SYNC in the next step; either process's late
+    # wake-up can do it, so each is allowed 2 x the bare loop's wake-ups later than 0.25
+    # period (+ PLUS). A phase error above 100 us (0.1 period) is a wake-up later than 0.1
+    # period of the master or the simulator. A drive TPDO the master misses is a step it
+    # did not see in time: the same 0.25 period.
+    check(*rt.within("steps without SYNC", L["steps_no_sync"], "late.0.25"))
+    check(*rt.within("extra SYNCs", L["extra_syncs"], "late.0.25"))
+    check(*rt.within("|phase error| above 100 us", s["phase_outliers"], "late.0.1"))
+    check(*rt.within("drive TPDOs the master missed", m["drive_pdo_missed"], "late.0.25"))
 
 
-def realtime_attempt(tag):
+def realtime_run(tag):
     spec = bus(tag)
     sim = start_sim("flywheel.yaml", {"left": spec}, "--clock", "realtime")
     m = master_result(master(spec, "--clock", "realtime", "--periods", "3000", "--torque-nm", "5000"))
@@ -263,14 +281,11 @@ def realtime_attempt(tag):
     print("real time: %s" % json.dumps(s))
     print("master: %s" % json.dumps(m))
     check(syncs == 3000, "3000 SYNCs received")
-    # Bounds for this 2-core VM without SCHED_FIFO, while other builds run: SYNC jitter from
-    # the master's clock_nanosleep reaches a few hundred microseconds.
-    check(L["steps_no_sync"] + L["extra_syncs"] <= 0.05 * syncs,
-          "one step per SYNC in at least 95 %% of periods (%d without, %d extra)" % (L["steps_no_sync"], L["extra_syncs"]))
     check(s["phase_syncs"] >= 0.9 * syncs, "locked within the first 10 %% of the run (%d SYNCs after)" % s["phase_syncs"])
+    # The mean is over every SYNC, so that a few late wake-ups hardly move it: 5 % of the
+    # period on a machine that holds the rate.
     check(s["mean_abs_phase_error_ns"] < 50000, "mean |phase error| %.1f us < 50 us (5 %% of the period), largest %.1f us" % (s["mean_abs_phase_error_ns"] / 1e3, s["max_phase_error_ns"] / 1e3))
-    check(s["phase_outliers"] <= 0.05 * syncs, "|phase error| above 100 us in at most 5 %% of SYNCs (%d)" % s["phase_outliers"])
-    check(m["drive_pdo_missed"] <= 0.05 * syncs, "master missed %d drive TPDOs (<= 5 %%)" % m["drive_pdo_missed"])
+    return s, m
 
 
 def case_bad_input():
