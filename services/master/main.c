@@ -424,6 +424,7 @@ static int drain_samples(struct master *m)
         if (x->wakeup_latency_ns != 0)
           m->paced[b->side] = 1;
         m->n_samples[b->side]++;
+        tb_scn_pace_sample(&m->pace, (int)b->side, b->run_id, x->seq);
         tb_scn_seq_sample(m->seq, (int)b->side, b->run_id, x->seq, x->target_speed_rad_s,
                           x->speed_meas_rad_s, x->distance_m);
       }
@@ -644,7 +645,7 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
           fprintf(stderr, "tb-master: lock-step pacing given up, on the wall clock from here\n");
         continue;
       }
-      if (tb_scn_pace_ready(&m.pace, &seq, &cycle)) {
+      if (tb_scn_pace_ready(&m.pace, &cycle)) {
         int64_t now = tb_scn_pace_now(&m.pace, cycle, wall);
         for (int k = 0; k < 2; k++)
           if (m.have_held[k])

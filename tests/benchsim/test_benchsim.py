@@ -374,7 +374,7 @@ def case_station():
     sim = start_sim("vehicle.yaml", specs)  # the stations use DDS; the bench needs none here
     st = [subprocess.Popen([station, "--side", side, "--can", specs[side], "--clock", "lockstep",
                             "--domain", dom, "--partition", part, "--duration-s", "2", "--no-rt",
-                            "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            "--lockstep-pace", "free", "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
           for side in specs]
     for p in st:
         out, err = p.communicate(timeout=60)

@@ -3,6 +3,7 @@
 #include "tb/scenario_pace.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double grant_s)
@@ -35,17 +36,29 @@ void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pac
   p->last_sync_wall = wall_ns;
 }
 
-int tb_scn_pace_ready(const struct tb_scn_pace *p, const struct tb_scn_seq *q, uint64_t *cycle)
+void tb_scn_pace_sample(struct tb_scn_pace *p, int side, const char *run_id, uint64_t seq)
+{
+  if (!p || !run_id || side < 0 || side > 1)
+    return;
+  if (strcmp(p->rx[side].run_id, run_id) != 0) {
+    snprintf(p->rx[side].run_id, sizeof p->rx[side].run_id, "%s", run_id);
+    p->rx[side].next = 0;
+  }
+  if (seq + 1 > p->rx[side].next)
+    p->rx[side].next = seq + 1;
+}
+
+int tb_scn_pace_ready(const struct tb_scn_pace *p, uint64_t *cycle)
 {
   if (!p || !p->active)
     return 0;
   const struct tb_scn_pace_side *a = &p->side[0], *b = &p->side[1];
   if (!a->held || !b->held || a->cycle != b->cycle || a->cycle < p->granted)
     return 0;
-  for (int k = 0; k < 2 && q; k++) {
+  for (int k = 0; k < 2; k++) {
     const struct tb_scn_pace_side *s = &p->side[k];
-    if (s->run_samples > 0 && q->run_id[0] && strcmp(s->run_id, q->run_id) == 0 &&
-        q->station[k].next_seq < s->run_samples)
+    if (s->run_samples > 0 &&
+        (strcmp(s->run_id, p->rx[k].run_id) != 0 || p->rx[k].next < s->run_samples))
       return 0; /* samples still on their way */
   }
   if (cycle)

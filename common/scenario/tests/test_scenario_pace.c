@@ -47,7 +47,7 @@ static void test_switch_keeps_the_clock_continuous(void **state)
   assert_int_equal(tb_scn_pace_now(&p, 40, 0), 7000000000LL);
   assert_int_equal(tb_scn_pace_now(&p, 140, 0), 7100000000LL); /* +100 cycles = 100 ms */
   uint64_t c = 0;
-  assert_true(tb_scn_pace_ready(&p, NULL, &c));
+  assert_true(tb_scn_pace_ready(&p, &c));
   assert_int_equal(c, 40);
   assert_int_equal(tb_scn_pace_grant(&p, c, 7000000000LL), 140);
   /* Given up: the clock goes on from the last sync point's station time, on the wall. */
@@ -66,33 +66,39 @@ static void test_ready_needs_both_held_and_every_sample(void **state)
 {
   (void)state;
   struct tb_scn_pace p;
-  static struct tb_scn_seq q;
-  memset(&q, 0, sizeof q);
-  strcpy(q.run_id, "r1");
   assert_int_equal(tb_scn_pace_init(&p, 1000, 0.1), TB_OK);
   struct tb_scn_pace_side a = held_at(100, "r1", 80), b = held_at(100, "r1", 80);
   tb_scn_pace_status(&p, 0, &a, 0);
   tb_scn_pace_status(&p, 1, &b, 0);
   (void)tb_scn_pace_grant(&p, 0, 0); /* granted 100 */
-  q.station[0].next_seq = 80;
-  q.station[1].next_seq = 79; /* one sample on its way */
-  assert_false(tb_scn_pace_ready(&p, &q, NULL));
-  q.station[1].next_seq = 80;
-  assert_true(tb_scn_pace_ready(&p, &q, NULL));
-  /* another run's samples are not waited for */
-  strcpy(q.run_id, "r2");
-  q.station[1].next_seq = 0;
-  assert_true(tb_scn_pace_ready(&p, &q, NULL));
+  for (uint64_t k = 0; k < 80; k++)
+    tb_scn_pace_sample(&p, 0, "r1", k);
+  tb_scn_pace_sample(&p, 1, "r0", 500); /* an older run's */
+  for (uint64_t k = 0; k < 79; k++)
+    tb_scn_pace_sample(&p, 1, "r1", k);
+  assert_false(tb_scn_pace_ready(&p, NULL)); /* one sample on its way */
+  tb_scn_pace_sample(&p, 1, "r1", 79);
+  tb_scn_pace_sample(&p, 1, "r1", 3); /* a repeat changes nothing */
+  assert_true(tb_scn_pace_ready(&p, NULL));
+  /* a new run whose first samples have not come */
+  a = held_at(100, "r2", 5);
+  tb_scn_pace_status(&p, 0, &a, 0);
+  assert_false(tb_scn_pace_ready(&p, NULL));
+  for (uint64_t k = 0; k < 5; k++)
+    tb_scn_pace_sample(&p, 0, "r2", k);
+  assert_true(tb_scn_pace_ready(&p, NULL));
   /* not held, or held at different cycles, or behind the grant: no sync point */
   b.held = 0;
   tb_scn_pace_status(&p, 1, &b, 0);
-  assert_false(tb_scn_pace_ready(&p, &q, NULL));
+  assert_false(tb_scn_pace_ready(&p, NULL));
   b = held_at(99, "r1", 80);
-  tb_scn_pace_status(&p, 1, &b, 0);
-  assert_false(tb_scn_pace_ready(&p, &q, NULL));
-  a = held_at(99, "r1", 80);
+  a = held_at(100, "r2", 5);
   tb_scn_pace_status(&p, 0, &a, 0);
-  assert_false(tb_scn_pace_ready(&p, &q, NULL)); /* 99 < granted 100: an old hold */
+  tb_scn_pace_status(&p, 1, &b, 0);
+  assert_false(tb_scn_pace_ready(&p, NULL));
+  a = held_at(99, "r2", 5);
+  tb_scn_pace_status(&p, 0, &a, 0);
+  assert_false(tb_scn_pace_ready(&p, NULL)); /* 99 < granted 100: an old hold */
 }
 
 int main(void)

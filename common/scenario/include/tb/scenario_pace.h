@@ -31,6 +31,10 @@ struct tb_scn_pace {
   int64_t last_sync_wall; /**< wall time of the last sync point (stall detection) */
   uint64_t last_cycle;    /**< station time of the last sync point, cycles */
   struct tb_scn_pace_side side[2];
+  struct {
+    char run_id[TB_SCN_ID_MAX + 1];
+    uint64_t next; /**< highest seq + 1 received of run_id */
+  } rx[2];         /**< the samples received, per side */
 };
 
 /**
@@ -47,12 +51,15 @@ TB_MUST_CHECK int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double
 void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pace_side *s,
                         int64_t wall_ns);
 
+/** A sample received (any run: the newest run's count matters). Cycle-safe. */
+void tb_scn_pace_sample(struct tb_scn_pace *p, int side, const char *run_id, uint64_t seq);
+
 /**
  * Is this a sync point? Both sides held at the same cycle, at or past the newest grant, and
- * every sample of the current run (q->run_id) they reported handed over has reached the
- * sequencer. On 1, *cycle is the station time in cycles.
+ * every sample they reported handed over for their run has been received (whatever the
+ * sequencer does with it). On 1, *cycle is the station time in cycles.
  */
-int tb_scn_pace_ready(const struct tb_scn_pace *p, const struct tb_scn_seq *q, uint64_t *cycle);
+int tb_scn_pace_ready(const struct tb_scn_pace *p, uint64_t *cycle);
 
 /** The sequencer's clock: station time while active, wall time otherwise (continuous). */
 int64_t tb_scn_pace_now(const struct tb_scn_pace *p, uint64_t cycle, int64_t wall_ns);
