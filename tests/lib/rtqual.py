@@ -28,6 +28,8 @@ Qualification (the machine holds the rate) needs all of, for the bare loop:
 A test's count is allowed 2 x the baseline's matching count + 10 (FACTOR, PLUS).
 """
 import argparse
+import atexit
+import ctypes
 import json
 import os
 import signal
@@ -135,8 +137,17 @@ def run_baseline(exe, rate_hz, priority, seconds):
     return json.loads(r.stdout)
 
 
+def _die_with_parent():
+    """In the child before exec: SIGTERM when the test process ends, however it ends."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass  # the MAX_BESIDE_S limit and the atexit hook still end it
+
+
 class Beside:
-    """rt_baseline running beside a test until stop()."""
+    """rt_baseline running beside a test until stop(). A test that ends without stop()
+    (an exception) still prints the figures at exit, so that its failure has them."""
 
     def __init__(self, exe, rate_hz=1000.0, priority=80):
         self.args = [exe, "--rate-hz", "%g" % rate_hz, "--priority", str(priority), "--seconds",
@@ -145,16 +156,25 @@ class Beside:
 
     def start(self):
         self.p = subprocess.Popen(self.args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                  text=True)
+                                  text=True, preexec_fn=_die_with_parent)
+        atexit.register(self._at_exit)
 
     def stop(self):
         """SIGTERM; the figures since start()."""
+        atexit.unregister(self._at_exit)
         if self.p.poll() is None:
             self.p.send_signal(signal.SIGTERM)
         out, err = self.p.communicate(timeout=30)
         if self.p.returncode != 0 or not out.strip():
             raise RuntimeError("rt_baseline exit %d: %s" % (self.p.returncode, err.strip()))
         return json.loads(out)
+
+    def _at_exit(self):
+        try:
+            print("baseline beside the test (stopped at exit): " + describe(self.stop()))
+        except (RuntimeError, ValueError, subprocess.TimeoutExpired) as e:
+            print("baseline beside the test: none (%s)" % e)
+            self.p.kill()
 
 
 class Qualifier:

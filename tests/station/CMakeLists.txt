@@ -12,14 +12,16 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
     set_tests_properties(station_${case} PROPERTIES LABELS integration TIMEOUT 240)
   endforeach()
   # On the wall clock (tb-benchsim --clock realtime, tests/master's stand-in station as the
-  # right side): one at a time, so that no other test's load adds overruns.
-  if(TARGET standin_station)
+  # right side), label realtime: one at a time, so that no other test's load adds overruns;
+  # each qualifies the machine with rt_baseline beside it (tests/lib/rtqual.py) and exits
+  # 77 (skipped) where the machine does not hold 1 kHz.
+  if(TARGET standin_station AND TARGET rt_baseline)
     foreach(case overruns ring-overflow)
       add_test(NAME station_${case}
         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_station.py ${CMAKE_BINARY_DIR}/bin
                 ${PROJECT_SOURCE_DIR} ${case})
-      set_tests_properties(station_${case} PROPERTIES LABELS integration TIMEOUT 240
-                           RUN_SERIAL TRUE)
+      set_tests_properties(station_${case} PROPERTIES LABELS realtime TIMEOUT 240
+                           RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
     endforeach()
   endif()
 endif()

@@ -12,6 +12,8 @@ import time
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 from stationtest import alarm, linear_fit, main
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
+import rtqual  # noqa: E402  (tests/lib: real-time qualification of the wall-clock cases)
 
 RATE = 1000.0
 J_FLYWHEEL_EQ = 507 + 400 * 2.36 ** 2  # flywheel.yaml: bench + plates through 1:2.36 = 2734.84
@@ -308,8 +310,26 @@ def case_tracking_error(b):
 # writer), so these cases run tb-benchsim and the left station on the wall clock: the flywheel
 # rig, torque mode at 500 N·m for 8 s (realtime.yaml), the right side a stand-in station.
 # The station asks for SCHED_FIFO and locked memory (a warning where not permitted), as
-# run-scenario does, so that the machine's own load seldom adds overruns; nothing below
-# depends on a wake-up time.
+# run-scenario does. The machine is qualified first (tests/lib/rtqual.py): the bare
+# clock_nanosleep loop at the station's priority, alone for 3 s and then beside the case;
+# where it does not hold 1 kHz the case exits 77 (skipped) with the loop's figures, and the
+# station's own overruns are judged against the loop's.
+
+
+def realtime_qualifier(b):
+    """The bare loop (SCHED_FIFO 80, as the station) checked alone, then started beside."""
+    exe = os.path.join(os.path.dirname(b.bin), "tests", "rt_baseline")
+    rt = rtqual.Qualifier(exe, "station_" + b.case, RATE, priority=80)
+    rt.precheck()
+    rt.start()
+    return rt
+
+
+def realtime_baseline(b, rt, figure):
+    """The loop's figures beside the case; exit 77 after stopping the bench where the
+    machine did not hold the rate, printing the case's own figure and failed checks."""
+    own = "%s; %s" % (figure, "; ".join(b.fails) or "no check failed")
+    return rt.stop(cleanup=b.cleanup, own=own)
 
 
 def realtime_run(b, *extra, config=None):
@@ -345,6 +365,7 @@ def case_overruns(b):
     # stop, so one stall stops the run; up to four more are tried while it still runs.
     # heartbeat_ms.timeout 2 s (the station's consumer and the drive's master timeout):
     # the 300 ms silence must not also be a lost heartbeat (e-stop).
+    rt = realtime_qualifier(b)
     m = realtime_run(b, config="heartbeat_ms: {timeout: 2000}\n")
     left = b.side_status("left") or {}
     over0 = left.get("loop", {}).get("overruns", 0)
@@ -388,6 +409,10 @@ def case_overruns(b):
             % (late / 1e6))
     b.check(rows and rows[-1][2] == 0.0, "left: the last sample's torque command is 0 (%s)"
             % (rows[-1][2] if rows else None))
+    # Before the first stall the station ran as the machine let it: its overruns then (from
+    # its start) against the loop's over the whole case, which began before the station.
+    realtime_baseline(b, rt, "left: %d overruns before the first stall" % over0)
+    b.check(*rt.within("left: overruns before the first stall", over0))
 
 
 def case_ring_overflow(b):
@@ -396,6 +421,7 @@ def case_ring_overflow(b):
     # The safety table makes an overflow a warning: the run goes on and passes, and the
     # master's normal stop ends it. The cycle numbers every sample whether or not its push
     # succeeded, so what is lost shows as one gap in seq, exactly as long as the count.
+    rt = realtime_qualifier(b)
     m = realtime_run(b, "--test-stall-writer-ms", "3000", "--allow-test-faults")
     rc, v = b.verdict(m, 60)
     b.check(rc == 0 and v.get("verdict") == "pass", "tb-master passes the run: a warning and "
@@ -409,9 +435,14 @@ def case_ring_overflow(b):
     b.check(a is not None and a["severity"] == "warn", "left: ALARM_RING_OVERFLOW, warning "
             "(alarms %s)" % [(x["code"], x["severity"]) for x in me.get("alarms", [])])
     ovf = me.get("loop", {}).get("ring_overflows", 0)
-    # 3 s of stall against 2.048 s of ring: 952 at 1 kHz; the writer may resume late on a
-    # loaded machine (more), the cycle may lose a few periods to overruns (fewer).
-    b.check(800 <= ovf <= 2000, "left: status counts %d ring overflows (about 952: 800..2000)" % ovf)
+    over = me.get("loop", {}).get("overruns", 0)
+    # 3 s of stall against 2.048 s of ring: 952 pushes refused at 1 kHz. A period the cycle
+    # missed (an overrun) pushes nothing: fewer, by at most the station's overruns (and 10
+    # for where the stall falls between cycles). The writer (time-shared) wakes and drains
+    # 2048 records into DDS before the ring takes pushes again: more, by up to 1 s of them.
+    lo = 952 - over - 10
+    b.check(lo <= ovf <= 2000, "left: status counts %d ring overflows (952 - %d overruns - 10 = "
+            "%d .. 2000)" % (ovf, over, lo))
     b.check(b.wait_rows("SELECT count(*) FROM status WHERE side = 0 AND ring_overflows = ?", (ovf,)),
             "left: the recorder stored the overflow count in the status")
     b.check(b.wait_rows("SELECT count(*) FROM alarms WHERE side = 0 AND code = ? AND severity = 1",
@@ -434,6 +465,8 @@ def case_ring_overflow(b):
     b.check(rows and rows[-1][1] == 0.0, "left: the last sample's torque command is 0 (%s)"
             % (rows[-1][1] if rows else None))
     b.check("TEST FAULT" in b.log("station-left"), "left: the log says a test fault was armed")
+    realtime_baseline(b, rt, "left: %d overruns over the run" % over)
+    b.check(*rt.within("left: overruns over the run", over))
 
 
 def kill_master(b, m):
