@@ -18,7 +18,8 @@ Python:
 Shell (each prints what it measured or judged; exit 77 = skip, 1 = failed, 2 = bad use):
     rtqual.py precheck --rt-baseline EXE --test NAME [--rate-hz R] [--priority P]
     rtqual.py beside   --rt-baseline EXE --out FILE [--rate-hz R] [--priority P] -- CMD...
-    rtqual.py judge    --baseline FILE --test NAME [--rc RC] [--count LABEL=N[:KEY]]...
+    rtqual.py judge    --baseline FILE --test NAME [--rc RC] [--own TEXT]
+                       [--count LABEL=N[:KEY]]...
     rtqual.py allowed  --baseline FILE [--key KEY]
 
 Qualification (the machine holds the rate) needs all of, for the bare loop:
@@ -244,7 +245,7 @@ def cmd_beside(a):
 def cmd_judge(a):
     with open(a.baseline) as f:
         fig = json.load(f)
-    own = "exit %d" % a.rc
+    own = "exit %d" % a.rc + (" (%s)" % a.own if a.own else "")
     results = []
     for c in a.count:
         label, _, rest = c.rpartition("=")
@@ -298,6 +299,7 @@ def main(argv=None):
     p.add_argument("--baseline", required=True, help="figures written by beside")
     p.add_argument("--test", required=True, help="the test's name")
     p.add_argument("--rc", type=int, default=0, help="the test's own exit status (0)")
+    p.add_argument("--own", default="", help="the test's own result in words, for the output")
     p.add_argument("--count", action="append", default=[],
                    help="LABEL=N[:KEY]: a count of the test against the baseline's KEY "
                         "(overruns, late.0.1, late.0.25, late.0.5; default overruns)")
