@@ -52,11 +52,21 @@ static void follow_grant(struct tb_bsim_truth *tp)
     atomic_store(&tp->grant_seen, true);
     wake(tp);
   }
+  /* The master gone (its liveliness lost): the stations run their stop freely, and so does
+   * this simulator. */
+  dds_liveliness_changed_status_t lc;
+  if (dds_get_liveliness_changed_status(tp->grant_reader, &lc) == DDS_RETCODE_OK) {
+    bool alive = lc.alive_count > 0;
+    if (alive != atomic_load(&tp->grant_alive)) {
+      atomic_store(&tp->grant_alive, alive);
+      wake(tp);
+    }
+  }
 }
 
 bool tb_bsim_truth_gate_open(struct tb_bsim_truth *tp, uint64_t steps)
 {
-  if (!tp || !atomic_load(&tp->grant_seen))
+  if (!tp || !atomic_load(&tp->grant_seen) || !atomic_load(&tp->grant_alive))
     return true;
   if (steps >= atomic_load(&tp->grant_until))
     return false;

@@ -37,7 +37,7 @@ struct tb_bsim_truth {
    * covering it and every command it names are in, so that the driver starts with the run
    * at the same step on any machine. wake_fd (an eventfd) wakes the stepping loop. */
   dds_entity_t grant_reader, waitset;
-  atomic_bool grant_seen;
+  atomic_bool grant_seen, grant_alive;
   _Atomic uint64_t grant_until;
   _Atomic uint32_t grant_seq, cmd_seq;
   atomic_bool cmd_seen;

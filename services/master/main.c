@@ -56,6 +56,7 @@ struct master {
   struct tb_scn_pace pace;
   struct tb_scn_status held[2]; /* paced: the status to feed at the next sync point */
   int have_held[2];
+  int freed; /* a grant of UINT64_MAX is in force */
 };
 
 static void usage(FILE *out)
@@ -623,6 +624,14 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
     struct tb_scn_command cmd;
     const char *progress;
     int64_t wall = mono_ns();
+    /* A paced station while pacing is not in force (the other is missing or on the wall
+     * clock, or pacing was given up) runs freely; pacing once in force grants ahead. */
+    if (!m.pace.active && !m.freed && (m.pace.side[0].paced || m.pace.side[1].paced)) {
+      m.freed = publish_grant(&m, UINT64_MAX) == TB_OK;
+    } else if (m.pace.active && m.pace.need_grant) {
+      m.pace.need_grant = publish_grant(&m, m.pace.granted) != TB_OK;
+      m.freed = 0;
+    }
     if (m.pace.active) {
       /* Lock-step pacing: decide only at sync points, on station time. */
       uint64_t cycle = 0;
@@ -640,7 +649,7 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
           tb_scn_seq_abort(&seq, why, tb_scn_pace_now(&m.pace, m.pace.last_cycle, wall));
         }
         tb_scn_pace_end(&m.pace, wall);
-        (void)publish_grant(&m, UINT64_MAX); /* the stations run on freely */
+        m.freed = publish_grant(&m, UINT64_MAX) == TB_OK; /* the stations run on freely */
         if (!opt->quiet)
           fprintf(stderr, "tb-master: lock-step pacing given up, on the wall clock from here\n");
         continue;

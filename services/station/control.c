@@ -189,8 +189,9 @@ static bool await_tpdos(struct station *st, int64_t t_co, int64_t wait_ns)
 
 /* Lock-step pacing: hold before the next SYNC cycle until tb-master grants it. The writer is
  * told to flush (the master counts the samples before it grants more), and the snapshot says
- * where the station holds. A running station whose master is gone runs on freely, so that
- * its master-lost reaction (a controlled stop) plays out. */
+ * where the station holds. Before any master the station holds (no time passes, so the first
+ * run starts from the same state on any machine); once its master is gone it runs on freely,
+ * so that its master-lost reaction and the drive's disable play out. */
 static void await_grant(struct station *st, uint64_t ls_cycle)
 {
   if (ls_cycle < atomic_load(&st->grant_until))
@@ -202,8 +203,7 @@ static void await_grant(struct station *st, uint64_t ls_cycle)
   atomic_store(&st->hold_mark, ls_cycle + 1);
   sem_post(&st->writer_sem);
   while (ls_cycle >= atomic_load(&st->grant_until) && !atomic_load(&st->stop)) {
-    enum tb_st_state s = st->core.sm.state;
-    if (!atomic_load(&st->master_alive) && (s == TB_ST_RUNNING || s == TB_ST_STOPPING))
+    if (atomic_load(&st->master_seen) && !atomic_load(&st->master_alive))
       break;
     struct timespec until;
     clock_gettime(CLOCK_REALTIME, &until);

@@ -266,8 +266,11 @@ static void handle_run_control(struct station *st, struct dds_side *d)
     }
   }
   dds_liveliness_changed_status_t live;
-  if (dds_get_liveliness_changed_status(d->rd_control, &live) == DDS_RETCODE_OK)
+  if (dds_get_liveliness_changed_status(d->rd_control, &live) == DDS_RETCODE_OK) {
     atomic_store(&st->master_alive, live.alive_count > 0);
+    if (live.alive_count > 0)
+      atomic_store(&st->master_seen, true);
+  }
 }
 
 /* Lock-step pacing: the newest grant goes to the control thread once every command it

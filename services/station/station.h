@@ -120,6 +120,7 @@ struct station {
 
   _Atomic bool stop;         /* every thread ends */
   _Atomic bool master_alive; /* the master's liveliness, from the main thread */
+  _Atomic bool master_seen;  /* a master has been alive since the start */
   _Atomic uint64_t samples_published;
   /* Lock-step pacing: the grant (main thread → control thread, posted on grant_sem), the
    * hold the control thread is in (cycle + 1, 0 when running; posted on writer_sem so that

@@ -31,8 +31,10 @@ void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pac
   uint64_t c = p->side[0].cycle > p->side[1].cycle ? p->side[0].cycle : p->side[1].cycle;
   p->offset_ns = wall_ns - (int64_t)c * p->period_ns;
   p->active = 1;
-  p->granted = 0;
   p->last_cycle = c;
+  int together = p->side[0].held && p->side[1].held && p->side[0].cycle == p->side[1].cycle;
+  p->granted = together ? c : c + p->grant_cycles;
+  p->need_grant = !together;
   p->last_sync_wall = wall_ns;
 }
 
@@ -53,7 +55,7 @@ int tb_scn_pace_ready(const struct tb_scn_pace *p, uint64_t *cycle)
   if (!p || !p->active)
     return 0;
   const struct tb_scn_pace_side *a = &p->side[0], *b = &p->side[1];
-  if (!a->held || !b->held || a->cycle != b->cycle || a->cycle < p->granted)
+  if (!a->held || !b->held || a->cycle < p->granted || b->cycle < p->granted)
     return 0;
   for (int k = 0; k < 2; k++) {
     const struct tb_scn_pace_side *s = &p->side[k];
@@ -62,7 +64,7 @@ int tb_scn_pace_ready(const struct tb_scn_pace *p, uint64_t *cycle)
       return 0; /* samples still on their way */
   }
   if (cycle)
-    *cycle = a->cycle;
+    *cycle = a->cycle > b->cycle ? a->cycle : b->cycle;
   return 1;
 }
 

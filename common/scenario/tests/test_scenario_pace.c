@@ -87,18 +87,39 @@ static void test_ready_needs_both_held_and_every_sample(void **state)
   for (uint64_t k = 0; k < 5; k++)
     tb_scn_pace_sample(&p, 0, "r2", k);
   assert_true(tb_scn_pace_ready(&p, NULL));
-  /* not held, or held at different cycles, or behind the grant: no sync point */
+  /* not held, or one side behind the grant: no sync point */
   b.held = 0;
   tb_scn_pace_status(&p, 1, &b, 0);
   assert_false(tb_scn_pace_ready(&p, NULL));
-  b = held_at(99, "r1", 80);
-  a = held_at(100, "r2", 5);
+  b = held_at(99, "r1", 0);
+  tb_scn_pace_status(&p, 1, &b, 0);
+  assert_false(tb_scn_pace_ready(&p, NULL)); /* 99 < granted 100: an old hold */
+  /* on two simulators the sides may hold apart: the later one is the station time */
+  b = held_at(130, "r1", 0);
+  tb_scn_pace_status(&p, 1, &b, 0);
+  uint64_t c = 0;
+  assert_true(tb_scn_pace_ready(&p, &c));
+  assert_int_equal(c, 130);
+}
+
+/* Stations that ran unpaced (the master saw one, freed it) get a first grant ahead. */
+static void test_activation_apart_asks_for_a_grant(void **state)
+{
+  (void)state;
+  struct tb_scn_pace p;
+  assert_int_equal(tb_scn_pace_init(&p, 1000, 0.1), TB_OK);
+  struct tb_scn_pace_side a = {.paced = 1, .cycle = 5000}, b = {.paced = 1, .cycle = 4990};
   tb_scn_pace_status(&p, 0, &a, 0);
   tb_scn_pace_status(&p, 1, &b, 0);
+  assert_true(p.active);
+  assert_true(p.need_grant);
+  assert_int_equal(p.granted, 5100);
   assert_false(tb_scn_pace_ready(&p, NULL));
-  a = held_at(99, "r2", 5);
+  a = held_at(5100, "", 0);
+  b = held_at(5100, "", 0);
   tb_scn_pace_status(&p, 0, &a, 0);
-  assert_false(tb_scn_pace_ready(&p, NULL)); /* 99 < granted 100: an old hold */
+  tb_scn_pace_status(&p, 1, &b, 0);
+  assert_true(tb_scn_pace_ready(&p, NULL));
 }
 
 int main(void)
@@ -107,6 +128,7 @@ int main(void)
       cmocka_unit_test(test_init_refuses_bad_rates),
       cmocka_unit_test(test_switch_keeps_the_clock_continuous),
       cmocka_unit_test(test_ready_needs_both_held_and_every_sample),
+      cmocka_unit_test(test_activation_apart_asks_for_a_grant),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -30,6 +30,7 @@ struct tb_scn_pace {
   int64_t offset_ns;      /**< sequencer clock = offset + station time (or + wall time) */
   int64_t last_sync_wall; /**< wall time of the last sync point (stall detection) */
   uint64_t last_cycle;    /**< station time of the last sync point, cycles */
+  int need_grant;         /**< pacing began with the stations apart: publish `granted` now */
   struct tb_scn_pace_side side[2];
   struct {
     char run_id[TB_SCN_ID_MAX + 1];
@@ -46,7 +47,9 @@ TB_MUST_CHECK int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double
 
 /**
  * A station's status. Activates pacing (sequencer clock continuous across the switch) once
- * both sides are paced, unless pacing has ended. wall_ns: the caller's monotonic clock.
+ * both sides are paced, unless pacing has ended. Held at one cycle, the stations are at a sync
+ * point at once; otherwise (they ran unpaced before) need_grant asks for a first grant a
+ * grant's length ahead, where both will hold. wall_ns: the caller's monotonic clock.
  */
 void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pace_side *s,
                         int64_t wall_ns);
@@ -55,9 +58,10 @@ void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pac
 void tb_scn_pace_sample(struct tb_scn_pace *p, int side, const char *run_id, uint64_t seq);
 
 /**
- * Is this a sync point? Both sides held at the same cycle, at or past the newest grant, and
- * every sample they reported handed over for their run has been received (whatever the
- * sequencer does with it). On 1, *cycle is the station time in cycles.
+ * Is this a sync point? Both sides held at or past the newest grant, and every sample they
+ * reported handed over for their run has been received (whatever the sequencer does with
+ * it). On 1, *cycle is the station time in cycles (the later side's: two stations on one
+ * simulator hold at the same cycle, on two simulators they may not).
  */
 int tb_scn_pace_ready(const struct tb_scn_pace *p, uint64_t *cycle);
 
