@@ -97,19 +97,18 @@ def not_held(fig, thr=None):
     why = []
     p999_limit = thr["max_p999_periods"] * fig["period_ns"]
     if fig["latency_ns"]["p999"] > p999_limit:
-        why.append("p99.9 wake-up latency %.0f us > %.0f us (%g period)"
+        why.append("p99.9 latency %.0f us > %.0f us (%g period)"
                    % (fig["latency_ns"]["p999"] / 1e3, p999_limit / 1e3, thr["max_p999_periods"]))
     if overrun_pct(fig) > thr["max_overrun_pct"]:
-        why.append("%d overruns = %.3f %% of the periods > %g %%"
+        why.append("%d overruns = %.3f %% > %g %% of the periods"
                    % (fig["overruns"], overrun_pct(fig), thr["max_overrun_pct"]))
     if fig["overruns_max_1s"] > thr["max_overruns_1s"]:
-        why.append("%d overruns in the worst second > %d"
-                   % (fig["overruns_max_1s"], thr["max_overruns_1s"]))
+        why.append("worst second %d overruns > %d" % (fig["overruns_max_1s"], thr["max_overruns_1s"]))
     return why
 
 
 def skip_line(test, fig, when):
-    return ("SKIP %s: this machine does not hold %g Hz (bare loop %s): %s"
+    return ("SKIP %s: the machine does not hold %g Hz (bare loop %s): %s"
             % (test, fig["rate_hz"], when, "; ".join(not_held(fig))))
 
 
