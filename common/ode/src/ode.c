@@ -1,21 +1,46 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* tb_ode: CVODE behind a small interface that advances by one period without allocating. */
+/* tb_ode: CVODE and ARKODE behind a small interface that advances by one period. */
 #include "tb/ode.h"
 
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 
+#include <arkode/arkode_arkstep.h>
+#include <arkode/arkode_ls.h>
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include "dense.h"
+#include "vector.h"
+
+/*
+ * TB_ODE_DIRK settings (ARKODE user guide, ARKStep optional inputs):
+ * - the table: ARK4(3)6L[2]SA's implicit half (Kennedy & Carpenter 2003), order 4 with an
+ *   embedded order 3, L-stable and stiffly accurate; its first stage is explicit, so five
+ *   Newton solves a step;
+ * - the predictor of the Newton iterations: ARKODE's maximum-order interpolant of the last
+ *   step (method 1); it only starts the iteration, the converged stage does not depend on it;
+ * - the implicit right-hand side at each stage is deduced from the converged Newton
+ *   correction instead of evaluated again (one right-hand side less per stage).
+ */
+#ifndef TB_ODE_DIRK_TABLE
+#define TB_ODE_DIRK_TABLE ARKODE_ARK436L2SA_DIRK_6_3_4
+#endif
+#ifndef TB_ODE_DIRK_PREDICTOR
+#define TB_ODE_DIRK_PREDICTOR 1
+#endif
+
 struct tb_ode {
-  void *cvode;
+  enum tb_ode_method method;
+  void *mem; /* CVODE or ARKODE memory */
   N_Vector y;
+  N_Vector ewt; /* DIRK: error weights for the difference quotients */
   SUNMatrix a;
   SUNLinearSolver ls;
   SUNNonlinearSolver nls;
@@ -23,6 +48,8 @@ struct tb_ode {
   void *user;
   size_t n;
   double t_s;
+  long jac_rhs_evals;         /* DIRK: right-hand sides spent on Jacobians */
+  struct tb_ode_stats before; /* CVODE: counters of the runs before its last restart */
 };
 
 /* One SUNContext per process, shared by every integrator (SUNDIALS asks for one per
@@ -59,11 +86,116 @@ static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *user_data)
   return ode->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), ode->user);
 }
 
+/*
+ * DIRK Jacobian by forward difference quotients, column by column, with CVODE's increments
+ * (CVODE user guide, "Dense difference-quotient Jacobian"):
+ *   sigma_j = max(sqrt(U) |y_j|, sigma_0 / w_j),  sigma_0 = 1000 |h| U n ||f||_WRMS
+ * (U the unit roundoff, w the error weights; sigma_0 = 1 when f = 0). A column of a state
+ * that no right-hand side depends on comes out exactly zero, which the LU skips (dense.c).
+ */
+static int jac_dq(realtype t, N_Vector y, N_Vector fy, SUNMatrix jac, void *user_data,
+                  N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+  (void)tmp2;
+  (void)tmp3;
+  tb_ode *ode = user_data;
+  realtype h = 0.0;
+  if (ARKStepGetErrWeights(ode->mem, ode->ewt) != ARK_SUCCESS ||
+      ARKStepGetCurrentStep(ode->mem, &h) != ARK_SUCCESS)
+    return -1;
+  const size_t n = ode->n;
+  const double u = UNIT_ROUNDOFF, srur = sqrt(u);
+  const double fnorm = N_VWrmsNorm(fy, ode->ewt);
+  const double sigma0 = fnorm != 0.0 ? 1000.0 * fabs(h) * u * (double)n * fnorm : 1.0;
+  const double *w = N_VGetArrayPointer(ode->ewt), *f0 = N_VGetArrayPointer(fy);
+  double *yd = N_VGetArrayPointer(y), *f1 = N_VGetArrayPointer(tmp1);
+  double *col = tb_ode_dense_data(jac);
+  for (size_t j = 0; j < n; j++, col += n) {
+    const double yj = yd[j];
+    const double inc = fmax(srur * fabs(yj), sigma0 / w[j]);
+    yd[j] = yj + inc;
+    int r = ode->rhs(t, yd, f1, ode->user);
+    ode->jac_rhs_evals++;
+    yd[j] = yj;
+    if (r != 0)
+      return r;
+    const double inv = 1.0 / inc;
+    for (size_t i = 0; i < n; i++)
+      col[i] = (f1[i] - f0[i]) * inv;
+  }
+  return 0;
+}
+
 static int cfg_valid(const struct tb_ode_cfg *cfg)
 {
   return cfg && cfg->n >= 1 && cfg->n <= TB_ODE_MAX_STATES && cfg->rhs && cfg->rtol > 0.0 &&
          cfg->atol > 0.0 && cfg->max_step_s >= 0.0 && cfg->max_steps >= 0 &&
-         (cfg->method == TB_ODE_BDF || cfg->method == TB_ODE_ADAMS);
+         (cfg->method == TB_ODE_BDF || cfg->method == TB_ODE_ADAMS || cfg->method == TB_ODE_DIRK);
+}
+
+static int cvode_setup(tb_ode *ode, const struct tb_ode_cfg *cfg, double t0_s, SUNContext sctx)
+{
+  ode->mem = CVodeCreate(cfg->method == TB_ODE_BDF ? CV_BDF : CV_ADAMS, sctx);
+  if (!ode->mem)
+    return TB_ENOMEM;
+  if (CVodeInit(ode->mem, rhs_adapter, t0_s, ode->y) != CV_SUCCESS ||
+      CVodeSetUserData(ode->mem, ode) != CV_SUCCESS ||
+      CVodeSStolerances(ode->mem, cfg->rtol, cfg->atol) != CV_SUCCESS ||
+      CVodeSetMaxNumSteps(ode->mem, cfg->max_steps ? cfg->max_steps : 10000) != CV_SUCCESS)
+    return TB_ESOLVER;
+  if (cfg->max_step_s > 0.0 && CVodeSetMaxStep(ode->mem, cfg->max_step_s) != CV_SUCCESS)
+    return TB_ESOLVER;
+  if (cfg->method == TB_ODE_BDF) {
+    ode->a = SUNDenseMatrix((sunindextype)cfg->n, (sunindextype)cfg->n, sctx);
+    ode->ls = ode->a ? SUNLinSol_Dense(ode->y, ode->a, sctx) : NULL;
+    if (!ode->ls || CVodeSetLinearSolver(ode->mem, ode->ls, ode->a) != CV_SUCCESS)
+      return TB_ESOLVER;
+  } else {
+    ode->nls = SUNNonlinSol_FixedPoint(ode->y, 0, sctx);
+    if (!ode->nls || CVodeSetNonlinearSolver(ode->mem, ode->nls) != CV_SUCCESS)
+      return TB_ESOLVER;
+  }
+  return TB_OK;
+}
+
+static int arkode_setup(tb_ode *ode, const struct tb_ode_cfg *cfg, double t0_s, SUNContext sctx)
+{
+  ode->ewt = N_VClone(ode->y);
+  ode->a = tb_ode_dense_new(cfg->n, sctx);
+  ode->ls = tb_ode_dense_solver_new(cfg->n, sctx);
+  if (!ode->ewt || !ode->a || !ode->ls)
+    return TB_ENOMEM;
+  ode->mem = ARKStepCreate(NULL, rhs_adapter, t0_s, ode->y, sctx);
+  if (!ode->mem)
+    return TB_ENOMEM;
+  if (ARKStepSetUserData(ode->mem, ode) != ARK_SUCCESS ||
+      ARKStepSStolerances(ode->mem, cfg->rtol, cfg->atol) != ARK_SUCCESS ||
+      ARKStepSetMaxNumSteps(ode->mem, cfg->max_steps ? cfg->max_steps : 10000) != ARK_SUCCESS ||
+      ARKStepSetTableNum(ode->mem, TB_ODE_DIRK_TABLE, ARKODE_ERK_NONE) != ARK_SUCCESS ||
+      ARKStepSetLinearSolver(ode->mem, ode->ls, ode->a) != ARKLS_SUCCESS ||
+      ARKStepSetJacFn(ode->mem, jac_dq) != ARKLS_SUCCESS ||
+      ARKStepSetPredictorMethod(ode->mem, TB_ODE_DIRK_PREDICTOR) != ARK_SUCCESS ||
+      ARKStepSetDeduceImplicitRhs(ode->mem, SUNTRUE) != ARK_SUCCESS)
+    return TB_ESOLVER;
+  if (cfg->max_step_s > 0.0 && ARKStepSetMaxStep(ode->mem, cfg->max_step_s) != ARK_SUCCESS)
+    return TB_ESOLVER;
+  return TB_OK;
+}
+
+static void ode_free_solver(tb_ode *ode)
+{
+  if (ode->method == TB_ODE_DIRK)
+    ARKStepFree(&ode->mem);
+  else
+    CVodeFree(&ode->mem);
+  if (ode->nls)
+    SUNNonlinSolFree(ode->nls);
+  if (ode->ls)
+    SUNLinSolFree(ode->ls);
+  if (ode->a)
+    SUNMatDestroy(ode->a);
+  if (ode->ewt)
+    N_VDestroy(ode->ewt);
 }
 
 int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s, const double *y0)
@@ -79,6 +211,7 @@ int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s, const
   tb_ode *ode = calloc(1, sizeof(*ode));
   if (!ode)
     goto err_alloc;
+  ode->method = cfg->method;
   ode->rhs = cfg->rhs;
   ode->user = cfg->user;
   ode->n = cfg->n;
@@ -87,47 +220,22 @@ int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s, const
     goto err_ctx;
 
   ret = TB_ENOMEM;
-  ode->y = N_VNew_Serial((sunindextype)cfg->n, sctx);
+  ode->y = cfg->method == TB_ODE_DIRK ? tb_ode_vector_new(cfg->n, sctx)
+                                      : N_VNew_Serial((sunindextype)cfg->n, sctx);
   if (!ode->y)
     goto err_vector;
   for (size_t i = 0; i < cfg->n; i++)
     NV_Ith_S(ode->y, (sunindextype)i) = y0[i];
 
-  ode->cvode = CVodeCreate(cfg->method == TB_ODE_BDF ? CV_BDF : CV_ADAMS, sctx);
-  if (!ode->cvode)
-    goto err_cvode;
-
-  ret = TB_ESOLVER;
-  if (CVodeInit(ode->cvode, rhs_adapter, t0_s, ode->y) != CV_SUCCESS ||
-      CVodeSetUserData(ode->cvode, ode) != CV_SUCCESS ||
-      CVodeSStolerances(ode->cvode, cfg->rtol, cfg->atol) != CV_SUCCESS ||
-      CVodeSetMaxNumSteps(ode->cvode, cfg->max_steps ? cfg->max_steps : 10000) != CV_SUCCESS)
+  ret = cfg->method == TB_ODE_DIRK ? arkode_setup(ode, cfg, t0_s, sctx)
+                                   : cvode_setup(ode, cfg, t0_s, sctx);
+  if (ret != TB_OK)
     goto err_solver;
-  if (cfg->max_step_s > 0.0 && CVodeSetMaxStep(ode->cvode, cfg->max_step_s) != CV_SUCCESS)
-    goto err_solver;
-
-  if (cfg->method == TB_ODE_BDF) {
-    ode->a = SUNDenseMatrix((sunindextype)cfg->n, (sunindextype)cfg->n, sctx);
-    ode->ls = ode->a ? SUNLinSol_Dense(ode->y, ode->a, sctx) : NULL;
-    if (!ode->ls || CVodeSetLinearSolver(ode->cvode, ode->ls, ode->a) != CV_SUCCESS)
-      goto err_solver;
-  } else {
-    ode->nls = SUNNonlinSol_FixedPoint(ode->y, 0, sctx);
-    if (!ode->nls || CVodeSetNonlinearSolver(ode->cvode, ode->nls) != CV_SUCCESS)
-      goto err_solver;
-  }
   *out = ode;
   return TB_OK;
 
 err_solver:
-  if (ode->nls)
-    SUNNonlinSolFree(ode->nls);
-  if (ode->ls)
-    SUNLinSolFree(ode->ls);
-  if (ode->a)
-    SUNMatDestroy(ode->a);
-  CVodeFree(&ode->cvode);
-err_cvode:
+  ode_free_solver(ode);
   N_VDestroy(ode->y);
 err_vector:
   ctx_release();
@@ -149,12 +257,16 @@ int tb_ode_advance(tb_ode *ode, double t_out_s, double *y)
     return TB_OK;
   }
   /* SUNDIALS 6 disables the stop time once reached, so set it on every call. */
-  if (CVodeSetStopTime(ode->cvode, t_out_s) != CV_SUCCESS)
-    return TB_ESOLVER;
   realtype t_ret = ode->t_s;
-  int flag = CVode(ode->cvode, t_out_s, ode->y, &t_ret, CV_NORMAL);
-  if (flag < 0)
-    return TB_ESOLVER;
+  if (ode->method == TB_ODE_DIRK) {
+    if (ARKStepSetStopTime(ode->mem, t_out_s) != ARK_SUCCESS ||
+        ARKStepEvolve(ode->mem, t_out_s, ode->y, &t_ret, ARK_NORMAL) < 0)
+      return TB_ESOLVER;
+  } else {
+    if (CVodeSetStopTime(ode->mem, t_out_s) != CV_SUCCESS ||
+        CVode(ode->mem, t_out_s, ode->y, &t_ret, CV_NORMAL) < 0)
+      return TB_ESOLVER;
+  }
   ode->t_s = t_ret;
   const double *yd = N_VGetArrayPointer(ode->y);
   for (size_t i = 0; i < ode->n; i++)
@@ -162,18 +274,51 @@ int tb_ode_advance(tb_ode *ode, double t_out_s, double *y)
   return TB_OK;
 }
 
+static int cvode_stats(const tb_ode *ode, struct tb_ode_stats *st)
+{
+  long nje = 0, nfe_ls = 0, nsetups = 0;
+  if (CVodeGetNumSteps(ode->mem, &st->steps) != CV_SUCCESS ||
+      CVodeGetNumRhsEvals(ode->mem, &st->rhs_evals) != CV_SUCCESS ||
+      CVodeGetNumNonlinSolvIters(ode->mem, &st->nonlin_iters) != CV_SUCCESS ||
+      CVodeGetNumErrTestFails(ode->mem, &st->err_test_fails) != CV_SUCCESS)
+    return TB_ESOLVER;
+  if (ode->method == TB_ODE_BDF && (CVodeGetNumJacEvals(ode->mem, &nje) != CVLS_SUCCESS ||
+                                    CVodeGetNumLinRhsEvals(ode->mem, &nfe_ls) != CVLS_SUCCESS ||
+                                    CVodeGetNumLinSolvSetups(ode->mem, &nsetups) != CV_SUCCESS))
+    return TB_ESOLVER;
+  st->rhs_evals += nfe_ls;
+  st->jac_evals = nje;
+  st->lin_setups = nsetups;
+  return TB_OK;
+}
+
 int tb_ode_reset(tb_ode *ode, double t0_s, const double *y0)
 {
   if (!ode || !y0 || !isfinite(t0_s))
     return TB_EINVAL;
-  double *yd = N_VGetArrayPointer(ode->y);
-  for (size_t i = 0; i < ode->n; i++) {
+  for (size_t i = 0; i < ode->n; i++)
     if (!isfinite(y0[i]))
       return TB_EINVAL;
+  double *yd = N_VGetArrayPointer(ode->y);
+  for (size_t i = 0; i < ode->n; i++)
     yd[i] = y0[i];
+  if (ode->method == TB_ODE_DIRK) {
+    if (ARKStepReset(ode->mem, t0_s, ode->y) != ARK_SUCCESS)
+      return TB_ESOLVER;
+  } else {
+    /* CVodeReInit restarts CVODE's counters: keep what they held. */
+    struct tb_ode_stats st;
+    if (cvode_stats(ode, &st) != TB_OK)
+      return TB_ESOLVER;
+    ode->before.steps += st.steps;
+    ode->before.rhs_evals += st.rhs_evals;
+    ode->before.jac_evals += st.jac_evals;
+    ode->before.lin_setups += st.lin_setups;
+    ode->before.nonlin_iters += st.nonlin_iters;
+    ode->before.err_test_fails += st.err_test_fails;
+    if (CVodeReInit(ode->mem, t0_s, ode->y) != CV_SUCCESS)
+      return TB_ESOLVER;
   }
-  if (CVodeReInit(ode->cvode, t0_s, ode->y) != CV_SUCCESS)
-    return TB_ESOLVER;
   ode->t_s = t0_s;
   return TB_OK;
 }
@@ -186,9 +331,39 @@ double tb_ode_time(const tb_ode *ode)
 long tb_ode_steps(const tb_ode *ode)
 {
   long steps = 0;
-  if (!ode || CVodeGetNumSteps(ode->cvode, &steps) != CV_SUCCESS)
+  if (!ode)
     return -1;
-  return steps;
+  int ret = ode->method == TB_ODE_DIRK ? ARKStepGetNumSteps(ode->mem, &steps)
+                                       : CVodeGetNumSteps(ode->mem, &steps);
+  return ret == 0 ? steps : -1;
+}
+
+int tb_ode_get_stats(const tb_ode *ode, struct tb_ode_stats *st)
+{
+  if (!ode || !st)
+    return TB_EINVAL;
+  *st = (struct tb_ode_stats){0};
+  if (ode->method != TB_ODE_DIRK) {
+    if (cvode_stats(ode, st) != TB_OK)
+      return TB_ESOLVER;
+    st->steps += ode->before.steps;
+    st->rhs_evals += ode->before.rhs_evals;
+    st->jac_evals += ode->before.jac_evals;
+    st->lin_setups += ode->before.lin_setups;
+    st->nonlin_iters += ode->before.nonlin_iters;
+    st->err_test_fails += ode->before.err_test_fails;
+    return TB_OK;
+  }
+  long nfe = 0, nfi = 0;
+  if (ARKStepGetNumSteps(ode->mem, &st->steps) != ARK_SUCCESS ||
+      ARKStepGetNumRhsEvals(ode->mem, &nfe, &nfi) != ARK_SUCCESS ||
+      ARKStepGetNumJacEvals(ode->mem, &st->jac_evals) != ARKLS_SUCCESS ||
+      ARKStepGetNumLinSolvSetups(ode->mem, &st->lin_setups) != ARK_SUCCESS ||
+      ARKStepGetNumNonlinSolvIters(ode->mem, &st->nonlin_iters) != ARK_SUCCESS ||
+      ARKStepGetNumErrTestFails(ode->mem, &st->err_test_fails) != ARK_SUCCESS)
+    return TB_ESOLVER;
+  st->rhs_evals = nfe + nfi + ode->jac_rhs_evals;
+  return TB_OK;
 }
 
 void tb_ode_destroy(tb_ode **ode)
@@ -196,13 +371,7 @@ void tb_ode_destroy(tb_ode **ode)
   if (!ode || !*ode)
     return;
   tb_ode *o = *ode;
-  CVodeFree(&o->cvode);
-  if (o->nls)
-    SUNNonlinSolFree(o->nls);
-  if (o->ls)
-    SUNLinSolFree(o->ls);
-  if (o->a)
-    SUNMatDestroy(o->a);
+  ode_free_solver(o);
   N_VDestroy(o->y);
   free(o);
   ctx_release();

@@ -23,8 +23,14 @@ extern "C" {
 typedef int (*tb_ode_rhs_fn)(double t_s, const double *y, double *ydot, void *user);
 
 enum tb_ode_method {
-  TB_ODE_BDF,  /**< stiff problems: BDF with Newton iteration and a dense linear solver */
-  TB_ODE_ADAMS /**< non-stiff problems: Adams-Moulton with fixed-point iteration */
+  TB_ODE_BDF,   /**< stiff problems: CVODE BDF with Newton iteration and a dense linear solver */
+  TB_ODE_ADAMS, /**< non-stiff problems: CVODE Adams-Moulton with fixed-point iteration */
+  TB_ODE_DIRK   /**< stiff problems whose inputs are held over each advance and jump between
+                     them (a zero-order hold): ARKODE's L-stable, stiffly accurate
+                     diagonally implicit Runge-Kutta method ARK4(3)6L[2]SA of order 4, Newton
+                     with difference-quotient Jacobians and a dense LU compiled here. A
+                     one-step method starts each step from the state alone, so a jump at an
+                     advance boundary needs no tb_ode_reset (BDF's history would span it). */
 };
 
 struct tb_ode_cfg {
@@ -44,6 +50,8 @@ typedef struct tb_ode tb_ode;
 
 /**
  * Create an integrator at (t0_s, y0). Allocates (SUNDIALS memory); not cycle-safe.
+ * With TB_ODE_DIRK the vector operations and the linear algebra are this library's own
+ * compiled loops (src/vector.c, src/dense.c), not the packaged SUNDIALS ones.
  * The process shares one SUNContext among all integrators; it is created with the
  * first and freed with the last. Not thread-safe against concurrent create/destroy.
  * @return TB_OK, TB_EINVAL (bad cfg), TB_ENOMEM or TB_ESOLVER.
@@ -68,8 +76,23 @@ TB_MUST_CHECK int tb_ode_reset(tb_ode *ode, double t0_s, const double *y0);
 /** Current time of the integrator in seconds. Cycle-safe. */
 double tb_ode_time(const tb_ode *ode);
 
-/** Internal steps taken since creation (for diagnostics). Cycle-safe. */
+/** Internal steps taken since creation (CVODE methods: since the last tb_ode_reset, which
+ * restarts CVODE's counters). For diagnostics; cycle-safe. */
 long tb_ode_steps(const tb_ode *ode);
+
+/** Work counters since creation (tb_ode_reset included), for benchmarks and diagnostics. */
+struct tb_ode_stats {
+  long steps;          /**< internal steps taken */
+  long rhs_evals;      /**< right-hand-side calls, those for Jacobians included */
+  long jac_evals;      /**< Jacobian evaluations (BDF, DIRK) */
+  long lin_setups;     /**< factorisations of the Newton matrix (BDF, DIRK) */
+  long nonlin_iters;   /**< nonlinear-solver iterations */
+  long err_test_fails; /**< steps rejected by the local error test */
+};
+
+/** Fill st with the work counters. Does not allocate; cycle-safe.
+ * @return TB_OK, TB_EINVAL (NULL argument) or TB_ESOLVER. */
+TB_MUST_CHECK int tb_ode_get_stats(const tb_ode *ode, struct tb_ode_stats *st);
 
 /** Free an integrator and clear *ode; NULL and *ode == NULL are accepted. */
 void tb_ode_destroy(tb_ode **ode);
