@@ -411,7 +411,7 @@ static int bench(tb_cfg_doc *doc, struct tb_plant_cfg *cfg, struct tb_plant_faul
   static const char *const rigs[] = {"vehicle", "flywheel", "back-to-back", NULL};
   const tb_cfg_node *root = tb_cfg_root(doc);
   int ret, rig;
-  KEYS(root, "name", "description", "rig", "seed", "rtol", "initial_speed_rad_s",
+  KEYS(root, "name", "description", "rig", "seed", "rtol", "solver", "initial_speed_rad_s",
        "drive_fault_torque_off", "stations", "flywheel", "vehicle", "faults");
   const char *s;
   if ((ret = tb_cfg_opt_string(doc, root, "name", 64, "", &s)) < 0 ||
@@ -425,6 +425,11 @@ static int bench(tb_cfg_doc *doc, struct tb_plant_cfg *cfg, struct tb_plant_faul
     return ret;
   cfg->seed = (uint64_t)seed;
   OPT_D(root, "rtol", 1e-12, 1e-3, cfg->rtol);
+  static const char *const solvers[] = {"dirk", "bdf", NULL};
+  int solver;
+  if ((ret = tb_cfg_opt_enum(doc, root, "solver", solvers, (int)cfg->solver, &solver)) < 0)
+    return ret;
+  cfg->solver = (enum tb_plant_solver)solver;
   if ((ret = opt_bool(doc, root, "drive_fault_torque_off", &cfg->drive_fault_torque_off)) < 0)
     return ret;
   OPT_D(root, "initial_speed_rad_s", -1e4, 1e4, cfg->initial_speed_rad_s);

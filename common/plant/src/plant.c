@@ -98,11 +98,20 @@ struct tb_plant {
   struct sensor_state torque_sensor[TB_PLANT_SIDES], encoder_sensor[TB_PLANT_SIDES];
   double stored0_j;
   struct held last_held;
-  long solver_steps; /* CVODE steps before the last restart */
+  long restarts; /* tb_ode_reset at held-input changes (BDF) */
 };
 
 /* ---------------------------------------------------------------------------------------
  * Configuration. */
+
+const char *tb_plant_solver_name(enum tb_plant_solver solver)
+{
+  switch (solver) {
+  case TB_PLANT_SOLVER_DIRK: return "dirk";
+  case TB_PLANT_SOLVER_BDF: return "bdf";
+  }
+  return "unknown";
+}
 
 const char *tb_plant_rig_name(enum tb_plant_rig rig)
 {
@@ -198,6 +207,7 @@ int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
   cfg->seed = 1;
   cfg->drive_fault_torque_off = true;
   cfg->rtol = 1e-7;
+  cfg->solver = TB_PLANT_SOLVER_DIRK;
   return TB_OK;
 }
 
@@ -455,6 +465,8 @@ int tb_plant_cfg_check(const struct tb_plant_cfg *cfg, char *err, size_t errlen)
     return ret;
   RANGE(cfg->initial_speed_rad_s, -1e4, 1e4, "initial_speed_rad_s");
   RANGE(cfg->rtol, 1e-12, 1e-3, "rtol");
+  if (cfg->solver != TB_PLANT_SOLVER_DIRK && cfg->solver != TB_PLANT_SOLVER_BDF)
+    return bad(err, errlen, "solver: %d: allowed dirk, bdf", (int)cfg->solver);
   return TB_OK;
 }
 
@@ -939,7 +951,7 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
       .n = p->n,
       .rhs = rhs,
       .user = p,
-      .method = TB_ODE_BDF,
+      .method = cfg->solver == TB_PLANT_SOLVER_BDF ? TB_ODE_BDF : TB_ODE_DIRK,
       .rtol = cfg->rtol,
       .atol = cfg->rtol,
       .max_step_s = 0.0,
@@ -976,7 +988,23 @@ double tb_plant_time(const tb_plant *p)
 
 long tb_plant_solver_steps(const tb_plant *p)
 {
-  return p != NULL ? p->solver_steps + tb_ode_steps(p->ode) : 0;
+  struct tb_ode_stats st;
+  return p != NULL && tb_ode_get_stats(p->ode, &st) == TB_OK ? st.steps : 0;
+}
+
+int tb_plant_solver_stats(const tb_plant *p, struct tb_plant_solver_stats *st)
+{
+  if (p == NULL || st == NULL)
+    return TB_EINVAL;
+  struct tb_ode_stats os;
+  if (tb_ode_get_stats(p->ode, &os) != TB_OK)
+    return TB_ESOLVER;
+  *st = (struct tb_plant_solver_stats){.steps = os.steps,
+                                       .rhs_evals = os.rhs_evals,
+                                       .jac_evals = os.jac_evals,
+                                       .lin_setups = os.lin_setups,
+                                       .restarts = p->restarts};
+  return TB_OK;
 }
 
 const struct tb_plant_cfg *tb_plant_config(const tb_plant *p)
@@ -1176,18 +1204,22 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
     drive_logic(p, dt_s, in);
 
   /* The inputs are held over the step and may jump at its start (zero-order hold), as may a
-   * fault or a shift: when anything held has changed, restart the integrator there rather
-   * than let its history step across the jump (SUNDIALS advises a reinit at each
-   * discontinuity); unchanged inputs keep the solver's order and step size. */
-  struct held now;
-  held_get(p, &now);
+   * fault or a shift. BDF: when anything held has changed, restart the integrator there
+   * rather than let its history step across the jump (SUNDIALS advises a reinit at each
+   * discontinuity); unchanged inputs keep the solver's order and step size. DIRK: a step
+   * of a one-step method starts from the state alone and the step ends at t0 (the stop
+   * time), so the jump needs nothing; only the step size carries over. */
   int ret = TB_OK;
-  if (memcmp(&p->last_held, &now, sizeof now) != 0) {
-    p->solver_steps += tb_ode_steps(p->ode);
-    if ((ret = tb_ode_reset(p->ode, t0, p->y)) != TB_OK)
-      return ret;
+  if (cfg->solver == TB_PLANT_SOLVER_BDF) {
+    struct held now;
+    held_get(p, &now);
+    if (memcmp(&p->last_held, &now, sizeof now) != 0) {
+      p->restarts++;
+      if ((ret = tb_ode_reset(p->ode, t0, p->y)) != TB_OK)
+        return ret;
+    }
+    p->last_held = now;
   }
-  p->last_held = now;
 
   /* Instants in (t0, t1] where something is sampled or changes. */
   double ev[MAX_EVENTS];

@@ -113,6 +113,10 @@ static void test_cfg_errors(void **state)
   cfg.vehicle.source[1].bandrand.rms = 100.0; /* bandwidth 0: rejected by tb_signal */
   cfg.vehicle.source[1].bandrand.n_sines = 8;
   expect_cfg_error(&cfg, "vehicle.source[1].bandrand.");
+  assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_VEHICLE), 0);
+  cfg.solver = (enum tb_plant_solver)5;
+  expect_cfg_error(&cfg, "solver: 5: allowed dirk, bdf");
+  assert_string_equal(tb_plant_solver_name(cfg.solver), "unknown");
 
   /* A schedule built by hand with a field out of range is refused at create. */
   assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_FLYWHEEL), 0);

@@ -92,6 +92,13 @@ static void test_bench_values(void **state)
   assert_int_equal(cfg.vehicle.full_load_nm.n, 7);
   assert_true(cfg.vehicle.full_load_nm.y[4] == 2400.0);
   assert_true(cfg.station[1].thermal.capacity_j_k == 2.0e5);
+  assert_int_equal(cfg.solver, TB_PLANT_SOLVER_DIRK); /* the default */
+  const char *bdf = "rig: flywheel\nsolver: bdf\n";
+  char err[256] = "";
+  assert_int_equal(tb_plant_bench_parse("bdf.yaml", bdf, strlen(bdf), &cfg, &f, err, sizeof err),
+                   TB_OK);
+  assert_int_equal(cfg.solver, TB_PLANT_SOLVER_BDF);
+  assert_string_equal(tb_plant_solver_name(cfg.solver), "bdf");
 
   load_ok("vehicle-random-torque.yaml", &cfg, &f);
   assert_int_equal(cfg.vehicle.drive, TB_PLANT_DRIVE_TORQUE);
@@ -137,6 +144,7 @@ static void test_bench_errors(void **state)
   expect_bad("rig: vehicle\nvehicle:\n  sources:\n    left: {kind: bandrand, rms_nm: 1}\n",
              "vehicle.sources.left:");
   expect_bad("rig: [1, 2]\n", "rig: expected a scalar");
+  expect_bad("rig: vehicle\nsolver: euler\n", "bad.yaml:2: solver: 'euler' is not one of");
   expect_bad("rig: vehicle\nvehicle:\n  gear_script: [[0, 1], [2, 1.5]]\n",
              "bad.yaml:3: vehicle.gear_script[1][1]: 1.5 is not a whole number");
   expect_bad("rig: vehicle\nvehicle:\n  throttle_script: [[0, 0.1], [0, 0.5]]\n",

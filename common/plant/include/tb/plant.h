@@ -195,6 +195,15 @@ struct tb_plant_vehicle {
   struct tb_plant_torque_source source[TB_PLANT_SIDES];
 };
 
+/** How the plant integrates its equations (docs/plant.md, "Integration"). */
+enum tb_plant_solver {
+  TB_PLANT_SOLVER_DIRK, /**< default: a one-step implicit Runge-Kutta method (tb_ode
+                             TB_ODE_DIRK); a held input that changes at a step boundary
+                             needs no restart */
+  TB_PLANT_SOLVER_BDF   /**< CVODE BDF restarted at every change of a held input (the
+                             earlier solver, kept as a reference for comparisons) */
+};
+
 /** A whole bench. Fill with tb_plant_cfg_default(), then change what differs. */
 struct tb_plant_cfg {
   enum tb_plant_rig rig;
@@ -206,7 +215,8 @@ struct tb_plant_cfg {
   bool drive_fault_torque_off; /**< true (default): a drive fault removes the motor torque at
                                     once; false: the caller's drive model (tb_co_drive) does
                                     its fault reaction and the plant only reports the fault */
-  double rtol;                 /**< CVODE relative and absolute tolerance (default 1e-7) */
+  double rtol;                 /**< solver relative and absolute tolerance (default 1e-7) */
+  enum tb_plant_solver solver; /**< integration method (default TB_PLANT_SOLVER_DIRK) */
 };
 
 /** Inputs held constant over one tb_plant_step (zero-order hold of the control period). */
@@ -307,8 +317,21 @@ TB_MUST_CHECK int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_
 /** Current simulated time in seconds. Cycle-safe. */
 double tb_plant_time(const tb_plant *p);
 
-/** Internal CVODE steps taken since creation (for benchmarks and diagnostics). Cycle-safe. */
+/** Internal solver steps taken since creation (for benchmarks and diagnostics). Cycle-safe. */
 long tb_plant_solver_steps(const tb_plant *p);
+
+/** The solver's work since creation (for benchmarks and diagnostics). */
+struct tb_plant_solver_stats {
+  long steps;      /**< internal steps */
+  long rhs_evals;  /**< evaluations of the model's right-hand side, Jacobians included */
+  long jac_evals;  /**< Jacobian evaluations */
+  long lin_setups; /**< factorisations of the Newton matrix */
+  long restarts;   /**< restarts at held-input changes (TB_PLANT_SOLVER_BDF only) */
+};
+
+/** Fill st with the solver's work counters. Does not allocate; cycle-safe.
+ * @return TB_OK, TB_EINVAL (NULL argument) or TB_ESOLVER. */
+TB_MUST_CHECK int tb_plant_solver_stats(const tb_plant *p, struct tb_plant_solver_stats *st);
 
 /** The configuration in force (read only). Cycle-safe. */
 const struct tb_plant_cfg *tb_plant_config(const tb_plant *p);
@@ -318,6 +341,9 @@ void tb_plant_destroy(tb_plant **p);
 
 /** Text name of a rig ("vehicle", "flywheel", "back-to-back"). Cycle-safe. */
 const char *tb_plant_rig_name(enum tb_plant_rig rig);
+
+/** Text name of a solver ("dirk", "bdf"), as in bench files. Cycle-safe. */
+const char *tb_plant_solver_name(enum tb_plant_solver solver);
 
 #ifdef __cplusplus
 }
