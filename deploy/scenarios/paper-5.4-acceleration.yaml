@@ -10,6 +10,11 @@
 # none; its rows agree with (v_max - v_min) / t to its printed 0.01 m/s^2). Which speed
 # each run drives to is the bench driver's (the bench file); the band windows say where
 # tb-report measures.
+# The 3 s idle pause before runs 2..6 (CHOSEN): after a stop the stations hold the shaft at
+# rest in gear, and the simulated engine settles at 33.3 rad/s where its torque equals the
+# anti-stall clutch's drag (a plant defect, issue 14); in READY the shaft is free and the
+# engine recovers to idle. Before lock-step pacing the wall-clock gap between runs did this
+# by chance (band 2 failed in 1 of 2 runs).
 name: paper-5.4-acceleration
 description: 30 t vehicle, six acceleration runs over the speed bands of Table 2
 vehicle: ../vehicles/tracked-30t.yaml
@@ -23,18 +28,23 @@ steps:
   - {kind: run, name: band-1, mode: road_load, duration_s: 20, criteria: {speed_error_skip_s: 1}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
+  - {kind: pause, name: idle-2, duration_s: 3}
   - {kind: run, name: band-2, mode: road_load, duration_s: 20, criteria: {speed_error_skip_s: 1}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
+  - {kind: pause, name: idle-3, duration_s: 3}
   - {kind: run, name: band-3, mode: road_load, duration_s: 25, criteria: {speed_error_skip_s: 1}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
+  - {kind: pause, name: idle-4, duration_s: 3}
   - {kind: run, name: band-4, mode: road_load, duration_s: 30, criteria: {speed_error_skip_s: 1}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
+  - {kind: pause, name: idle-5, duration_s: 3}
   - {kind: run, name: band-5, mode: road_load, duration_s: 40, criteria: {speed_error_skip_s: 1}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
+  - {kind: pause, name: idle-6, duration_s: 3}
   - {kind: run, name: band-6, mode: road_load, duration_s: 60, criteria: {speed_error_skip_s: 1}}
   - {kind: stop}
 report:

@@ -316,14 +316,13 @@ static int flush_tx(struct app *a, int64_t now)
     do {
       if (tb_bsim_poll_tx(a->sim, i, now, f, TX_BATCH, &n))
         return TB_EINVAL;
-      for (size_t k = 0; k < n; k++) {
-        int ret = tb_can_send(a->can[i], &f[k]);
-        if (ret == TB_EBUSOFF || ret == TB_EAGAIN)
-          a->send_refused[i]++;
-        else if (ret) {
-          fprintf(stderr, PROG ": %s bus: send: %s\n", i ? "right" : "left", tb_strerror(ret));
-          return ret;
-        }
+      size_t sent = 0;
+      int ret = tb_can_send_batch(a->can[i], f, n, &sent);
+      if (ret == TB_EBUSOFF || ret == TB_EAGAIN) {
+        a->send_refused[i] += n - sent;
+      } else if (ret) {
+        fprintf(stderr, PROG ": %s bus: send: %s\n", i ? "right" : "left", tb_strerror(ret));
+        return ret;
       }
     } while (n == TX_BATCH);
   }
@@ -635,13 +634,6 @@ int main(int argc, char **argv)
     if (tb_bsim_truth_start(&truth, o.domain, o.partition))
       goto out_sfd;
     a.truth = &truth;
-  }
-  if (o.clock == TB_PLANT_CLOCK_LOCKSTEP) {
-    /* Lock-step is batch work that takes all the CPU it is given: this stepping thread
-     * yields to DDS (its threads already exist, with the normal priority), so that
-     * discovery, leases and status stay timely on a loaded machine. */
-    if (setpriority(PRIO_PROCESS, (id_t)gettid(), 10) != 0 && !o.quiet)
-      fprintf(stderr, PROG ": setpriority: %s (carrying on)\n", strerror(errno));
   }
   if (o.clock == TB_PLANT_CLOCK_REALTIME) {
     char warn[512] = "";

@@ -231,8 +231,9 @@ void *station_control_thread(void *arg)
   tb_hist_init(&lat_hist);
   tb_hist_init(&cyc_hist);
   /* Real-time set-up of this thread; what is not permitted is a warning, not an error.
-   * In lock-step (batch work, no deadline) the thread runs at nice 10 instead, so that
-   * the DDS threads stay timely on a loaded machine.
+   * In lock-step the thread keeps the normal priority: its speed is bound by wake-ups,
+   * and at nice 10 two busy loops beside it slowed a run to 0.1x of real time (with
+   * pacing no DDS delay can change a lock-step verdict; docs/lockstep.md).
    * (Printing here is before the first cycle.) */
   char warn[512] = "";
   if (tb_rt_setup(&c->rt, warn, sizeof warn) != TB_OK)
@@ -240,9 +241,6 @@ void *station_control_thread(void *arg)
             c->rt.cpu);
   else if (warn[0] && !c->quiet)
     fprintf(stderr, "tb-station %s: warning: %s", c->side_name, warn);
-  if (c->clock == CLOCK_LOCKSTEP && setpriority(PRIO_PROCESS, (id_t)gettid(), 10) != 0 && !c->quiet)
-    fprintf(stderr, "tb-station %s: setpriority: %s (carrying on)\n", c->side_name,
-            strerror(errno));
   if (tb_periodic_init(&per, period_ns) != TB_OK)
     return NULL;
   const int64_t t0 = tb_mono_ns();
@@ -327,9 +325,8 @@ void *station_control_thread(void *arg)
     CHECK(tb_co_master_set_command(&st->co, out.torque_cmd_nm, 0.0));
     size_t n = 0;
     CHECK(tb_co_master_tick(&st->co, t_co, frames, FRAMES_MAX, &n));
-    for (size_t i = 0; i < n; i++)
-      if (tb_can_send(st->can, &frames[i]) == TB_EBUSOFF)
-        bus_off = true;
+    if (tb_can_send_batch(st->can, frames, n, NULL) == TB_EBUSOFF)
+      bus_off = true;
 
     /* 6. The sample, for the writer thread. */
     const uint32_t cycle_ns = (uint32_t)(tb_mono_ns() - wake);
@@ -417,14 +414,12 @@ void *station_control_thread(void *arg)
     size_t n = 0;
     t_co += period_ns;
     CHECK(tb_co_master_tick(&st->co, t_co, frames, FRAMES_MAX, &n));
-    for (size_t i = 0; i < n; i++)
-      CHECK(tb_can_send(st->can, &frames[i]));
+    CHECK(tb_can_send_batch(st->can, frames, n, NULL));
   }
   CHECK(tb_co_master_stop(&st->co));
   size_t n = 0;
   CHECK(tb_co_master_tick(&st->co, t_co + period_ns, frames, FRAMES_MAX, &n));
-  for (size_t i = 0; i < n; i++)
-    CHECK(tb_can_send(st->can, &frames[i]));
+  CHECK(tb_can_send_batch(st->can, frames, n, NULL));
   snapshot_begin(st);
   st->snap.finished = true;
   snapshot_end(st);

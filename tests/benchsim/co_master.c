@@ -241,14 +241,11 @@ static int tick(struct tmaster *tm)
   size_t n;
   if (tb_co_master_tick(&tm->m, tm->t_ns, out, 32, &n))
     return TB_EINVAL;
-  for (size_t i = 0; i < n; i++) {
+  for (size_t i = 0; i < n; i++)
     if (tb_co_sync_decode(&out[i]) == 0)
       tm->k++;
-    int ret = tb_can_send(tm->can, &out[i]);
-    if (ret && ret != TB_EAGAIN)
-      return ret;
-  }
-  return 0;
+  int ret = tb_can_send_batch(tm->can, out, n, NULL);
+  return ret && ret != TB_EAGAIN ? ret : 0;
 }
 
 static struct tb_co_master_status status(const struct tmaster *tm)

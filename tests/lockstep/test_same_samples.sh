@@ -4,9 +4,9 @@
 # pacing both stations, docs/lockstep.md), the second time beside CPU-bound busy loops
 # (tests/load-hog), and compares every recorded sample column except the wall-clock ones
 # (t_mono_ns, t_real_ns, cycle_time_ns). Tolerance: none, bit for bit.
-# Usage: test_same_samples.sh SRC_DIR OUT_DIR SCENARIO [HOG_PROCS]
+# Usage: test_same_samples.sh SRC_DIR BUILD_DIR OUT_DIR SCENARIO [HOG_PROCS]
 set -euo pipefail
-src=$1 out=$2 scenario=$3 hogs=${4:-2}
+src=$1 build=$2 out=$3 scenario=$4 hogs=${5:-2}
 rm -rf "$out"
 mkdir -p "$out"
 cols="run_id,side,seq,torque_meas_nm,speed_meas_rad_s,target_speed_rad_s,target_accel_rad_s2,\
@@ -17,7 +17,7 @@ run() { # $1: name, rest: prefix command
   shift
   local t0
   t0=$(date +%s%N)
-  if ! "$@" "$src/scripts/run-scenario" "$src/$scenario" --out "$out/$name" --quiet \
+  if ! "$@" "$src/scripts/run-scenario" "$src/$scenario" --build "$build" --out "$out/$name" --quiet \
       > "$out/$name.log" 2>&1; then
     echo "FAIL: the $name run did not pass:"
     tail -n 30 "$out/$name.log"

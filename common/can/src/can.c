@@ -264,7 +264,7 @@ int tb_can_send(tb_can *c, const struct can_frame *f)
   if (c->st.bus_off) {
     return TB_EBUSOFF;
   }
-  int ret = c->kind == TB_CAN_SOCKETCAN ? tb_can_socketcan_send(c, f) : tb_can_udpbus_send(c, f);
+  int ret = c->kind == TB_CAN_SOCKETCAN ? tb_can_socketcan_send(c, f) : tb_can_udpbus_send(c, f, 1);
   if (ret == 0) {
     c->st.tx_frames++;
     c->st.bus_bits += tb_can_frame_bits(f);
@@ -272,6 +272,60 @@ int tb_can_send(tb_can *c, const struct can_frame *f)
     c->st.tx_dropped++;
   }
   return ret;
+}
+
+int tb_can_send_batch(tb_can *c, const struct can_frame *f, size_t n, size_t *sent)
+{
+  if (sent)
+    *sent = 0;
+  if (c == NULL || (f == NULL && n > 0)) {
+    return TB_EINVAL;
+  }
+  for (size_t i = 0; i < n; i++)
+    if (!tb_can_frame_valid(&f[i]))
+      return TB_EINVAL;
+  if (n > 0 && c->st.bus_off) {
+    return TB_EBUSOFF;
+  }
+  size_t done = 0;
+  while (done < n) {
+    size_t k = 1;
+    int ret;
+    if (c->kind == TB_CAN_SOCKETCAN) {
+      ret = tb_can_socketcan_send(c, &f[done]);
+    } else {
+      k = n - done < TB_CAN_UDPBUS_BATCH ? n - done : TB_CAN_UDPBUS_BATCH;
+      ret = tb_can_udpbus_send(c, &f[done], k);
+    }
+    if (ret == TB_EAGAIN) {
+      c->st.tx_dropped += n - done; /* the rest is not sent either */
+    }
+    if (ret != 0) {
+      if (sent)
+        *sent = done;
+      return ret;
+    }
+    for (size_t i = done; i < done + k; i++) {
+      c->st.tx_frames++;
+      c->st.bus_bits += tb_can_frame_bits(&f[i]);
+    }
+    done += k;
+  }
+  if (sent)
+    *sent = done;
+  return 0;
+}
+
+void tb_can_sync_evfd(struct tb_can *c)
+{
+  bool want = c->inj_count > 0 || c->rx_pend_i < c->rx_pend_n;
+  if (want == c->ev_raised)
+    return;
+  uint64_t v = 1;
+  if (want)
+    c->ev_raised = write(c->evfd, &v, sizeof v) == (ssize_t)sizeof v;
+  else
+    c->ev_raised = read(c->evfd, &v, sizeof v) != (ssize_t)sizeof v && errno != EAGAIN;
 }
 
 /* Follow bus-off / restart from an error class. */
@@ -323,10 +377,7 @@ static int recv_injected(struct tb_can *c, struct tb_can_rx *rx)
     struct can_frame f = c->inj[c->inj_head];
     c->inj_head = (c->inj_head + 1u) % TB_CAN_INJECT_MAX;
     c->inj_count--;
-    if (c->inj_count == 0) {
-      uint64_t v;
-      (void)!read(c->evfd, &v, sizeof v);
-    }
+    tb_can_sync_evfd(c);
     if (note_error_frame(c, &f, false)) {
       struct timespec ts;
       (void)clock_gettime(CLOCK_REALTIME, &ts);
@@ -379,7 +430,7 @@ int tb_can_wait(tb_can *c, int64_t timeout_ns)
   if (c == NULL) {
     return TB_EINVAL;
   }
-  if (c->inj_count > 0) {
+  if (c->inj_count > 0 || c->rx_pend_i < c->rx_pend_n) {
     return 0;
   }
   struct pollfd pfd = {.fd = c->epfd, .events = POLLIN};
@@ -458,11 +509,8 @@ int tb_can_inject_error(tb_can *c, uint32_t err_class, const uint8_t data[8])
   c->inj[slot] = f;
   c->inj_count++;
   apply_error_state(c, err_class);
-  uint64_t one = 1;
-  if (write(c->evfd, &one, sizeof one) != (ssize_t)sizeof one) {
-    return TB_EIO;
-  }
-  return 0;
+  tb_can_sync_evfd(c);
+  return c->ev_raised ? 0 : TB_EIO;
 }
 
 int tb_can_recvmsg(struct tb_can *c, void *buf, size_t len, size_t *n_out, bool *truncated,

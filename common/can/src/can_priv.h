@@ -11,6 +11,7 @@
 
 #define TB_CAN_INJECT_MAX   16u
 #define TB_CAN_UDPBUS_PEERS 64u
+#define TB_CAN_UDPBUS_BATCH 8u /* frames per datagram at most */
 #define TB_CAN_NAME_MAX     63u
 
 enum tb_can_kind { TB_CAN_SOCKETCAN, TB_CAN_UDPBUS };
@@ -58,6 +59,12 @@ struct tb_can {
   uint64_t tick;
   struct sockaddr_in group;
   struct tb_can_peer peers[TB_CAN_UDPBUS_PEERS];
+  /* Frames of the last datagram not yet returned (a datagram carries 1..
+   * TB_CAN_UDPBUS_BATCH frames), and whether evfd is raised (injected or pending frames). */
+  struct can_frame rx_pend[TB_CAN_UDPBUS_BATCH];
+  unsigned rx_pend_n, rx_pend_i;
+  int64_t rx_pend_time_ns;
+  bool ev_raised;
 };
 
 /* Backend entry points. open_* fill c->sock; errors go to errbuf. */
@@ -71,11 +78,11 @@ int tb_can_socketcan_set_filters(struct tb_can *c, const struct can_filter *f, s
 uint64_t tb_can_udpbus_addr(const char *name, struct sockaddr_in *group);
 int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_frames, char *errbuf,
                        size_t errbuf_len);
-int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f);
+int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f, size_t n);
 int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx);
-/* Checks one received datagram of n bytes (truncated: it was longer than the buffer) and
- * stores its frame in rx: 0, or TB_CAN_SKIP after counting what was wrong. No I/O; the
- * fuzz target calls it directly. */
+/* Checks one received datagram of n bytes (truncated: it was longer than the buffer), stores
+ * its first frame in rx and keeps the others for the next calls of tb_can_udpbus_recv: 0, or
+ * TB_CAN_SKIP after counting what was wrong. No I/O; the fuzz target calls it directly. */
 int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, bool truncated,
                          struct tb_can_rx *rx);
 
@@ -83,6 +90,8 @@ int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, boo
 void tb_can_errf(char *errbuf, size_t errbuf_len, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 int tb_can_frame_valid(const struct can_frame *f);
+/* Raise or clear evfd so that tb_can_fd polls readable while frames are injected or pending. */
+void tb_can_sync_evfd(struct tb_can *c);
 void tb_can_note_ovfl(struct tb_can *c, uint32_t cumulative);
 int64_t tb_can_timespec_ns(const struct timespec *ts);
 int tb_can_set_rcvbuf(int sock, uint32_t rx_queue_frames, uint32_t bytes_per_frame);

@@ -12,16 +12,19 @@
 
 /*
  * Wire format of one datagram (host byte order: the bus never leaves this host):
- *   0  u32 magic "TBCB"     4  u16 version      6  u16 reserved (0)
- *   8  u64 bus hash        16  u64 sender node id   24  u64 sender sequence number
- *  32  struct can_frame (16 bytes)
+ *   0  u32 magic "TBCB"     4  u16 version (2)   6  u16 frames in it, 1..TB_CAN_UDPBUS_BATCH
+ *   8  u64 bus hash        16  u64 sender node id   24  u64 sender sequence number of the first
+ *  32  struct can_frame (16 bytes) per frame, in send order; the k-th has sequence number +k
+ * One datagram carries the frames one tb_can_send_batch call sends (a cycle's RPDO and SYNC,
+ * a step's TPDOs): one system call and one wake-up instead of one per frame.
  * Every node of bus NAME binds the same group:port (derived from a hash of NAME) with
  * SO_REUSEADDR and joins the group on lo only, so the kernel copies each datagram to every
  * node. A node's own datagrams come back too and are dropped here by node id.
  */
 #define UDPBUS_MAGIC    0x42434254u /* "TBCB" read as little-endian u32 */
-#define UDPBUS_VERSION  1u
-#define UDPBUS_WIRE_LEN (32u + sizeof(struct can_frame))
+#define UDPBUS_VERSION  2u
+#define UDPBUS_HDR_LEN  32u
+#define UDPBUS_WIRE_MAX (UDPBUS_HDR_LEN + TB_CAN_UDPBUS_BATCH * sizeof(struct can_frame))
 /* Receive buffer bytes per queued datagram: the truesize of a 48-byte loopback multicast
  * datagram, measured on a 6.18 kernel (1024 requested frames queue exactly 1024). */
 #define UDPBUS_BYTES_PER_FRAME 832u
@@ -132,25 +135,28 @@ sockopt_failed:
   return TB_EIO;
 }
 
-int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f)
+int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f, size_t n)
 {
-  unsigned char w[UDPBUS_WIRE_LEN];
+  if (n == 0 || n > TB_CAN_UDPBUS_BATCH)
+    return TB_EINVAL;
+  unsigned char w[UDPBUS_WIRE_MAX];
   uint32_t magic = UDPBUS_MAGIC;
-  uint16_t ver = UDPBUS_VERSION, res = 0;
+  uint16_t ver = UDPBUS_VERSION, count = (uint16_t)n;
   memcpy(w + 0, &magic, 4);
   memcpy(w + 4, &ver, 2);
-  memcpy(w + 6, &res, 2);
+  memcpy(w + 6, &count, 2);
   memcpy(w + 8, &c->bus_hash, 8);
   memcpy(w + 16, &c->node_id, 8);
   memcpy(w + 24, &c->tx_seq, 8);
-  memcpy(w + 32, f, sizeof *f);
-  ssize_t n = sendto(c->sock, w, sizeof w, MSG_DONTWAIT, (const struct sockaddr *)&c->group,
-                     sizeof c->group);
-  if (n == (ssize_t)sizeof w) {
-    c->tx_seq++;
+  memcpy(w + UDPBUS_HDR_LEN, f, n * sizeof *f);
+  size_t len = UDPBUS_HDR_LEN + n * sizeof *f;
+  ssize_t sent =
+      sendto(c->sock, w, len, MSG_DONTWAIT, (const struct sockaddr *)&c->group, sizeof c->group);
+  if (sent == (ssize_t)len) {
+    c->tx_seq += n;
     return 0;
   }
-  if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
+  if (sent < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == ENOBUFS)) {
     return TB_EAGAIN;
   }
   return TB_EIO;
@@ -195,40 +201,62 @@ int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, boo
                          struct tb_can_rx *rx)
 {
   uint32_t magic;
-  uint16_t ver;
+  uint16_t ver, count;
   uint64_t bus, node, seq;
-  if (n != UDPBUS_WIRE_LEN || truncated) {
+  c->rx_pend_n = c->rx_pend_i = 0;
+  if (n < UDPBUS_HDR_LEN || truncated) {
     c->st.rx_malformed++;
     return TB_CAN_SKIP;
   }
   memcpy(&magic, w + 0, 4);
   memcpy(&ver, w + 4, 2);
+  memcpy(&count, w + 6, 2);
   memcpy(&bus, w + 8, 8);
   memcpy(&node, w + 16, 8);
   memcpy(&seq, w + 24, 8);
-  if (magic != UDPBUS_MAGIC || ver != UDPBUS_VERSION) {
+  if (magic != UDPBUS_MAGIC || ver != UDPBUS_VERSION || count < 1 || count > TB_CAN_UDPBUS_BATCH ||
+      n != UDPBUS_HDR_LEN + count * sizeof(struct can_frame)) {
     c->st.rx_malformed++;
     return TB_CAN_SKIP;
   }
   if (bus != c->bus_hash || node == c->node_id) {
     return TB_CAN_SKIP; /* another bus on the same group:port, or our own frame */
   }
-  track_seq(c, node, seq); /* before the frame check: a bad frame is not a lost one */
-  memcpy(&rx->frame, w + 32, sizeof rx->frame);
-  if (!tb_can_frame_valid(&rx->frame)) {
-    c->st.rx_malformed++;
-    return TB_CAN_SKIP;
+  /* before the frame check: a bad frame is not a lost one */
+  for (uint16_t k = 0; k < count; k++)
+    track_seq(c, node, seq + k);
+  for (uint16_t k = 0; k < count; k++) {
+    struct can_frame f;
+    memcpy(&f, w + UDPBUS_HDR_LEN + k * sizeof f, sizeof f);
+    if (!tb_can_frame_valid(&f)) {
+      c->st.rx_malformed++;
+      continue;
+    }
+    c->rx_pend[c->rx_pend_n++] = f;
   }
+  if (c->rx_pend_n == 0)
+    return TB_CAN_SKIP;
+  c->rx_pend_time_ns = rx->rx_time_ns;
+  rx->frame = c->rx_pend[0];
+  c->rx_pend_i = 1;
   return 0;
 }
 
 int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
 {
-  unsigned char w[UDPBUS_WIRE_LEN + 1];
+  if (c->rx_pend_i < c->rx_pend_n) {
+    rx->frame = c->rx_pend[c->rx_pend_i++];
+    rx->rx_time_ns = c->rx_pend_time_ns;
+    tb_can_sync_evfd(c);
+    return 0;
+  }
+  unsigned char w[UDPBUS_WIRE_MAX + 1];
   size_t n = 0;
   bool truncated = false;
   int ret = tb_can_recvmsg(c, w, sizeof w, &n, &truncated, &rx->rx_time_ns);
   if (ret != 0)
     return ret;
-  return tb_can_udpbus_decode(c, w, n, truncated, rx);
+  ret = tb_can_udpbus_decode(c, w, n, truncated, rx);
+  tb_can_sync_evfd(c);
+  return ret;
 }

@@ -10,7 +10,8 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-#define WIRE_LEN 48u
+#define HDR_LEN  32u
+#define WIRE_MAX (HDR_LEN + TB_CAN_UDPBUS_BATCH * 16u)
 
 static void must(int cond)
 {
@@ -33,9 +34,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
   uint8_t mode = data[0];
   data++;
   size--;
-  unsigned char w[WIRE_LEN + 1];
+  unsigned char w[WIRE_MAX + 1];
   size_t n;
   bool truncated = false;
+  uint16_t count = 0;
   if (mode & 1) {
     /* Raw bytes as they could arrive from any local program. */
     n = size > sizeof w ? sizeof w : size;
@@ -43,41 +45,46 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     memcpy(w, data, n);
   } else {
     /* A valid header for this bus with fuzzed sender (few ids: the table of 64 senders
-     * overflows), sequence number and frame: reaches the frame checks. */
+     * overflows), frame count, sequence number and frames: reaches the frame checks. */
     uint32_t magic = 0x42434254u;
-    uint16_t ver = 1, res = 0;
-    uint64_t node = (uint64_t)(mode >> 1) + 1u, seq = 0;
+    uint16_t ver = 2;
+    count = (uint16_t)(1u + ((mode >> 1) & 7u));
+    uint64_t node = (uint64_t)(mode >> 4) + 1u, seq = 0;
     memcpy(w + 0, &magic, 4);
     memcpy(w + 4, &ver, 2);
-    memcpy(w + 6, &res, 2);
+    memcpy(w + 6, &count, 2);
     memcpy(w + 8, &c.bus_hash, 8);
     memcpy(w + 16, &node, 8);
-    memset(w + 24, 0, WIRE_LEN - 24);
+    memset(w + 24, 0, WIRE_MAX - 24);
     size_t take = size > 8 ? 8 : size;
     memcpy(&seq, data, take);
     memcpy(w + 24, &seq, 8);
     if (size > take) {
-      size_t rest = size - take;
-      memcpy(w + 32, data + take, rest > 16 ? 16 : rest);
+      size_t rest = size - take, room = (size_t)count * 16u;
+      memcpy(w + HDR_LEN, data + take, rest > room ? room : rest);
     }
-    n = WIRE_LEN;
+    n = HDR_LEN + (size_t)count * 16u;
   }
   struct tb_can_stats before = c.st;
   struct tb_can_rx rx;
   memset(&rx, 0, sizeof rx);
   int r = tb_can_udpbus_decode(&c, w, n, truncated, &rx);
   must(r == 0 || r == TB_CAN_SKIP);
+  must(c.rx_pend_n <= TB_CAN_UDPBUS_BATCH && c.rx_pend_i <= c.rx_pend_n);
   if (r == 0) {
-    /* Only valid classic frames reach the caller. */
-    must(tb_can_frame_valid(&rx.frame));
-    must(rx.frame.len <= CAN_MAX_DLEN);
-    must(!(rx.frame.can_id & CAN_ERR_FLAG));
-    uint32_t bits = tb_can_frame_bits(&rx.frame);
-    must(bits >= 55 && bits <= 160);
-    must(c.st.rx_malformed == before.rx_malformed);
-  } else {
-    must(c.st.rx_malformed <= before.rx_malformed + 1);
+    /* Only valid classic frames reach the caller, the first and the ones kept. */
+    for (unsigned k = 0; k < c.rx_pend_n; k++) {
+      const struct can_frame *f = k == 0 ? &rx.frame : &c.rx_pend[k];
+      must(tb_can_frame_valid(f));
+      must(f->len <= CAN_MAX_DLEN);
+      must(!(f->can_id & CAN_ERR_FLAG));
+      uint32_t bits = tb_can_frame_bits(f);
+      must(bits >= 55 && bits <= 160);
+    }
+    must(c.rx_pend_n >= 1);
   }
+  /* A bad frame is counted once; a bad datagram once. */
+  must(c.st.rx_malformed <= before.rx_malformed + (count ? count : 1));
   /* Counters only grow. */
   must(c.st.rx_lost >= before.rx_lost && c.st.rx_reordered >= before.rx_reordered);
   return 0;

@@ -400,6 +400,44 @@ static void test_drops_counted(void **state)
   tb_can_close(&b);
 }
 
+/* A batch of frames is one datagram: the receiver gets them one by one, in order, its
+ * descriptor readable until the last is taken; statistics per frame; bad frames in a batch
+ * refuse the whole batch before anything is sent. */
+static void test_send_batch(void **state)
+{
+  (void)state;
+  char spec[96];
+  bus_spec(spec, sizeof spec, "batch");
+  tb_can *a = open_node(spec, NULL), *b = open_node(spec, NULL);
+  struct can_frame f[11];
+  for (int i = 0; i < 11; i++)
+    f[i] = mkframe((canid_t)(0x181 + i), (uint8_t)(i % 9), (uint8_t)i);
+  size_t sent = 99;
+  struct can_frame bad[2] = {f[0], {.can_id = 0x181, .len = 9}};
+  assert_int_equal(tb_can_send_batch(a, bad, 2, &sent), TB_EINVAL);
+  assert_int_equal(sent, 0);
+  assert_int_equal(tb_can_send_batch(a, f, 0, &sent), 0);
+  assert_int_equal(tb_can_send_batch(a, f, 11, &sent), 0); /* two datagrams: 8 + 3 */
+  assert_int_equal(sent, 11);
+  struct tb_can_rx rx;
+  for (int i = 0; i < 11; i++) {
+    assert_int_equal(recv_wait(b, &rx), 0);
+    assert_frame_eq(&rx.frame, &f[i]);
+    if (i == 2) /* frames left in the userspace buffer: the descriptor says so */
+      assert_int_equal(tb_can_wait(b, 0), 0);
+  }
+  assert_int_equal(tb_can_recv(b, &rx), TB_EAGAIN);
+  assert_int_equal(tb_can_wait(b, 1000000), TB_ETIMEDOUT);
+  struct tb_can_stats sa, sb;
+  assert_int_equal(tb_can_stats(a, &sa), 0);
+  assert_int_equal(tb_can_stats(b, &sb), 0);
+  assert_int_equal(sa.tx_frames, 11);
+  assert_int_equal(sb.rx_frames, 11);
+  assert_int_equal(sb.rx_lost, 0);
+  tb_can_close(&a);
+  tb_can_close(&b);
+}
+
 static void test_malformed_input(void **state)
 {
   (void)state;
@@ -416,7 +454,7 @@ static void test_malformed_input(void **state)
 
   unsigned char good[48];
   uint32_t magic = 0x42434254u;
-  uint16_t ver = 1, res = 0;
+  uint16_t ver = 2, res = 1; /* version 2, one frame */
   uint64_t node = 42, seq = 0;
   memcpy(good + 0, &magic, 4);
   memcpy(good + 4, &ver, 2);
@@ -784,6 +822,7 @@ int main(void)
       cmocka_unit_test(test_three_nodes),
       cmocka_unit_test(test_filters),
       cmocka_unit_test(test_drops_counted),
+      cmocka_unit_test(test_send_batch),
       cmocka_unit_test(test_malformed_input),
       cmocka_unit_test(test_inject_bus_off),
       cmocka_unit_test(test_stats_rates),

@@ -137,6 +137,17 @@ void tb_can_close(tb_can **c);
 TB_MUST_CHECK int tb_can_send(tb_can *c, const struct can_frame *f);
 
 /**
+ * Send n frames in order, non-blocking, as tb_can_send would one by one. On the udpbus up
+ * to 8 go in one datagram: one system call and one wake-up of each receiver for a cycle's
+ * frames (docs/can-transport.md). Every frame is checked before any is sent.
+ * @param sent  if not NULL: how many were sent (all on 0)
+ * @return 0; TB_EINVAL (a malformed frame: nothing sent); TB_EAGAIN (queue full: the rest
+ *         counted in tx_dropped); TB_EBUSOFF; TB_EIO.
+ * Does not allocate. Cycle-safe.
+ */
+TB_MUST_CHECK int tb_can_send_batch(tb_can *c, const struct can_frame *f, size_t n, size_t *sent);
+
+/**
  * Receive one frame, non-blocking. Error frames are delivered too (flag
  * TB_CAN_RX_ERROR) unless opts.no_error_frames; a bus-off error frame sets the
  * bus_off state, CAN_ERR_RESTARTED clears it. Malformed input is counted and skipped.
