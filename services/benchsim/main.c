@@ -497,6 +497,9 @@ static int run(struct app *a)
       wait_ns = next_tick - now < 0
                     ? 0
                     : (next_tick - now < IDLE_WAIT_NS ? next_tick - now : IDLE_WAIT_NS);
+    for (int i = 0; i < TB_PLANT_SIDES; i++)
+      if (a->can[i] && tb_can_pending(a->can[i]))
+        wait_ns = 0; /* frames already received: no blocking */
     struct timespec ts = {.tv_sec = (time_t)(wait_ns / 1000000000),
                           .tv_nsec = (long)(wait_ns % 1000000000)};
     int pr = ppoll(pfd, nfd, &ts, NULL);

@@ -316,9 +316,14 @@ int tb_can_send_batch(tb_can *c, const struct can_frame *f, size_t n, size_t *se
   return 0;
 }
 
+bool tb_can_pending(const tb_can *c)
+{
+  return c && (c->inj_count > 0 || c->rx_pend_i < c->rx_pend_n);
+}
+
 void tb_can_sync_evfd(struct tb_can *c)
 {
-  bool want = c->inj_count > 0 || c->rx_pend_i < c->rx_pend_n;
+  bool want = c->inj_count > 0;
   if (want == c->ev_raised)
     return;
   uint64_t v = 1;

@@ -60,7 +60,7 @@ struct tb_can {
   struct sockaddr_in group;
   struct tb_can_peer peers[TB_CAN_UDPBUS_PEERS];
   /* Frames of the last datagram not yet returned (a datagram carries 1..
-   * TB_CAN_UDPBUS_BATCH frames), and whether evfd is raised (injected or pending frames). */
+   * TB_CAN_UDPBUS_BATCH frames; tb_can_pending), and whether evfd is raised (injected). */
   struct can_frame rx_pend[TB_CAN_UDPBUS_BATCH];
   unsigned rx_pend_n, rx_pend_i;
   int64_t rx_pend_time_ns;
@@ -90,7 +90,7 @@ int tb_can_udpbus_decode(struct tb_can *c, const unsigned char *w, size_t n, boo
 void tb_can_errf(char *errbuf, size_t errbuf_len, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 int tb_can_frame_valid(const struct can_frame *f);
-/* Raise or clear evfd so that tb_can_fd polls readable while frames are injected or pending. */
+/* Raise or clear evfd so that tb_can_fd polls readable while error frames are injected. */
 void tb_can_sync_evfd(struct tb_can *c);
 void tb_can_note_ovfl(struct tb_can *c, uint32_t cumulative);
 int64_t tb_can_timespec_ns(const struct timespec *ts);

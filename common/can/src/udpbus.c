@@ -247,7 +247,6 @@ int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
   if (c->rx_pend_i < c->rx_pend_n) {
     rx->frame = c->rx_pend[c->rx_pend_i++];
     rx->rx_time_ns = c->rx_pend_time_ns;
-    tb_can_sync_evfd(c);
     return 0;
   }
   unsigned char w[UDPBUS_WIRE_MAX + 1];
@@ -256,7 +255,5 @@ int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx)
   int ret = tb_can_recvmsg(c, w, sizeof w, &n, &truncated, &rx->rx_time_ns);
   if (ret != 0)
     return ret;
-  ret = tb_can_udpbus_decode(c, w, n, truncated, rx);
-  tb_can_sync_evfd(c);
-  return ret;
+  return tb_can_udpbus_decode(c, w, n, truncated, rx);
 }

@@ -423,10 +423,13 @@ static void test_send_batch(void **state)
   for (int i = 0; i < 11; i++) {
     assert_int_equal(recv_wait(b, &rx), 0);
     assert_frame_eq(&rx.frame, &f[i]);
-    if (i == 2) /* frames left in the userspace buffer: the descriptor says so */
+    if (i == 2) { /* frames left in the userspace buffer: tb_can_pending and wait say so */
+      assert_true(tb_can_pending(b));
       assert_int_equal(tb_can_wait(b, 0), 0);
+    }
   }
   assert_int_equal(tb_can_recv(b, &rx), TB_EAGAIN);
+  assert_false(tb_can_pending(b));
   assert_int_equal(tb_can_wait(b, 1000000), TB_ETIMEDOUT);
   struct tb_can_stats sa, sb;
   assert_int_equal(tb_can_stats(a, &sa), 0);

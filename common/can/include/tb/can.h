@@ -167,6 +167,13 @@ TB_MUST_CHECK int tb_can_recv(tb_can *c, struct tb_can_rx *rx);
 int tb_can_fd(const tb_can *c);
 
 /**
+ * Frames already in the handle (the rest of a udpbus datagram, injected error frames) that
+ * tb_can_recv returns without a system call. A poll loop on tb_can_fd that drains only part
+ * of the frames must not block while this is true. Does not allocate. Cycle-safe.
+ */
+bool tb_can_pending(const tb_can *c);
+
+/**
  * Wait until a frame may be received or the timeout passes.
  * @param timeout_ns  0 to poll, < 0 to wait without limit
  * @return 0 when readable; TB_ETIMEDOUT; TB_EIO (EINTR is reported as TB_EAGAIN).
