@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* tb_bsim: plant, CiA 402 drive and sensor nodes per side, SYNC timing and bus faults. */
 #include "sim.h"
+#include "tb/can.h"
 
 #include <assert.h>
 #include <math.h>
@@ -26,6 +27,7 @@ struct bsim_side {
   bool owe_drive_tpdo;  /* the drive's TPDO1 of the SYNC goes out after the step */
   bool owe_sensor_tpdo; /* the sensor's likewise */
   bool bus_off;
+  bool mark_due; /* lock-step: the step marker is still to go out */
   bool drive_fault_prev;
   int64_t last_sync_ns;
   struct out_item outbox[TB_BSIM_OUTBOX];
@@ -479,6 +481,7 @@ int tb_bsim_step(tb_bsim *s, int64_t now_ns)
     b->sync_pending = false;
     send_owed_tpdos(s, i, t_dev);
     drain_devices(s, i, t_dev); /* heartbeats due at the new time */
+    b->mark_due = lockstep(s);  /* behind this step's frames (tb_bsim_poll_tx) */
   }
 
   /* Lock-step: the frames that came after each side's SYNC, up to its next SYNC. */
@@ -528,7 +531,16 @@ int tb_bsim_poll_tx(tb_bsim *s, int side, int64_t now_ns, struct can_frame *out,
       b->outbox[keep++] = b->outbox[i];
   }
   b->n_out = keep;
-  b->st.tx_frames += k;
+  b->st.tx_frames += k; /* device frames; the marker is not counted */
+  /* Lock-step: the step marker after the step's frames (not a device's frame: no bus
+   * fault applies to it; a delayed frame still in the outbox belongs to a later step). */
+  if (b->mark_due && k < max) {
+    struct can_frame m = {.can_id = TB_CAN_LOCKSTEP_MARK_ID, .len = 8};
+    for (int j = 0; j < 8; j++)
+      m.data[j] = (uint8_t)(s->steps >> (8 * j));
+    out[k++] = m;
+    b->mark_due = false;
+  }
   *n = k;
   return TB_OK;
 }

@@ -164,15 +164,34 @@ static void apply_command(struct station *st, const struct station_cmd *cmd,
   *taken = cmd->command_seq;
 }
 
-/* Lock-step: after a SYNC, wait (in real time) up to wait_ns for both TPDOs answering it. */
-static bool await_tpdos(struct station *st, int64_t t_co, int64_t wait_ns)
+/* One received frame: a lock-step step marker is counted, anything else goes to CANopen. */
+static void take_frame(struct station *st, const struct tb_can_rx *rx, int64_t t_co,
+                       uint64_t *marks)
+{
+  if (rx->flags & TB_CAN_RX_ERROR)
+    return;
+  if (tb_can_lockstep_mark(&rx->frame, NULL))
+    (*marks)++;
+  else
+    CHECK(tb_co_master_process_rx(&st->co, &rx->frame, t_co));
+}
+
+/* Lock-step: after a SYNC, wait for the simulator's step marker, which comes behind
+ * everything that step produced: whether both TPDOs came is then known by station time
+ * (docs/lockstep.md). Without a marker (no simulator, both ends bus-off) the wait ends after
+ * wait_ns of real time, or as soon as both TPDOs are in. */
+static bool await_step(struct station *st, int64_t t_co, int64_t wait_ns, uint64_t *marks)
 {
   struct tb_co_master_status ms;
+  const uint64_t marks0 = *marks;
   int64_t deadline = tb_mono_ns() + wait_ns;
   for (;;) {
     tb_co_master_status(&st->co, &ms);
-    if (ms.drive_pdo_t_ns == t_co && ms.sensor_pdo_t_ns == t_co)
-      return true;
+    bool both = ms.drive_pdo_t_ns == t_co && ms.sensor_pdo_t_ns == t_co;
+    if (*marks > marks0)
+      return both;
+    if (both && *marks == 0)
+      return true; /* a bench without markers (the frames are all there is) */
     if (atomic_load(&st->stop))
       return false;
     int64_t left = deadline - tb_mono_ns();
@@ -182,8 +201,7 @@ static bool await_tpdos(struct station *st, int64_t t_co, int64_t wait_ns)
       continue;
     struct tb_can_rx rx;
     while (tb_can_recv(st->can, &rx) == TB_OK)
-      if (!(rx.flags & TB_CAN_RX_ERROR))
-        CHECK(tb_co_master_process_rx(&st->co, &rx.frame, t_co));
+      take_frame(st, &rx, t_co, marks);
   }
 }
 
@@ -259,7 +277,7 @@ void *station_control_thread(void *arg)
   struct tb_stc_in in = {.dt_s = dt};
   struct tb_stc_out out;
   struct can_frame frames[FRAMES_MAX];
-  uint64_t ls_cycle = 0, run_samples = 0;
+  uint64_t ls_cycle = 0, run_samples = 0, marks = 0;
   const bool paced = c->clock == CLOCK_LOCKSTEP && c->lockstep_paced;
 
   while (!atomic_load_explicit(&st->stop, memory_order_relaxed)) {
@@ -285,8 +303,7 @@ void *station_control_thread(void *arg)
     /* 1. Everything the bus brought since the last cycle. */
     struct tb_can_rx rx;
     while (tb_can_recv(st->can, &rx) == TB_OK)
-      if (!(rx.flags & TB_CAN_RX_ERROR))
-        CHECK(tb_co_master_process_rx(&st->co, &rx.frame, t_co));
+      take_frame(st, &rx, t_co, &marks);
     struct tb_co_master_status ms;
     tb_co_master_status(&st->co, &ms);
 
@@ -391,12 +408,17 @@ void *station_control_thread(void *arg)
     if (c->clock == CLOCK_LOCKSTEP) {
       if (ms.phase == TB_CO_MASTER_RUNNING) {
         ls_cycle++;
-        if (await_tpdos(st, t_co, tpdo_wait_ns)) {
+        uint64_t marks0 = marks;
+        if (await_step(st, t_co, tpdo_wait_ns, &marks)) {
           tpdo_wait_ns = LOCKSTEP_WAIT_NS;
           tpdos_seen = true;
         } else {
           lockstep_timeouts++;
-          tpdo_wait_ns = tpdos_seen ? LOCKSTEP_MISSING_WAIT_NS : LOCKSTEP_WAIT_NS;
+          /* The marker said the step is complete without them (dropped, a silent node):
+           * the simulator is there, keep the long wait. Nothing at all came: a silent bus,
+           * found after its heartbeat timeout in cycles, not 2 s a cycle. */
+          tpdo_wait_ns =
+              marks > marks0 || !tpdos_seen ? LOCKSTEP_WAIT_NS : LOCKSTEP_MISSING_WAIT_NS;
         }
       } else {
         if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */

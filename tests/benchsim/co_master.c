@@ -184,6 +184,7 @@ struct tmaster {
   FILE *log;
   uint64_t k; /* SYNCs sent */
   uint64_t drive_pdos, sensor_pdos, emcys;
+  uint64_t marks; /* lock-step step markers received */
   int64_t t_ns;
   double first_speed, last_speed, last_shaft_torque;
   uint64_t first_speed_k, last_speed_k;
@@ -228,6 +229,10 @@ static int drain(struct tmaster *tm)
   while ((ret = tb_can_recv(tm->can, &rx)) == 0) {
     if (rx.flags & TB_CAN_RX_ERROR)
       continue;
+    if (tb_can_lockstep_mark(&rx.frame, NULL)) {
+      tm->marks++;
+      continue;
+    }
     if (tb_co_master_process_rx(&tm->m, &rx.frame, tm->t_ns))
       return TB_EINVAL;
     on_frame(tm, &rx.frame);
@@ -265,7 +270,7 @@ static int wait_pdos(struct tmaster *tm, bool running, bool first_sync)
   if (!running && wait_ms > 20)
     wait_ms = 20; /* start-up: answers come within microseconds, or not at all */
   int64_t deadline = tb_mono_ns() + (int64_t)(wait_ms * 1e6);
-  uint64_t d0 = tm->drive_pdos, s0 = tm->sensor_pdos;
+  uint64_t d0 = tm->drive_pdos, s0 = tm->sensor_pdos, m0 = tm->marks;
   for (;;) {
     int64_t left = deadline - tb_mono_ns();
     if (left <= 0)
@@ -277,8 +282,8 @@ static int wait_pdos(struct tmaster *tm, bool running, bool first_sync)
       return ret;
     if ((ret = drain(tm)))
       return ret;
-    if (running ? (tm->drive_pdos > d0 && tm->sensor_pdos > s0) : false)
-      return 0;
+    if (running ? (tm->drive_pdos > d0 && tm->sensor_pdos > s0) || tm->marks > m0 : false)
+      return 0; /* both TPDOs, or the step marker behind whatever the step sent */
     if (!running) {
       /* start-up: the answer to this cycle's request has come; take what follows it */
       struct timespec ts = {0, 200000};

@@ -167,6 +167,29 @@ TB_MUST_CHECK int tb_can_recv(tb_can *c, struct tb_can_rx *rx);
 int tb_can_fd(const tb_can *c);
 
 /**
+ * Lock-step step marker (docs/lockstep.md): after every lock-step period a bench simulator
+ * sends this frame on each bus, behind everything that period produced (TPDOs, heartbeats),
+ * data = the number of periods stepped (u64, little-endian). A lock-step CANopen master waits
+ * for it instead of for the TPDOs, so that a dropped or withheld TPDO is known at once, by
+ * station time, not by a wall-clock timeout. The COB-ID is outside CANopen's predefined set.
+ */
+#define TB_CAN_LOCKSTEP_MARK_ID 0x6F0u
+
+/** Is f a lock-step step marker? On true and steps != NULL, *steps is its period count. */
+static inline bool tb_can_lockstep_mark(const struct can_frame *f, uint64_t *steps)
+{
+  if (f->can_id != TB_CAN_LOCKSTEP_MARK_ID || f->len != 8)
+    return false;
+  if (steps) {
+    uint64_t v = 0;
+    for (int i = 7; i >= 0; i--)
+      v = (v << 8) | f->data[i];
+    *steps = v;
+  }
+  return true;
+}
+
+/**
  * Frames already in the handle (the rest of a udpbus datagram, injected error frames) that
  * tb_can_recv returns without a system call. A poll loop on tb_can_fd that drains only part
  * of the frames must not block while this is true. Does not allocate. Cycle-safe.
