@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # trackbench: top-level build. Libraries in common/, programs in services/, wire types in idl/.
-cmake_minimum_required(VERSION 3.22)
+# 3.25: what CMakePresets.json (version 6) needs.
+cmake_minimum_required(VERSION 3.25)
 project(trackbench VERSION 0.1.0 DESCRIPTION "Tracked-vehicle load-simulation test bench" LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
@@ -19,7 +20,14 @@ include(GNUInstallDirs)
 include(CTest)
 
 find_package(CycloneDDS REQUIRED)
-find_package(SUNDIALS REQUIRED)
+# tb_ode is written against the SUNDIALS 6 API (realtype, which 7.0 removed, and 6's error
+# handling): 6.x only. The check after find_package catches version files that would
+# accept any newer version.
+find_package(SUNDIALS 6 REQUIRED)
+if(NOT SUNDIALS_VERSION VERSION_GREATER_EQUAL 6 OR NOT SUNDIALS_VERSION VERSION_LESS 7)
+  message(FATAL_ERROR "SUNDIALS ${SUNDIALS_VERSION} found in ${SUNDIALS_DIR}: trackbench needs "
+                      "6.x (the libsundials-dev of Debian 12); point SUNDIALS_DIR at a 6.x install")
+endif()
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
