@@ -36,6 +36,7 @@ pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 include(cmake/trackbench.cmake)
+include(cmake/install.cmake)
 include(cmake/subdirs.cmake)
 
 add_subdirectory(idl)
