@@ -20,7 +20,7 @@
 #include <unistd.h>
 
 #include "tb/cli.h"
-#include "sim.h"
+#include "tb/bsim.h"
 #include "tb/can.h"
 #include "tb/plant_bench.h"
 #include "tb/rt.h"

@@ -9,7 +9,7 @@
 
 #include <dds/dds.h>
 
-#include "sim.h"
+#include "tb/bsim.h"
 #include "tb/error.h"
 #include "tb/ring.h"
 #include "tb/topics.h"

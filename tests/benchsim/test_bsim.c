@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "sim.h"
+#include "tb/bsim.h"
 #include "tb/plant_bench.h"
 
 #define MS        1000000LL

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* tb_bsim: plant, CiA 402 drive and sensor nodes per side, SYNC timing and bus faults. */
-#include "sim.h"
+#include "tb/bsim.h"
 #include "tb/can.h"
 
 #include <assert.h>
