@@ -17,15 +17,17 @@ Python:
 
 Shell (each prints what it measured or judged; exit 77 = skip, 1 = failed, 2 = bad use):
     rtqual.py precheck --rt-baseline EXE --test NAME [--rate-hz R] [--priority P]
+                       [--stop-count N]
     rtqual.py beside   --rt-baseline EXE --out FILE [--rate-hz R] [--priority P] -- CMD...
     rtqual.py judge    --baseline FILE --test NAME [--rc RC] [--own TEXT]
-                       [--count LABEL=N[:KEY]]...
+                       [--stop-count N] [--count LABEL=N[:KEY]]...
     rtqual.py allowed  --baseline FILE [--key KEY]
 
 Qualification (the machine holds the rate) needs all of, for the bare loop:
   p99.9 wake-up latency <= 0.5 period       TB_RT_MAX_P999_PERIODS
   overruns <= 0.1 % of the periods          TB_RT_MAX_OVERRUN_PCT
-  overruns in the worst second <= 5         TB_RT_MAX_OVERRUNS_1S
+  overruns in the worst second <= half the  TB_RT_MAX_OVERRUNS_1S
+  station's overrun stop (10 a second: 5)   (--stop-count N, stop_count=N)
 A test's count is allowed 2 x the baseline's matching count + 10 (FACTOR, PLUS).
 """
 import argparse
@@ -39,17 +41,25 @@ import sys
 
 SKIP = 77  # ctest SKIP_RETURN_CODE of every realtime test
 
-# Why these numbers: docs/testing.md, "Real-time tests".
-THRESHOLDS = {
-    # A bare wake-up later than half a period, more often than 1 in 1000 cycles, leaves a
-    # 1 kHz station cycle (tens of microseconds of work) too little of its period.
-    "max_p999_periods": float(os.environ.get("TB_RT_MAX_P999_PERIODS", "0.5")),
-    # 0.1 % is tb-report's default rate tolerance: a bare loop that misses more periods
-    # than that cannot give the sample rate the report checks.
-    "max_overrun_pct": float(os.environ.get("TB_RT_MAX_OVERRUN_PCT", "0.1")),
-    # Half of the station's default overrun stop (10 within 1 s, deploy/stations).
-    "max_overruns_1s": int(os.environ.get("TB_RT_MAX_OVERRUNS_1S", "5")),
-}
+STOP_COUNT = 10  # the station's default overrun stop: 10 within 1 s (deploy/stations)
+
+
+def thresholds(stop_count=STOP_COUNT):
+    """The limits of qualification (why: docs/testing.md, "Real-time tests"); the
+    environment variables override them, to look at a machine that fails them."""
+    env = os.environ.get
+    return {
+        # A bare wake-up later than half a period, more often than 1 in 1000 cycles,
+        # leaves a 1 kHz station cycle (tens of microseconds of work) too little of it.
+        "max_p999_periods": float(env("TB_RT_MAX_P999_PERIODS", "0.5")),
+        # 0.1 % is tb-report's default rate tolerance: a bare loop that misses more
+        # periods than that cannot give the sample rate the report checks.
+        "max_overrun_pct": float(env("TB_RT_MAX_OVERRUN_PCT", "0.1")),
+        # Half the overrun stop of the test's station (stop_count within 1 s): the
+        # machine alone must not come near stopping the station.
+        "max_overruns_1s": int(env("TB_RT_MAX_OVERRUNS_1S", str(stop_count // 2))),
+    }
+
 FACTOR = 2.0  # the station, simulator or master beside the bare loop: two processes' worth
 PLUS = 10     # counts of a few events apart on a machine that holds the rate
 PRECHECK_S = 3.0
@@ -93,7 +103,7 @@ def overrun_pct(fig):
 
 def not_held(fig, thr=None):
     """The reasons the machine does not hold the rate (empty: it does)."""
-    thr = thr or THRESHOLDS
+    thr = thr or thresholds()
     why = []
     p999_limit = thr["max_p999_periods"] * fig["period_ns"]
     if fig["latency_ns"]["p999"] > p999_limit:
@@ -107,9 +117,9 @@ def not_held(fig, thr=None):
     return why
 
 
-def skip_line(test, fig, when):
+def skip_line(test, fig, when, thr=None):
     return ("SKIP %s: the machine does not hold %g Hz (bare loop %s): %s"
-            % (test, fig["rate_hz"], when, "; ".join(not_held(fig))))
+            % (test, fig["rate_hz"], when, "; ".join(not_held(fig, thr))))
 
 
 def allowed(fig, key="overruns", factor=FACTOR, plus=PLUS):
@@ -180,8 +190,10 @@ class Beside:
 class Qualifier:
     """A real-time test's baseline: before it, beside it, and its verdict."""
 
-    def __init__(self, exe, test, rate_hz=1000.0, priority=80):
+    def __init__(self, exe, test, rate_hz=1000.0, priority=80, stop_count=STOP_COUNT):
+        """stop_count: the overrun stop (within 1 s) of the station the test runs."""
         self.exe, self.test, self.rate_hz, self.priority = exe, test, rate_hz, priority
+        self.thr = thresholds(stop_count)
         self.beside = Beside(exe, rate_hz, priority)
         self.fig = None
 
@@ -190,7 +202,7 @@ class Qualifier:
         the rate (the test would take its full time to say nothing)."""
         fig = run_baseline(self.exe, self.rate_hz, self.priority, PRECHECK_S)
         print("baseline before the test: " + describe(fig), flush=True)
-        if not_held(fig):
+        if not_held(fig, self.thr):
             self.skip(fig, "alone for %g s before the test" % PRECHECK_S, cleanup)
 
     def start(self):
@@ -201,7 +213,7 @@ class Qualifier:
         own: the test's own outcome, printed with the skip."""
         self.fig = self.beside.stop()
         print("baseline beside the test: " + describe(self.fig), flush=True)
-        if not_held(self.fig):
+        if not_held(self.fig, self.thr):
             if own:
                 print("the test's own result on this machine (not judged): " + own)
             self.skip(self.fig, "beside the test", cleanup)
@@ -210,7 +222,7 @@ class Qualifier:
     def skip(self, fig, when, cleanup=None):
         if cleanup:
             cleanup()
-        print(skip_line(self.test, fig, when), flush=True)
+        print(skip_line(self.test, fig, when, self.thr), flush=True)
         sys.exit(SKIP)
 
     def within(self, label, value, key="overruns", factor=FACTOR, plus=PLUS):
@@ -221,7 +233,7 @@ class Qualifier:
 
 
 def cmd_precheck(a):
-    Qualifier(a.rt_baseline, a.test, a.rate_hz, a.priority).precheck()
+    Qualifier(a.rt_baseline, a.test, a.rate_hz, a.priority, a.stop_count).precheck()
     return 0
 
 
@@ -255,10 +267,11 @@ def cmd_judge(a):
                   file=sys.stderr)
             return 2
         results.append(within(label, int(value), fig, key))
-    if not_held(fig):
+    thr = thresholds(a.stop_count)
+    if not_held(fig, thr):
         print("the test's own result on this machine (not judged): %s; %s"
               % (own, "; ".join(t for _, t in results) or "no counts"))
-        print(skip_line(a.test, fig, "beside the test"))
+        print(skip_line(a.test, fig, "beside the test", thr))
         return SKIP
     for ok, text in results:
         print(("ok   " if ok else "FAIL ") + text)
@@ -285,9 +298,14 @@ def main(argv=None):
         p.add_argument("--priority", type=int, default=80,
                        help="SCHED_FIFO priority of the loop, 0 = normal (80)")
 
+    def stop_opt(p):
+        p.add_argument("--stop-count", type=int, default=STOP_COUNT,
+                       help="the station's overrun stop within 1 s (%d)" % STOP_COUNT)
+
     p = sub.add_parser("precheck", help="the bare loop alone for %g s; 77 if not held" % PRECHECK_S)
     loop_opts(p)
     p.add_argument("--test", required=True, help="the test's name, for the skip line")
+    stop_opt(p)
     p.set_defaults(fn=cmd_precheck)
     p = sub.add_parser("beside", help="the bare loop beside CMD; its figures to --out")
     loop_opts(p)
@@ -299,6 +317,7 @@ def main(argv=None):
     p.add_argument("--test", required=True, help="the test's name")
     p.add_argument("--rc", type=int, default=0, help="the test's own exit status (0)")
     p.add_argument("--own", default="", help="the test's own result in words, for the output")
+    stop_opt(p)
     p.add_argument("--count", action="append", default=[],
                    help="LABEL=N[:KEY]: a count of the test against the baseline's KEY "
                         "(overruns, late.0.1, late.0.25, late.0.5; default overruns)")

@@ -33,13 +33,23 @@ rtqual=(python3 "$src/tests/lib/rtqual.py")
 rate=$(sed -n 's/^control_rate_hz:[[:space:]]*\([0-9.]*\).*/\1/p' "$scenario" | head -1)
 rate=${rate:-1000}
 loop=(--rt-baseline "$build/tests/rt_baseline" --rate-hz "$rate" --priority 80)
+# The stations' overrun stop (within 1 s), from the --station file given to run-scenario
+# (10, deploy/stations/station.yaml, without one): the machine alone may take half of it.
+station_file=$src/deploy/stations/station.yaml
+args=("$@")
+for ((i = 0; i + 1 < ${#args[@]}; i++)); do
+  [ "${args[i]}" != --station ] || station_file=${args[i + 1]}
+done
+stop_count=$(sed -n 's/^[[:space:]]*overrun_stop_count:[[:space:]]*\([0-9]*\).*/\1/p' \
+  "$station_file" 2>/dev/null | head -1)
+stop=(--stop-count "${stop_count:-10}")
 
 rm -rf "$out"
 if [ -z "$rt_test" ]; then
   "$src/scripts/run-scenario" "$scenario" --build "$build" --out "$out" --quiet "$@"
 else
   rc=0
-  "${rtqual[@]}" precheck "${loop[@]}" --test "$rt_test" || exit $?
+  "${rtqual[@]}" precheck "${loop[@]}" "${stop[@]}" --test "$rt_test" || exit $?
   mkdir -p "$out"
   # The periods a station misses are samples missing from the run: the report's count is
   # judged below, against the loop's overruns, instead of run-scenario's fixed tolerance.
@@ -59,12 +69,20 @@ for side, n in sqlite3.connect(sys.argv[1]).execute("SELECT side, MAX(overruns) 
                                                      "WHERE side IN (0, 1) GROUP BY side"):
     print(("left", "right")[side], n or 0)' "$out/run.db" 2>/dev/null || true)
   # The sample count's tolerance: tb-report's 0.1 % of the clock-rate difference, plus the
-  # overruns the loop's figures allow, as a share of the run's duration x rate.
+  # overruns the loop's figures allow, as a share of the recorded run's span x rate (the
+  # shorter side's; the scenario's duration_s where nothing was recorded).
   allowed=$("${rtqual[@]}" allowed --baseline "$out/baseline.json")
-  dur=$(sed -n 's/^[[:space:]]*duration_s:[[:space:]]*\([0-9.]*\).*/\1/p' "$scenario" | head -1)
-  pct=$(python3 -c 'import sys; a, d, r = map(float, sys.argv[1:4]); print("%.4f" % (0.1 + 100 * a / (d * r)))' \
-    "$allowed" "${dur:-30}" "$rate")
-  echo "sample count tolerance: 0.1 % + $allowed overruns allowed by the loop's figures = $pct %"
+  dur=$(python3 -c 'import sqlite3,sys
+r = sqlite3.connect(sys.argv[1]).execute("SELECT MIN(s) FROM (SELECT (MAX(t_mono_ns) - "
+                                         "MIN(t_mono_ns)) * 1e-9 AS s FROM samples GROUP BY side)")
+s = r.fetchone()[0]
+print("%.3f" % s if s else "")' "$out/run.db" 2>/dev/null || true)
+  [ -n "$dur" ] || dur=$(sed -n 's/^[[:space:]]*duration_s:[[:space:]]*\([0-9.]*\).*/\1/p' "$scenario" | head -1)
+  pct=$(python3 -c 'import sys
+a, d, r = map(float, sys.argv[1:4])
+print("%.4f" % (0.1 + 100 * a / max(1.0, d * r)))' "$allowed" "${dur:-30}" "$rate")
+  echo "sample count tolerance: 0.1 % + $allowed overruns allowed by the loop's figures" \
+    "in $dur s = $pct %"
   report=(--max-rate-error-pct "$pct")
 fi
 
@@ -92,7 +110,7 @@ print("master: %s%s" % (v.get("verdict"), "".join("; %s: %s" % (s["name"], s.get
       for s in v.get("steps", []) if s.get("result") == "fail")))' "$out/verdict.json" 2>/dev/null) ||
     own="master: no verdict"
   "${rtqual[@]}" judge --baseline "$out/baseline.json" --test "$rt_test" --rc "$rc" \
-    --own "$own" ${overruns[@]+"${overruns[@]}"}
+    "${stop[@]}" --own "$own" ${overruns[@]+"${overruns[@]}"}
   exit $?
 fi
 exit "${rc:-0}"
