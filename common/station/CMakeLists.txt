@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: Apache-2.0
 # tb_station: the load station's I/O-free logic: state machine and the control-cycle core
-# (safety, vehicle model, 2-DOF loop, calibration modes); tb_station_file reads its settings.
-tb_add_library(tb_station SOURCES src/station_sm.c src/core.c
-  DEPS tb_error tb_control tb_safety tb_vehicle PRIVATE_DEPS m)
+# (safety, vehicle model, 2-DOF loop, calibration modes) and the whole cycle from the CANopen
+# master's view of the bus to the frames to send; tb_station_file reads its settings.
+tb_add_library(tb_station SOURCES src/station_sm.c src/core.c src/cycle.c
+  DEPS tb_error tb_control tb_safety tb_vehicle tb_canopen PRIVATE_DEPS tb_can m)
 # tb_station_file: the station-core keys of a station file (tb-station and tb-calib).
 tb_add_library(tb_station_file SOURCES src/station_file.c DEPS tb_station tb_config)
 tb_add_test(test_station_sm SOURCES tests/test_station_sm.c DEPS tb_station tb_idl)

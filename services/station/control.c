@@ -14,17 +14,17 @@
 
 #include "station.h"
 
-#define FRAMES_MAX               32
+#define CMDS_MAX                 16
 #define LOCKSTEP_WAIT_NS         2000000000LL
 #define LOCKSTEP_MISSING_WAIT_NS 10000000LL
 
-/* Calls whose failure the cycle cannot act on at once are counted (call_errors in the
- * snapshot); the safety monitor acts on their consequences. */
-static _Atomic uint64_t call_errors;
-#define CHECK(expr)                                                                                \
+/* Calls whose failure the cycle cannot act on at once are counted with the cycle's own
+ * (tb_stc_cycle.call_errors, in the snapshot and the progress line); the safety monitor acts
+ * on their consequences. */
+#define CHECK(st, expr)                                                                            \
   do {                                                                                             \
     if ((expr) < 0)                                                                                \
-      atomic_fetch_add_explicit(&call_errors, 1, memory_order_relaxed);                            \
+      (st)->cyc.call_errors++;                                                                     \
   } while (0)
 
 static void snapshot_begin(struct station *st)
@@ -98,6 +98,11 @@ int station_control_setup(struct station *st, char *err, size_t len)
     snprintf(err, len, "CANopen master: %s", why);
     return ret;
   }
+  ret = tb_stc_cycle_init(&st->cyc, &st->core, &st->co, dt);
+  if (ret != TB_OK) {
+    snprintf(err, len, "station cycle: %s", tb_strerror(ret));
+    return ret;
+  }
   char canerr[200] = "";
   struct tb_can_opts opts = {.bitrate_bps = (uint32_t)c->bitrate_bps,
                              .rx_queue_frames = 4096,
@@ -123,48 +128,26 @@ int station_control_setup(struct station *st, char *err, size_t len)
   return TB_OK;
 }
 
-static enum tb_co_master_request drive_request(enum tb_stc_drive d)
+/* A command from the main thread in the cycle's form (the vehicle slot as a pointer). */
+static void to_cycle_command(struct station *st, const struct station_cmd *in,
+                             struct tb_stc_command *out)
 {
-  switch (d) {
-  case TB_STC_DRIVE_ENABLE: return TB_CO_REQ_ENABLE;
-  case TB_STC_DRIVE_QUICK_STOP: return TB_CO_REQ_QUICK_STOP;
-  case TB_STC_DRIVE_DISABLE: break;
-  }
-  return TB_CO_REQ_DISABLE;
+  static const enum tb_stc_cmd_kind kinds[] = {
+      [CMD_CONFIGURE] = TB_STC_CMD_CONFIGURE, [CMD_REJECT] = TB_STC_CMD_REJECT,
+      [CMD_START] = TB_STC_CMD_START,         [CMD_STOP] = TB_STC_CMD_STOP,
+      [CMD_ESTOP] = TB_STC_CMD_ESTOP,         [CMD_RESET] = TB_STC_CMD_RESET};
+  *out =
+      (struct tb_stc_command){.kind = kinds[in->kind],
+                              .command_seq = in->command_seq,
+                              .vehicle = in->kind == CMD_CONFIGURE ? &st->vehicle[in->slot] : NULL,
+                              .mode = in->mode,
+                              .torque_nm = in->torque_nm,
+                              .inertia_kgm2 = in->inertia_kgm2};
+  memcpy(out->run_id, in->run_id, sizeof out->run_id);
+  memcpy(out->text, in->text, sizeof out->text);
 }
 
-/* Apply one command from the main thread; the result shows in the snapshot. */
-static void apply_command(struct station *st, const struct station_cmd *cmd,
-                          const struct tb_stc_in *now, double speed_rad_s, uint32_t *taken)
-{
-  struct tb_stc *core = &st->core;
-  int ret = TB_OK;
-  switch (cmd->kind) {
-  case CMD_CONFIGURE: ret = tb_stc_cmd_configure(core, &st->vehicle[cmd->slot]); break;
-  case CMD_REJECT: ret = tb_stc_cmd_reject(core, cmd->text); break;
-  case CMD_START:
-    ret = tb_stc_cmd_start(core, cmd->mode, cmd->torque_nm, cmd->inertia_kgm2, speed_rad_s);
-    if (ret == TB_OK)
-      memcpy(st->run_id, cmd->run_id, sizeof st->run_id);
-    break;
-  case CMD_STOP: ret = tb_stc_cmd_stop(core); break;
-  case CMD_ESTOP: ret = tb_stc_cmd_estop(core); break;
-  case CMD_RESET:
-    ret = tb_stc_cmd_reset(core, now);
-    if (ret == TB_OK)
-      ret = tb_co_master_fault_reset(&st->co);
-    break;
-  }
-  /* A stop for a station that is not running has nothing to do: it keeps its message (the
-   * master stops both sides after one rejected the parameters; the reason must stay). */
-  bool nothing_to_stop = cmd->kind == CMD_STOP && core->sm.state == TB_ST_IDLE;
-  if (ret != TB_OK && cmd->kind != CMD_REJECT && !nothing_to_stop)
-    snprintf(core->msg, sizeof core->msg, "command refused in state %s: %s",
-             tb_st_state_name(core->sm.state), tb_strerror(ret));
-  *taken = cmd->command_seq;
-}
-
-/* One received frame: a lock-step step marker is counted, anything else goes to CANopen. */
+/* One received frame: a lock-step step marker is counted (pacing), the rest is the cycle's. */
 static void take_frame(struct station *st, const struct tb_can_rx *rx, int64_t t_co,
                        uint64_t *marks)
 {
@@ -173,7 +156,7 @@ static void take_frame(struct station *st, const struct tb_can_rx *rx, int64_t t
   if (tb_can_lockstep_mark(&rx->frame, NULL))
     (*marks)++;
   else
-    CHECK(tb_co_master_process_rx(&st->co, &rx->frame, t_co));
+    tb_stc_cycle_rx(&st->cyc, &rx->frame, t_co);
 }
 
 /* Lock-step: after a SYNC, wait for the simulator's step marker, which comes behind
@@ -243,7 +226,6 @@ void *station_control_thread(void *arg)
   struct station *st = arg;
   const struct station_config *c = &st->cfg;
   const int64_t period_ns = (int64_t)llround(1e9 / c->rate_hz);
-  const double dt = 1.0 / c->rate_hz;
   struct tb_periodic per;
   struct tb_hist lat_hist, cyc_hist;
   tb_hist_init(&lat_hist);
@@ -269,14 +251,11 @@ void *station_control_thread(void *arg)
    * Until the first answer the wait stays 2 s: the simulator waits for the other station. */
   int64_t tpdo_wait_ns = LOCKSTEP_WAIT_NS;
   bool tpdos_seen = false;
-  uint32_t cmd_taken = 0, cycle_max = 0;
-  uint32_t alarms_mask = 0;
-  int64_t alarm_t[TB_ALARM_COUNT] = {0};
+  uint32_t cycle_max = 0;
   bool bus_off = false;
   struct tb_can_stats can_stats = {0};
-  struct tb_stc_in in = {.dt_s = dt};
-  struct tb_stc_out out;
-  struct can_frame frames[FRAMES_MAX];
+  struct tb_stc_command cmds[CMDS_MAX];
+  struct tb_stc_cycle_out cout;
   uint64_t ls_cycle = 0, run_samples = 0, marks = 0;
   const bool paced = c->clock == CLOCK_LOCKSTEP && c->lockstep_paced;
 
@@ -304,48 +283,28 @@ void *station_control_thread(void *arg)
     struct tb_can_rx rx;
     while (tb_can_recv(st->can, &rx) == TB_OK)
       take_frame(st, &rx, t_co, &marks);
-    struct tb_co_master_status ms;
-    tb_co_master_status(&st->co, &ms);
-
-    /* 2. Measurements and health for the core. */
-    in.speed_rad_s = ms.shaft_speed_rad_s;
-    in.torque_nm = ms.shaft_torque_nm;
-    in.sensor_missing = ms.sensor_pdo_t_ns < 0; /* placeholders until the first TPDO */
-    in.drive_enabled = ms.drive_state == TB_CO402_OPERATION_ENABLED;
-    in.drive_fault = (ms.faults & (TB_CO_FAULT_DRIVE_EMCY | TB_CO_FAULT_DRIVE_STATE |
-                                   TB_CO_FAULT_SENSOR_EMCY | TB_CO_FAULT_STARTUP)) != 0;
-    in.heartbeat_lost = (ms.faults & (TB_CO_FAULT_DRIVE_HB | TB_CO_FAULT_SENSOR_HB)) != 0;
-    in.bus_off = bus_off;
-    in.master_alive = atomic_load_explicit(&st->master_alive, memory_order_relaxed);
-    in.new_overruns = (uint32_t)(per.overruns - last_overruns);
-    last_overruns = per.overruns;
-    uint64_t ovf = tb_ring_overflows(&st->sample_ring);
-    in.new_ring_overflows = (uint32_t)(ovf - last_ring_overflows);
-    last_ring_overflows = ovf;
-
-    /* 3. Commands from the main thread, between two cycles of the core. */
+    /* 2. Commands from the main thread, between two cycles. */
     struct station_cmd cmd;
-    while (tb_ring_pop(&st->cmd_ring, &cmd) == TB_OK)
-      apply_command(st, &cmd, &in, in.speed_rad_s, &cmd_taken);
+    size_t n_cmds = 0;
+    while (n_cmds < CMDS_MAX && tb_ring_pop(&st->cmd_ring, &cmd) == TB_OK)
+      to_cycle_command(st, &cmd, &cmds[n_cmds++]);
 
-    /* 4. The core: safety, state machine, model and controller. */
-    if (tb_stc_step(&st->core, &in, &out) != TB_OK)
-      out.drive = TB_STC_DRIVE_QUICK_STOP; /* the core has e-stopped itself */
-    for (int a = 0; a < TB_ALARM_COUNT; a++)
-      if (out.raised_alarms & (1u << a)) {
-        alarms_mask |= 1u << a;
-        alarm_t[a] = wake_real;
-      }
-
-    /* 5. Drive command, then RPDO + SYNC. */
-    CHECK(tb_co_master_request(&st->co, drive_request(out.drive)));
-    CHECK(tb_co_master_set_command(&st->co, out.torque_cmd_nm, 0.0));
-    size_t n = 0;
-    CHECK(tb_co_master_tick(&st->co, t_co, frames, FRAMES_MAX, &n));
-    if (tb_can_send_batch(st->can, frames, n, NULL) == TB_EBUSOFF)
+    /* 3. The cycle: bus status, commands, safety, state machine, model, controller, frames. */
+    uint64_t ovf = tb_ring_overflows(&st->sample_ring);
+    struct tb_stc_cycle_in cin = {.master_alive =
+                                      atomic_load_explicit(&st->master_alive, memory_order_relaxed),
+                                  .bus_off = bus_off,
+                                  .new_overruns = (uint32_t)(per.overruns - last_overruns),
+                                  .new_ring_overflows = (uint32_t)(ovf - last_ring_overflows)};
+    last_overruns = per.overruns;
+    last_ring_overflows = ovf;
+    (void)tb_stc_cycle_step(&st->cyc, t_co, wake_real, &cin, cmds, n_cmds, &cout);
+    const struct tb_co_master_status ms = cout.co;
+    const struct tb_stc_out out = cout.core;
+    if (tb_can_send_batch(st->can, cout.frames, cout.n_frames, NULL) == TB_EBUSOFF)
       bus_off = true;
 
-    /* 6. The sample, for the writer thread. */
+    /* 4. The sample, for the writer thread. */
     const uint32_t cycle_ns = (uint32_t)(tb_mono_ns() - wake);
     if (out.record) {
       struct station_record r = {.s = out.sample,
@@ -353,7 +312,7 @@ void *station_control_thread(void *arg)
                                  .t_real_ns = wake_real,
                                  .cycle_time_ns = cycle_ns,
                                  .wakeup_latency_ns = (int32_t)lat};
-      memcpy(r.run_id, st->run_id, sizeof r.run_id);
+      memcpy(r.run_id, st->cyc.run_id, sizeof r.run_id);
       run_samples = out.sample.seq + 1;
       /* Lock-step has no deadline: wait for the writer rather than lose a sample. In real
        * time a full ring is counted and alarmed (the cycle never waits). */
@@ -363,31 +322,31 @@ void *station_control_thread(void *arg)
         struct timespec pause = {.tv_sec = 0, .tv_nsec = 100000};
         nanosleep(&pause, NULL);
       }
-      CHECK(tb_ring_push(&st->sample_ring, &r));
+      CHECK(st, tb_ring_push(&st->sample_ring, &r));
     }
 
-    /* 7. Statistics and the snapshot for the status. */
+    /* 5. Statistics and the snapshot for the status. */
     cycles++;
     tb_hist_add(&lat_hist, lat);
     tb_hist_add(&cyc_hist, cycle_ns);
     if (cycle_ns > cycle_max)
       cycle_max = cycle_ns;
     if (cycles % 100 == 0) {
-      CHECK(tb_can_stats(st->can, &can_stats));
+      CHECK(st, tb_can_stats(st->can, &can_stats));
       bus_off = bus_off || can_stats.bus_off;
     }
     snapshot_begin(st);
     struct station_snapshot *s = &st->snap;
     s->state = out.state;
     s->mode = st->core.mode;
-    s->command_seq = cmd_taken;
-    memcpy(s->run_id, st->run_id, sizeof s->run_id);
+    s->command_seq = st->cyc.command_taken;
+    memcpy(s->run_id, st->cyc.run_id, sizeof s->run_id);
     copy_text(s->message, sizeof s->message, st->core.msg);
-    s->alarms_mask = alarms_mask;
     for (int a = 0; a < TB_ALARM_COUNT; a++) {
       s->alarm_action[a] = tb_safety_alarm_action(&st->core.safety, (enum tb_safety_alarm)a);
-      s->alarm_t_real_ns[a] = alarm_t[a];
+      s->alarm_t_real_ns[a] = st->cyc.alarm_stamp_ns[a];
     }
+    s->call_errors = st->cyc.call_errors;
     s->cycles = cycles;
     s->overruns = per.overruns;
     if (cycles % 100 == 0) {
@@ -422,7 +381,7 @@ void *station_control_thread(void *arg)
         }
       } else {
         if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */
-          atomic_fetch_add_explicit(&call_errors, 1, memory_order_relaxed);
+          st->cyc.call_errors++;
       }
     }
     if (c->duration_s > 0 && (double)t_co * 1e-9 >= c->duration_s)
@@ -430,18 +389,11 @@ void *station_control_thread(void *arg)
   }
 
   /* Leave the drive safe: zero torque and disabled, then stop the bus. */
-  CHECK(tb_co_master_set_command(&st->co, 0.0, 0.0));
-  CHECK(tb_co_master_request(&st->co, TB_CO_REQ_DISABLE));
-  for (int k = 0; k < 3; k++) {
-    size_t n = 0;
+  for (int k = 0; k < 4; k++) {
     t_co += period_ns;
-    CHECK(tb_co_master_tick(&st->co, t_co, frames, FRAMES_MAX, &n));
-    CHECK(tb_can_send_batch(st->can, frames, n, NULL));
+    tb_stc_cycle_wind_down(&st->cyc, t_co, k == 3, &cout);
+    CHECK(st, tb_can_send_batch(st->can, cout.frames, cout.n_frames, NULL));
   }
-  CHECK(tb_co_master_stop(&st->co));
-  size_t n = 0;
-  CHECK(tb_co_master_tick(&st->co, t_co + period_ns, frames, FRAMES_MAX, &n));
-  CHECK(tb_can_send_batch(st->can, frames, n, NULL));
   snapshot_begin(st);
   st->snap.finished = true;
   snapshot_end(st);

@@ -19,6 +19,7 @@
 #include "tb/ring.h"
 #include "tb/rt.h"
 #include "tb/station_core.h"
+#include "tb/station_cycle.h"
 #include "tb/station_file.h"
 
 /** Copy text, truncated to cap - 1 bytes and always terminated. */
@@ -87,7 +88,6 @@ struct station_snapshot {
   uint32_t command_seq;
   char run_id[33];
   char message[128];
-  uint32_t alarms_mask; /* latched alarms */
   enum tb_safety_action alarm_action[TB_ALARM_COUNT];
   int64_t alarm_t_real_ns[TB_ALARM_COUNT];
   uint64_t cycles, overruns;
@@ -97,6 +97,7 @@ struct station_snapshot {
   struct tb_can_stats can;
   bool vehicle_slot_in_use[2];
   uint64_t lockstep_timeouts;
+  uint64_t call_errors;    /* CANopen/ring calls that failed (tb_stc_cycle.call_errors) */
   bool lockstep_held;      /* waiting for the next grant, every granted cycle run */
   uint64_t lockstep_cycle; /* SYNC cycles run */
   uint64_t run_samples;    /* samples of run_id pushed to the ring */
@@ -108,6 +109,7 @@ struct station {
   struct tb_stc core;
   struct tb_stc_vehicle vehicle[2];
   struct tb_co_master co;
+  struct tb_stc_cycle cyc; /* the control cycle over core and co (control thread) */
   tb_can *can;
 
   tb_ring cmd_ring; /* main → control */
@@ -130,7 +132,6 @@ struct station {
   sem_t grant_sem, writer_sem;
   _Atomic uint64_t hold_mark, flushed_mark;
   dds_entity_t wake_guard;
-  char run_id[33]; /* the run in progress (control thread) */
 };
 
 /* station_config.c */
