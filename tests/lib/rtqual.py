@@ -262,7 +262,7 @@ def cmd_judge(a):
         label, _, rest = c.rpartition("=")
         value, _, key = rest.partition(":")
         key = key or "overruns"
-        if not label or key not in KEYS:
+        if not label or key not in KEYS or not value.isdigit():
             print("rtqual judge: --count %r: LABEL=N[:KEY], KEY one of %s" % (c, " ".join(KEYS)),
                   file=sys.stderr)
             return 2
