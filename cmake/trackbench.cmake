@@ -28,10 +28,13 @@ function(tb_add_library name)
   target_link_libraries(${name} INTERFACE tb_sanitizers)
 endfunction()
 
-# tb_add_program(NAME SOURCES... [DEPS targets...]): a program in build/bin, installed.
+# tb_add_program(NAME SOURCES... [DEPS targets...]): a program in build/bin, installed, and
+# listed in the global property TB_PROGRAMS (tests/programs checks that each answers
+# --version and --help).
 function(tb_add_program name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${A_SOURCES})
+  set_property(GLOBAL APPEND PROPERTY TB_PROGRAMS ${name})
   target_link_libraries(${name} PRIVATE ${A_DEPS} tb_warnings tb_sanitizers)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
