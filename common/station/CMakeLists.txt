@@ -9,3 +9,7 @@ tb_add_library(tb_station_file SOURCES src/station_file.c DEPS tb_station tb_con
 tb_add_test(test_station_sm SOURCES tests/test_station_sm.c DEPS tb_station tb_idl)
 tb_add_test(test_station_core SOURCES tests/test_station_core.c DEPS tb_station)
 tb_add_test(test_station_file SOURCES tests/test_station_file.c DEPS tb_station_file LABELS unit)
+# The whole cycle against the bench simulator's core on an in-memory bus (every fault of
+# docs/station.md that the cycle maps or takes as input).
+tb_add_test(test_station_cycle SOURCES tests/test_station_cycle.c
+  DEPS tb_station tb_station_file tb_bsim tb_plant LABELS unit TIMEOUT 120)
