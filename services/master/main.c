@@ -1,14 +1,11 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* tb-master: runs a scenario file on both load stations over DDS and gives a verdict. */
-#include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
-#include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <dds/dds.h>
 
@@ -17,6 +14,7 @@
 #include "tb/calib_file.h"
 #include "tb/scenario.h"
 #include "tb/scenario_pace.h"
+#include "tb/svc.h"
 #include "tb/topics.h"
 #include "tb/wire.h"
 
@@ -52,7 +50,6 @@ struct master {
   int seen[2];
   int paced[2]; /* a sample with a non-zero wake-up latency was seen: a real-time clock */
   uint64_t n_samples[2];
-  volatile int signo;
   struct tb_scn_pace pace;
   struct tb_scn_status held[2]; /* paced: the status to feed at the next sync point */
   int have_held[2];
@@ -84,7 +81,8 @@ static void usage(FILE *out)
           "  --check            load and validate the scenario, print it, touch no DDS\n"
           "  --json             the verdict (or, with --check, the scenario) as JSON on stdout\n"
           "  --quiet            no progress lines\n"
-          "  --help             this text\n"
+          "  --help, -h         this text\n"
+          "  --version          the program's name and version\n"
           "\n"
           "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
           "Exit status: 0 every step passed, 1 a step failed or DDS failed, 2 bad usage or a\n"
@@ -92,36 +90,7 @@ static void usage(FILE *out)
           "by SIGINT/SIGTERM (both stations are stopped first).\n");
 }
 
-static int64_t mono_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-static int64_t realtime_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-/* ---- JSON ---------------------------------------------------------------------------- */
-
-static void json_str(FILE *out, const char *s)
-{
-  fputc('"', out);
-  for (; *s; s++) {
-    unsigned char c = (unsigned char)*s;
-    if (c == '"' || c == '\\')
-      fprintf(out, "\\%c", c);
-    else if (c < 0x20)
-      fprintf(out, "\\u%04x", c);
-    else
-      fputc(c, out);
-  }
-  fputc('"', out);
-}
+/* ---- JSON (strings through tb_svc_json_str, that is jansson) -------------------------- */
 
 static const char *result_name(enum tb_scn_result r)
 {
@@ -137,26 +106,26 @@ static const char *result_name(enum tb_scn_result r)
 static void print_scenario_json(const struct tb_scn *s, FILE *out)
 {
   fprintf(out, "{\"scenario\": ");
-  json_str(out, s->name);
+  tb_svc_json_str(out, s->name);
   fprintf(out, ", \"file\": ");
-  json_str(out, s->path);
+  tb_svc_json_str(out, s->path);
   fprintf(out, ", \"vehicle\": ");
-  json_str(out, s->vehicle_path);
+  tb_svc_json_str(out, s->vehicle_path);
   fprintf(out, ", \"vehicle_id\": ");
-  json_str(out, s->vehicle.name);
+  tb_svc_json_str(out, s->vehicle.name);
   fprintf(out, ", \"bench\": ");
-  json_str(out, s->bench_path);
+  tb_svc_json_str(out, s->bench_path);
   fprintf(out, ", \"control_rate_hz\": %g, \"profiles\": [", s->control_rate_hz);
   for (size_t i = 0; i < s->n_profiles; i++) {
     fprintf(out, "%s{\"id\": ", i ? ", " : "");
-    json_str(out, s->profiles[i].id);
+    tb_svc_json_str(out, s->profiles[i].id);
     fprintf(out, ", \"segments\": %zu}", s->profiles[i].profile.n);
   }
   fprintf(out, "], \"steps\": [");
   for (size_t i = 0; i < s->n_steps; i++) {
     fprintf(out, "%s{\"kind\": \"%s\", \"name\": ", i ? ", " : "",
             tb_scn_kind_name(s->steps[i].kind));
-    json_str(out, s->steps[i].name);
+    tb_svc_json_str(out, s->steps[i].name);
     fprintf(out, ", \"line\": %lu}", s->steps[i].line);
   }
   fprintf(out, "], \"report\": ");
@@ -172,18 +141,18 @@ static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
 {
   const struct tb_scn *s = q->scn;
   fprintf(out, "{\"scenario\": ");
-  json_str(out, s->name);
+  tb_svc_json_str(out, s->name);
   fprintf(out, ", \"file\": ");
-  json_str(out, s->path);
+  tb_svc_json_str(out, s->path);
   fprintf(out, ", \"report\": ");
   if (s->report.present)
     fprintf(out, "\"%s\"", tb_scn_analysis_name(s->report.analysis));
   else
     fprintf(out, "null");
   fprintf(out, ", \"run_base\": ");
-  json_str(out, q->run_base);
+  tb_svc_json_str(out, q->run_base);
   fprintf(out, ", \"bench\": ");
-  json_str(out, s->bench_path);
+  tb_svc_json_str(out, s->bench_path);
   fprintf(out, ", \"verdict\": \"%s\", \"signal\": %d, \"steps\": [",
           tb_scn_seq_passed(q) ? "pass" : "fail", signo);
   for (size_t i = 0; i < s->n_steps; i++) {
@@ -191,9 +160,9 @@ static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
     const struct tb_scn_step_result *r = &q->results[i];
     fprintf(out, "%s\n  {\"index\": %zu, \"kind\": \"%s\", \"name\": ", i ? "," : "", i + 1,
             tb_scn_kind_name(st->kind));
-    json_str(out, st->name);
+    tb_svc_json_str(out, st->name);
     fprintf(out, ", \"result\": \"%s\", \"reason\": ", result_name(r->result));
-    json_str(out, r->reason);
+    tb_svc_json_str(out, r->reason);
     double dur = r->t_end_ns > r->t_start_ns ? (double)(r->t_end_ns - r->t_start_ns) * 1e-9 : 0;
     fprintf(out, ", \"duration_s\": %.3f", dur);
     if (st->kind == TB_SCN_RUN) {
@@ -201,7 +170,7 @@ static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
       if (tb_scn_run_id(s, i, q->run_base, id, sizeof id) != TB_OK)
         id[0] = '\0';
       fprintf(out, ", \"run_id\": ");
-      json_str(out, id);
+      tb_svc_json_str(out, id);
       fprintf(out, ", \"sides\": [");
       for (int k = 0; k < 2; k++) {
         const struct tb_scn_run_stats *x = &r->side[k];
@@ -245,17 +214,11 @@ static void print_verdict_text(const struct tb_scn_seq *q, FILE *out)
 
 /* ---- DDS ------------------------------------------------------------------------------ */
 
-static sigset_t stop_signals;
-
-static void *signal_thread(void *arg)
+/* In the signal thread: the waitset wakes at once. */
+static void wake_guard(void *arg, int signo)
 {
-  struct master *m = arg;
-  int signo = 0;
-  if (sigwait(&stop_signals, &signo) == 0) {
-    m->signo = signo;
-    dds_set_guardcondition(m->guard, true);
-  }
-  return NULL;
+  (void)signo;
+  (void)dds_set_guardcondition(*(const dds_entity_t *)arg, true);
 }
 
 static dds_entity_t make_writer(dds_entity_t pub, dds_entity_t pp, enum tb_topic t)
@@ -331,11 +294,6 @@ fail:
 
 static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
 {
-  static const char *const codes[] = {"NONE",          "PARAM_REJECTED", "OVERSPEED",
-                                      "OVERTORQUE",    "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE",
-                                      "DRIVE_FAULT",   "HEARTBEAT_LOST", "BUS_OFF",
-                                      "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW",
-                                      "STOP_TIMEOUT"};
   memset(out, 0, sizeof *out);
   out->state =
       (unsigned)in->state < TB_SCN_ST_COUNT ? (enum tb_scn_state)in->state : TB_SCN_ST_FAULT;
@@ -353,9 +311,8 @@ static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
       out->param_rejected = 1;
     if (i == 0 || sev > out->max_severity) {
       out->max_severity = sev;
-      unsigned c = (unsigned)a->code;
       snprintf(out->alarm_text, sizeof out->alarm_text, "ALARM_%s (%s): %s",
-               c < sizeof codes / sizeof codes[0] ? codes[c] : "?", tb_scn_sev_name(sev), a->text);
+               tb_svc_name(TB_SVC_NAMES_ALARM, (int)a->code), tb_scn_sev_name(sev), a->text);
     }
   }
 }
@@ -461,7 +418,7 @@ static int drain_control(struct master *m)
 
 static int drain_all(struct master *m)
 {
-  int64_t now = mono_ns();
+  int64_t now = tb_mono_ns();
   int ret;
   while ((ret = drain_status(m, now)) == TB_EAGAIN)
     ;
@@ -516,7 +473,7 @@ static int publish(struct master *m, const struct tb_scn_command *c)
     rc.side[k].torque_setpoint_nm = c->side[k].torque_setpoint_nm;
     rc.side[k].inertia_setpoint_kgm2 = c->side[k].inertia_setpoint_kgm2;
   }
-  rc.issued_realtime_ns = realtime_ns();
+  rc.issued_realtime_ns = tb_real_ns();
   dds_return_t r = dds_write(m->w_control, &rc);
   if (r < 0) {
     fprintf(stderr, "tb-master: publishing run control failed: %s\n", dds_strretcode(r));
@@ -549,7 +506,7 @@ static void print_progress(const struct master *m, const char *text)
   }
 }
 
-static int run_master(const struct options *opt, const struct tb_scn *scn)
+static int run_master(const struct options *opt, const struct tb_scn *scn, struct tb_svc_sig *sig)
 {
   static struct tb_scn_seq seq;
   struct master m = {.opt = opt, .scn = scn};
@@ -557,17 +514,16 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
   if (opt->run_base)
     snprintf(base, sizeof base, "%s", opt->run_base);
   else
-    tb_scn_default_run_base(scn, realtime_ns() / 1000000000, base, sizeof base);
+    tb_scn_default_run_base(scn, tb_real_ns() / 1000000000, base, sizeof base);
   int exit_code = 1;
-  pthread_t sig_thread;
   if (tb_scn_pace_init(&m.pace, scn->control_rate_hz, PACE_GRANT_S) != TB_OK) {
     fprintf(stderr, "tb-master: control rate %g Hz cannot be paced\n", scn->control_rate_hz);
     return 2;
   }
   if (setup_dds(&m) != TB_OK)
     goto out_dds;
-  int perr = pthread_create(&sig_thread, NULL, signal_thread, &m);
-  if (perr != 0) {
+  int perr = 0;
+  if (tb_svc_sig_start(sig, wake_guard, &m.guard, &perr) != TB_OK) {
     fprintf(stderr, "tb-master: pthread_create: %s\n", strerror(perr));
     goto out_dds;
   }
@@ -577,14 +533,14 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
 
   /* Discovery: both stations' status (durable) and any run control in force, so that the
    * first command_seq is above everything the stations have taken. */
-  int64_t t_end = mono_ns() + (int64_t)(opt->discover_s * 1e9);
-  while (m.signo == 0 && mono_ns() < t_end && !(m.seen[0] && m.seen[1])) {
+  int64_t t_end = tb_mono_ns() + (int64_t)(opt->discover_s * 1e9);
+  while (tb_svc_sig_signo(sig) == 0 && tb_mono_ns() < t_end && !(m.seen[0] && m.seen[1])) {
     dds_attach_t trig[8];
     (void)dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(50));
     if (drain_all(&m) != TB_OK)
       break;
   }
-  if (tb_scn_seq_init(&seq, scn, base, m.max_seq_seen, mono_ns()) != TB_OK) {
+  if (tb_scn_seq_init(&seq, scn, base, m.max_seq_seen, tb_mono_ns()) != TB_OK) {
     fprintf(stderr, "tb-master: --run-id: '%s' is not a valid id of 1..%d characters\n", base,
             TB_SCN_RUN_BASE_MAX);
     exit_code = 2;
@@ -601,7 +557,7 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
       if (infos[i].valid_data && (unsigned)st->side <= tb_SIDE_RIGHT) {
         struct tb_scn_status s;
         status_to_scn(st, &s);
-        tb_scn_seq_status(&seq, (int)st->side, &s, mono_ns());
+        tb_scn_seq_status(&seq, (int)st->side, &s, tb_mono_ns());
       }
     }
     if (n > 0)
@@ -610,20 +566,21 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
   int going = 1, signalled = 0;
   exit_code = 0;
   while (going) {
-    if (m.signo != 0 && !signalled) {
+    int signo = tb_svc_sig_signo(sig);
+    if (signo != 0 && !signalled) {
       char why[64];
-      snprintf(why, sizeof why, "stopped by signal %d (%s)", m.signo, strsignal(m.signo));
-      tb_scn_seq_abort(&seq, why, tb_scn_pace_now(&m.pace, m.pace.last_cycle, mono_ns()));
+      snprintf(why, sizeof why, "stopped by signal %d (%s)", signo, strsignal(signo));
+      tb_scn_seq_abort(&seq, why, tb_scn_pace_now(&m.pace, m.pace.last_cycle, tb_mono_ns()));
       signalled = 1;
     }
     if (drain_all(&m) != TB_OK) {
       fprintf(stderr, "tb-master: DDS read failed\n");
       tb_scn_seq_abort(&seq, "DDS read failed",
-                       tb_scn_pace_now(&m.pace, m.pace.last_cycle, mono_ns()));
+                       tb_scn_pace_now(&m.pace, m.pace.last_cycle, tb_mono_ns()));
     }
     struct tb_scn_command cmd;
     const char *progress;
-    int64_t wall = mono_ns();
+    int64_t wall = tb_mono_ns();
     /* A paced station while pacing is not in force (the other is missing or on the wall
      * clock, or pacing was given up) runs freely; pacing once in force grants ahead. */
     if (!m.pace.active && !m.freed && (m.pace.side[0].paced || m.pace.side[1].paced)) {
@@ -636,8 +593,8 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
       /* Lock-step pacing: decide only at sync points, on station time. */
       uint64_t cycle = 0;
       int lost = seq.station[0].lost || seq.station[1].lost;
-      if (lost || m.signo != 0 || wall - m.pace.last_sync_wall > PACE_STALL_NS) {
-        if (!lost && m.signo == 0) {
+      if (lost || tb_svc_sig_signo(sig) != 0 || wall - m.pace.last_sync_wall > PACE_STALL_NS) {
+        if (!lost && tb_svc_sig_signo(sig) == 0) {
           char why[256];
           snprintf(why, sizeof why,
                    "lock-step stalled: no sync point for %.0f s of wall time (left %s at cycle "
@@ -689,7 +646,7 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
     if (n < 0) {
       fprintf(stderr, "tb-master: waitset: %s\n", dds_strretcode(n));
       tb_scn_seq_abort(&seq, "waitset failed",
-                       tb_scn_pace_now(&m.pace, m.pace.last_cycle, mono_ns()));
+                       tb_scn_pace_now(&m.pace, m.pace.last_cycle, tb_mono_ns()));
     }
     (void)dds_take_guardcondition(m.guard, &(bool){false});
   }
@@ -697,14 +654,11 @@ static int run_master(const struct options *opt, const struct tb_scn *scn)
   (void)dds_wait_for_acks(m.w_control, DDS_SECS(2));
   print_verdict_text(&seq, stderr);
   if (opt->json)
-    print_verdict_json(&seq, m.signo, stdout);
-  exit_code = tb_scn_seq_passed(&seq) ? 0 : 1;
-  if (m.signo != 0)
-    exit_code = 128 + m.signo;
+    print_verdict_json(&seq, tb_svc_sig_signo(sig), stdout);
+  /* Stopped by a signal: 128 + signo even when a step failed (both stations were stopped). */
+  exit_code = tb_scn_seq_passed(&seq) || tb_svc_sig_signo(sig) ? tb_svc_sig_exit_code(sig, 0) : 1;
 out_thread:
-  if (m.signo == 0)
-    pthread_kill(sig_thread, SIGTERM); /* wake sigwait so that the thread ends */
-  pthread_join(sig_thread, NULL);
+  tb_svc_sig_stop(sig);
 out_dds:
   if (m.participant > 0)
     dds_delete(m.participant);
@@ -723,10 +677,11 @@ int main(int argc, char **argv)
                                            {"json", no_argument, NULL, 'j'},
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"help", no_argument, NULL, 'h'},
+                                           TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
   struct options opt = {.partition = TB_DEFAULT_PARTITION, .discover_s = 2.0};
   int c;
-  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
     case 's': opt.scenario = optarg; break;
     case 'p': opt.partition = optarg; break;
@@ -747,6 +702,7 @@ int main(int argc, char **argv)
         return 2;
       break;
     case 'h': usage(stdout); return 0;
+    case TB_SVC_OPT_VERSION: return tb_svc_print_version("tb-master");
     default: usage(stderr); return 2;
     }
   }
@@ -813,14 +769,12 @@ int main(int argc, char **argv)
              scn.report.present ? tb_scn_analysis_name(scn.report.analysis) : "-");
     return 0;
   }
-  /* Block the stop signals in every thread; one thread sigwait()s for them. */
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  int perr = pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
-  if (perr != 0) {
+  /* Block the stop signals in every thread (DDS starts its own); one thread sigwait()s. */
+  static struct tb_svc_sig sig;
+  int perr = 0;
+  if (tb_svc_sig_block(&sig, &perr) != TB_OK) {
     fprintf(stderr, "tb-master: pthread_sigmask: %s\n", strerror(perr));
     return 1;
   }
-  return run_master(&opt, &scn);
+  return run_master(&opt, &scn, &sig);
 }

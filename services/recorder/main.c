@@ -3,18 +3,16 @@
 #include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
-#include <pthread.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <dds/dds.h>
 
 #include "tb/cli.h"
 #include "tb/store.h"
+#include "tb/svc.h"
 #include "tb/topics.h"
 
 #define TAKE_MAX 64
@@ -46,7 +44,6 @@ struct recorder {
   int64_t oldest_uncommitted_ns; /* CLOCK_MONOTONIC of the first row of the open batch */
   struct side_track side[2];
   uint64_t rows_since_commit;
-  int signo;
 };
 
 static void usage(FILE *out)
@@ -68,38 +65,14 @@ static void usage(FILE *out)
           "  --commit-ms MS     commit interval, 1..10000 ms (default 100)\n"
           "  --duration-s S     stop after S seconds (default: run until SIGINT/SIGTERM)\n"
           "  --quiet            no progress lines\n"
-          "  --help             this text\n"
+          "  --help, -h         this text\n"
+          "  --version          the program's name and version\n"
           "\n"
           "export: writes one table as CSV: samples, status, alarms, gaps, run_control, runs.\n"
           "\n"
           "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
           "Exit status: 0 after --duration-s, 1 on errors, 2 on bad usage, 128+signal when\n"
           "stopped by a signal (everything received is committed first).\n");
-}
-
-static int64_t realtime_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-static int64_t mono_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-static int parse_side(const char *s, int *side)
-{
-  if (strcmp(s, "left") == 0)
-    *side = tb_SIDE_LEFT;
-  else if (strcmp(s, "right") == 0)
-    *side = tb_SIDE_RIGHT;
-  else
-    return -1;
-  return 0;
 }
 
 static int cmd_export(int argc, char **argv)
@@ -110,22 +83,24 @@ static int cmd_export(int argc, char **argv)
                                            {"side", required_argument, NULL, 's'},
                                            {"out", required_argument, NULL, 'o'},
                                            {"help", no_argument, NULL, 'h'},
+                                           TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
   const char *db = "trackbench.db", *table = NULL, *run = NULL, *out_path = NULL;
   int side = -1, c;
-  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
     case 'd': db = optarg; break;
     case 't': table = optarg; break;
     case 'r': run = optarg; break;
     case 's':
-      if (parse_side(optarg, &side) != 0) {
+      if (tb_svc_name_find(TB_SVC_NAMES_SIDE, optarg, &side) != TB_OK) {
         fprintf(stderr, "tb-recorder: --side: '%s' is not left or right\n", optarg);
         return 2;
       }
       break;
     case 'o': out_path = optarg; break;
     case 'h': usage(stdout); return 0;
+    case TB_SVC_OPT_VERSION: return tb_svc_print_version("tb-recorder");
     default: usage(stderr); return 2;
     }
   }
@@ -156,19 +131,12 @@ static int cmd_export(int argc, char **argv)
   return ret == TB_OK ? 0 : 1;
 }
 
-/* ---- signals: one thread sigwait()s and triggers the waitset's guard condition ------- */
+/* ---- signals: tb_svc's thread sigwait()s and triggers the waitset's guard condition --- */
 
-static sigset_t stop_signals;
-
-static void *signal_thread(void *arg)
+static void wake_guard(void *arg, int signo)
 {
-  struct recorder *r = arg;
-  int signo = 0;
-  if (sigwait(&stop_signals, &signo) == 0) {
-    r->signo = signo;
-    dds_set_guardcondition(r->guard, true);
-  }
-  return NULL;
+  (void)signo;
+  (void)dds_set_guardcondition(*(const dds_entity_t *)arg, true);
 }
 
 static int ensure_txn(struct recorder *r, bool *in_txn)
@@ -177,7 +145,7 @@ static int ensure_txn(struct recorder *r, bool *in_txn)
     return TB_OK;
   int ret = tb_store_begin(r->store);
   *in_txn = ret == TB_OK;
-  r->oldest_uncommitted_ns = mono_ns();
+  r->oldest_uncommitted_ns = tb_mono_ns();
   return ret;
 }
 
@@ -192,7 +160,7 @@ static void publish_status(struct recorder *r, bool in_txn)
   snprintf(st.recorder_id, sizeof st.recorder_id, "%.20s-%d", host, (int)getpid());
   int newest = r->side[1].newest_t_real_ns > r->side[0].newest_t_real_ns ? 1 : 0;
   snprintf(st.run_id, sizeof st.run_id, "%s", r->side[newest].run_id);
-  int64_t now = realtime_ns();
+  int64_t now = tb_real_ns();
   for (int k = 0; k < 2; k++) {
     st.samples_stored[k] = r->side[k].stored;
     st.last_seq[k] = r->side[k].last_seq;
@@ -200,7 +168,7 @@ static void publish_status(struct recorder *r, bool in_txn)
         r->side[k].newest_t_real_ns ? now - r->side[k].newest_t_real_ns : -1;
   }
   st.gaps = r->gap_rows;
-  st.commit_lag_ns = in_txn ? mono_ns() - r->oldest_uncommitted_ns : 0;
+  st.commit_lag_ns = in_txn ? tb_mono_ns() - r->oldest_uncommitted_ns : 0;
   snprintf(st.db_path, sizeof st.db_path, "%.127s", r->opt->db_path);
   dds_return_t rc = dds_write(r->status_writer, &st);
   if (rc != DDS_RETCODE_OK && !r->opt->quiet)
@@ -225,14 +193,14 @@ static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
     t->last_seq = 0;
     if (found && !r->opt->quiet)
       fprintf(stderr, "tb-recorder: resuming run %s side %s at seq %" PRIu64 "\n", b->run_id,
-              b->side == tb_SIDE_LEFT ? "left" : "right", next);
+              tb_svc_name(TB_SVC_NAMES_SIDE, (int)b->side), next);
   }
   for (uint32_t i = 0; i < b->samples._length; i++) {
     uint64_t from = 0, to = 0;
     if (tb_seq_tracker_update(&t->seq, b->samples._buffer[i].seq, &from, &to) == 1) {
       fprintf(stderr, "tb-recorder: GAP run %s side %s: seq %" PRIu64 "..%" PRIu64 " missing\n",
-              b->run_id, b->side == tb_SIDE_LEFT ? "left" : "right", from, to);
-      int ret = tb_store_add_gap(r->store, b->run_id, b->side, from, to, realtime_ns());
+              b->run_id, tb_svc_name(TB_SVC_NAMES_SIDE, (int)b->side), from, to);
+      int ret = tb_store_add_gap(r->store, b->run_id, b->side, from, to, tb_real_ns());
       if (ret != TB_OK)
         return ret;
       r->gap_rows++;
@@ -258,7 +226,7 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
   int n;
   while ((n = dds_take(r->readers[topic], samples, infos, TAKE_MAX, TAKE_MAX)) > 0) {
     int ret = ensure_txn(r, in_txn);
-    int64_t now = realtime_ns();
+    int64_t now = tb_real_ns();
     for (int i = 0; i < n && ret == TB_OK; i++) {
       if (!infos[i].valid_data)
         continue;
@@ -325,7 +293,8 @@ static void progress(const struct recorder *r, double elapsed_s)
           r->side[1].stored, r->side[1].seq.gaps, r->side[1].seq.missing);
 }
 
-static int record(const struct options *opt)
+/* sig: the stop signal, written by tb_svc's signal thread and read here (atomic). */
+static int record(const struct options *opt, struct tb_svc_sig *sig)
 {
   struct recorder r = {.opt = opt};
   char err[512] = "";
@@ -335,7 +304,6 @@ static int record(const struct options *opt)
     return 1;
   }
   int exit_code = 1;
-  pthread_t sig_thread;
   r.participant = dds_create_participant(opt->domain, NULL, NULL);
   if (r.participant < 0) {
     fprintf(stderr, "tb-recorder: cannot create DDS participant on domain %d: %s\n",
@@ -349,8 +317,8 @@ static int record(const struct options *opt)
     fprintf(stderr, "tb-recorder: cannot set up DDS readers\n");
     goto out_dds;
   }
-  int perr = pthread_create(&sig_thread, NULL, signal_thread, &r);
-  if (perr != 0) {
+  int perr = 0;
+  if (tb_svc_sig_start(sig, wake_guard, &r.guard, &perr) != TB_OK) {
     fprintf(stderr, "tb-recorder: pthread_create: %s\n", strerror(perr));
     goto out_dds;
   }
@@ -358,11 +326,11 @@ static int record(const struct options *opt)
     fprintf(stderr, "tb-recorder: recording domain %d partition %s into %s\n", (int)opt->domain,
             opt->partition, opt->db_path);
 
-  const int64_t t0 = mono_ns();
+  const int64_t t0 = tb_mono_ns();
   int64_t last_commit = t0, last_progress = t0;
   bool in_txn = false;
   exit_code = 0;
-  while (r.signo == 0) {
+  while (tb_svc_sig_signo(sig) == 0) {
     dds_attach_t triggered[TB_TOPIC_COUNT + 1];
     dds_return_t n =
         dds_waitset_wait(r.waitset, triggered, TB_TOPIC_COUNT + 1, DDS_MSECS(opt->commit_ms));
@@ -374,7 +342,7 @@ static int record(const struct options *opt)
     for (int t = 0; t < TB_TOPIC_COUNT && ret == TB_OK; t++)
       if (r.readers[t] > 0)
         ret = drain(&r, (enum tb_topic)t, &in_txn);
-    int64_t now = mono_ns();
+    int64_t now = tb_mono_ns();
     if (ret == TB_OK && in_txn && now - last_commit >= (int64_t)opt->commit_ms * 1000000) {
       ret = tb_store_commit(r.store);
       in_txn = false;
@@ -399,13 +367,9 @@ static int record(const struct options *opt)
     fprintf(stderr, "tb-recorder: final commit failed\n");
     exit_code = 1;
   }
-  progress(&r, (double)(mono_ns() - t0) * 1e-9);
-  int stopped_by = r.signo;
-  if (stopped_by == 0)
-    pthread_kill(sig_thread, SIGTERM); /* wake sigwait so that the thread ends */
-  pthread_join(sig_thread, NULL);
-  if (stopped_by != 0 && exit_code == 0)
-    exit_code = 128 + stopped_by; /* as can-utils: stopped by a signal */
+  progress(&r, (double)(tb_mono_ns() - t0) * 1e-9);
+  tb_svc_sig_stop(sig);
+  exit_code = tb_svc_sig_exit_code(sig, exit_code); /* as can-utils: stopped by a signal */
 out_dds:
   dds_delete(r.participant);
 out_store:
@@ -425,11 +389,12 @@ int main(int argc, char **argv)
                                            {"duration-s", required_argument, NULL, 't'},
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"help", no_argument, NULL, 'h'},
+                                           TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
   struct options opt = {
       .db_path = "trackbench.db", .partition = TB_DEFAULT_PARTITION, .commit_ms = 100};
   int c;
-  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
     case 'd': opt.db_path = optarg; break;
     case 'p': opt.partition = optarg; break;
@@ -453,6 +418,7 @@ int main(int argc, char **argv)
       break;
     case 'q': opt.quiet = 1; break;
     case 'h': usage(stdout); return 0;
+    case TB_SVC_OPT_VERSION: return tb_svc_print_version("tb-recorder");
     default: usage(stderr); return 2;
     }
   }
@@ -461,9 +427,11 @@ int main(int argc, char **argv)
     return 2;
   }
   /* Block the stop signals before any thread exists, so only the sigwait thread sees them. */
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
-  return record(&opt);
+  static struct tb_svc_sig sig;
+  int perr = 0;
+  if (tb_svc_sig_block(&sig, &perr) != TB_OK) {
+    fprintf(stderr, "tb-recorder: pthread_sigmask: %s\n", strerror(perr));
+    return 1;
+  }
+  return record(&opt, &sig);
 }
