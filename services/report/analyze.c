@@ -6,17 +6,7 @@
 #include <string.h>
 
 #include "report.h"
-
-static int fail(char *err, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-
-static int fail(char *err, size_t len, const char *fmt, ...)
-{
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(err, len, fmt, ap);
-  va_end(ap);
-  return -1;
-}
+#include "tb/svc.h"
 
 static void skip(struct rep_results *res, enum rep_analysis a, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
@@ -42,8 +32,8 @@ static int check_window(const struct rep_series *v, const char *what, struct tb_
 {
   size_t i0, i1;
   if (tb_an_window_index(v->t_s, v->n, w, &i0, &i1) < 0 || i1 - i0 < 2)
-    return fail(err, len, "%s %g:%g s: fewer than 2 samples (the run covers 0..%.3f s)", what,
-                w.t0_s, w.t1_s, v->t_s[v->n - 1]);
+    return tb_svc_fail(err, len, -1, "%s %g:%g s: fewer than 2 samples (the run covers 0..%.3f s)",
+                       what, w.t0_s, w.t1_s, v->t_s[v->n - 1]);
   return 0;
 }
 
@@ -86,8 +76,9 @@ static int load_test(const struct rep_opts *o, const struct rep_run *r, struct r
   struct tb_an_series sv;
   rep_series_view(v, &sv);
   if (isnan(res->inertia_kgm2))
-    return fail(err, len, "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
-                r->run_id);
+    return tb_svc_fail(err, len, -1,
+                       "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
+                       r->run_id);
   struct tb_an_window w = o->load_window;
   if (o->have_load_window) {
     if (check_window(v, "--load-window", w, err, len) < 0)
@@ -165,8 +156,9 @@ static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct 
 {
   const struct rep_series *v = &r->veh;
   if (isnan(res->inertia_kgm2))
-    return fail(err, len, "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
-                r->run_id);
+    return tb_svc_fail(err, len, -1,
+                       "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
+                       r->run_id);
   size_t n = 0;
   for (size_t i = 0; i < o->n_slope_t; i++) {
     if (check_window(v, "--slope-window", o->slope_t[i], err, len) < 0)
@@ -178,10 +170,11 @@ static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct 
     if (tb_an_window_by_distance(v->t_s, v->dist, v->n, o->slope_d[i][0], o->slope_d[i][1], &w) <
             0 ||
         check_window(v, "--slope-distance", w, err, len) < 0)
-      return fail(err, len,
-                  "slope-test area %g:%g m (--slope-distance or the scenario): not covered (the "
-                  "run covers %.1f..%.1f m)",
-                  o->slope_d[i][0], o->slope_d[i][1], v->dist[0], v->dist[v->n - 1]);
+      return tb_svc_fail(
+          err, len, -1,
+          "slope-test area %g:%g m (--slope-distance or the scenario): not covered (the "
+          "run covers %.1f..%.1f m)",
+          o->slope_d[i][0], o->slope_d[i][1], v->dist[0], v->dist[v->n - 1]);
     res->slope_w[n++] = w;
   }
   if (n == 0)
@@ -214,9 +207,9 @@ static int bands(const struct rep_opts *o, const struct rep_run *r, struct rep_r
 {
   const struct rep_series *v = &r->veh;
   if (isnan(res->radius_m) || isnan(res->slip))
-    return fail(err, len,
-                "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
-                r->run_id);
+    return tb_svc_fail(err, len, -1,
+                       "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
+                       r->run_id);
   struct tb_an_window w[REP_MAX_WINDOWS];
   size_t n = 0;
   for (size_t i = 0; i < REP_MAX_WINDOWS; i++)
@@ -281,9 +274,9 @@ static int gear_shift(const struct rep_opts *o, const struct rep_run *r, struct 
 {
   const struct rep_series *v = &r->veh;
   if (isnan(res->radius_m) || isnan(res->slip))
-    return fail(err, len,
-                "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
-                r->run_id);
+    return tb_svc_fail(err, len, -1,
+                       "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
+                       r->run_id);
   struct tb_an_window w[REP_MAX_WINDOWS];
   size_t n = 0;
   const double t_end = v->t_s[v->n - 1];
@@ -359,7 +352,7 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
 {
   const struct rep_series *v = &r->veh;
   if (tb_an_derivative(v->t_s, v->speed, v->n, o->resp_fit_window_s, alpha) < 0)
-    return fail(err, len, "cannot differentiate the measured speed");
+    return tb_svc_fail(err, len, -1, "cannot differentiate the measured speed");
   bool pass = true;
   /* step test (§4.4, Figure 25) */
   double t_step = o->step_time_s, size = NAN;
@@ -368,8 +361,8 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
         fabs(size) < o->step_min_rad_s)
       t_step = NAN;
   } else if (t_step > v->t_s[v->n - 1]) {
-    return fail(err, len, "--step-time %g s: after the run's end (%.3f s)", t_step,
-                v->t_s[v->n - 1]);
+    return tb_svc_fail(err, len, -1, "--step-time %g s: after the run's end (%.3f s)", t_step,
+                       v->t_s[v->n - 1]);
   }
   if (!isnan(t_step)) {
     size_t i0, i1;
@@ -416,7 +409,7 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
                                .hist_bin_s = o->hist_bin_s};
   if (tb_an_response_continuous(v->t_s, alpha, v->taccel, v->n, &cfg, NULL, 0, res->hist,
                                 REP_HIST_BINS, &res->cont) < 0)
-    return fail(err, len, "continuous response test: bad settings");
+    return tb_svc_fail(err, len, -1, "continuous response test: bad settings");
   /* resolved events within the limit; unresolved ones (the target was held but never met)
    * at most max_unresolved of the events that were not superseded */
   const size_t judged = res->cont.events - res->cont.superseded - res->cont.truncated;
@@ -454,11 +447,11 @@ int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_re
   struct tb_an_series sv;
   rep_series_view(&r->veh, &sv);
   if (tb_an_tracking(&sv, 0, r->veh.n, &res->tracking) < 0)
-    return fail(err, len, "no samples to compare");
+    return tb_svc_fail(err, len, -1, "no samples to compare");
 
   double *scratch = malloc(r->veh.n * sizeof(double));
   if (!scratch)
-    return fail(err, len, "out of memory");
+    return tb_svc_fail(err, len, -1, "out of memory");
   int ret = 0;
   if (o->want[REP_LOAD_TEST] && (ret = load_test(o, r, res, scratch, err, len)) < 0)
     goto out;

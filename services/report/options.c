@@ -6,6 +6,8 @@
 #include <string.h>
 
 #include "report.h"
+#include "tb/cli.h"
+#include "tb/svc.h"
 
 static const char usage_text[] =
     "Usage: tb-report --db FILE [--run ID | --latest] [--analysis LIST] [--scenario FILE]\n"
@@ -25,7 +27,8 @@ static const char usage_text[] =
     "                         (options given here take precedence)\n"
     "  --json                 machine-readable results on stdout\n"
     "  --out DIR              write PNG plots (gnuplot), their data and script into DIR\n"
-    "  --help                 this text\n"
+    "  --help, -h             this text\n"
+    "  --version              the program's name and version\n"
     "\n"
     "Vehicle (default: the run's recorded parameters):\n"
     "  --inertia-kgm2 J       whole-vehicle equivalent inertia J_e\n"
@@ -111,16 +114,17 @@ void rep_opts_defaults(struct rep_opts *o)
   o->hist_bin_s = 0.005;
 }
 
+/* A number through tb_cli, with tb-report's messages (not a number; below or above). */
 static int number(const char *opt, const char *text, double min, double max, double *out)
 {
-  char *end;
-  double v = strtod(text, &end);
-  if (end == text || *end != '\0' || !isfinite(v)) {
+  double v = NAN;
+  int ret = tb_cli_parse_double(text, min, max, &v);
+  if (ret == TB_EPARSE) {
     fprintf(stderr, "tb-report: --%s: '%s' is not a number (allowed %g..%g)\n", opt, text, min,
             max);
     return -1;
   }
-  if (v < min || v > max) {
+  if (ret != TB_OK) {
     fprintf(stderr, "tb-report: --%s: %g is %s %g (allowed %g..%g)\n", opt, v,
             v < min ? "below" : "above", v < min ? min : max, min, max);
     return -1;
@@ -304,6 +308,7 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
       {"shift", required_argument, NULL, O_SHIFT},
       {"shift-range", required_argument, NULL, O_SHIFT_RANGE},
       {"step-time", required_argument, NULL, O_STEP_T},
+      TB_SVC_OPTION_VERSION,
   };
   enum { N_BASE = sizeof base / sizeof base[0] };
   struct option longopts[N_BASE + N_NUM + 1];
@@ -318,7 +323,7 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
   int c;
   opterr = 0;
   optind = 1;
-  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
     case O_DB: o->db_path = optarg; break;
     case O_RUN: o->run_id = optarg; break;
@@ -331,7 +336,9 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
     case O_SCENARIO: o->scenario_path = optarg; break;
     case O_JSON: o->json = true; break;
     case O_OUT: o->out_dir = optarg; break;
+    case 'h':
     case O_HELP: rep_usage(stdout); return 1;
+    case TB_SVC_OPT_VERSION: (void)tb_svc_print_version("tb-report"); return 1;
     case O_INERTIA:
       if (number("inertia-kgm2", optarg, 1e-6, 1e7, &o->inertia_kgm2) < 0)
         return -1;

@@ -4,27 +4,16 @@
 #include <fcntl.h>
 #include <math.h>
 #include <spawn.h>
-#include <stdarg.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
 #include "report.h"
+#include "tb/svc.h"
 
 extern char **environ;
 
 #define MAX_ROWS 20000 /* rows per plot; longer runs are decimated evenly */
-
-static int fail(char *err, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-
-static int fail(char *err, size_t len, const char *fmt, ...)
-{
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(err, len, fmt, ap);
-  va_end(ap);
-  return -1;
-}
 
 /* Runs gnuplot with args; quiet sends its output to /dev/null. Returns its exit status,
  * or -1 when it could not be started. */
@@ -85,9 +74,10 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
              size_t len)
 {
   if (strchr(dir, '\'') || strchr(dir, '\n'))
-    return fail(err, len, "--out %s: quotes and newlines are not allowed in the folder name", dir);
+    return tb_svc_fail(err, len, -1,
+                       "--out %s: quotes and newlines are not allowed in the folder name", dir);
   if (mkdir(dir, 0777) < 0 && errno != EEXIST)
-    return fail(err, len, "--out %s: %s", dir, strerror(errno));
+    return tb_svc_fail(err, len, -1, "--out %s: %s", dir, strerror(errno));
   char data[4096], hist[4096], script[4096];
   snprintf(data, sizeof data, "%s/report-data.tsv", dir);
   snprintf(hist, sizeof hist, "%s/report-hist.tsv", dir);
@@ -105,7 +95,7 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   const char *unit = kmh ? "km/h" : "rad/s";
   FILE *f = fopen(data, "w");
   if (!f)
-    return fail(err, len, "%s: %s", data, strerror(errno));
+    return tb_svc_fail(err, len, -1, "%s: %s", data, strerror(errno));
   fprintf(f,
           "# t_s\ttarget_%s\tmeasured_%s\terror_%s\ttorque_sum_nm\troad_sum_nm\ttorque_left_nm"
           "\ttorque_right_nm\tdistance_m\tgrade_deg\tinclination_deg\n",
@@ -118,18 +108,18 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
             v->road[i], v->torque_side[0][i], v->torque_side[1][i], v->dist[i], v->grade[i] * deg,
             v->incl[i] * deg);
   if (fclose(f) != 0)
-    return fail(err, len, "%s: write failed", data);
+    return tb_svc_fail(err, len, -1, "%s: write failed", data);
 
   bool have_hist =
       res->cont.events > res->cont.unresolved + res->cont.superseded + res->cont.truncated;
   if (have_hist) {
     if (!(f = fopen(hist, "w")))
-      return fail(err, len, "%s: %s", hist, strerror(errno));
+      return tb_svc_fail(err, len, -1, "%s: %s", hist, strerror(errno));
     fprintf(f, "# bin_start_ms\tcount\n");
     for (int b = 0; b < REP_HIST_BINS; b++)
       fprintf(f, "%g\t%u\n", (b + 0.5) * res->hist_bin_s * 1e3, res->hist[b]);
     if (fclose(f) != 0)
-      return fail(err, len, "%s: write failed", hist);
+      return tb_svc_fail(err, len, -1, "%s: write failed", hist);
   }
 
   /* over distance, or over time when the run covers none (a flat x range is no plot) */
@@ -138,7 +128,7 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   char *probe[] = {"gnuplot", "-e", "set terminal pngcairo", NULL};
   const char *term = gnuplot(probe, true) == 0 ? "pngcairo size 1200,700" : "png size 1200,700";
   if (!(f = fopen(script, "w")))
-    return fail(err, len, "%s: %s", script, strerror(errno));
+    return tb_svc_fail(err, len, -1, "%s: %s", script, strerror(errno));
   fprintf(f,
           "# tb-report plots of run %s (generated; run: gnuplot report.gp)\n"
           "set terminal %s\n"
@@ -194,12 +184,12 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
             res->cont.events - res->cont.unresolved - res->cont.superseded - res->cont.truncated,
             res->hist_bin_s * 1e3, hist);
   if (fclose(f) != 0)
-    return fail(err, len, "%s: write failed", script);
+    return tb_svc_fail(err, len, -1, "%s: write failed", script);
   char *run_args[] = {"gnuplot", script, NULL};
   int st = gnuplot(run_args, false);
   if (st < 0)
-    return fail(err, len, "cannot run gnuplot (install gnuplot-nox)");
+    return tb_svc_fail(err, len, -1, "cannot run gnuplot (install gnuplot-nox)");
   if (st != 0)
-    return fail(err, len, "gnuplot %s: exit status %d", script, st);
+    return tb_svc_fail(err, len, -1, "gnuplot %s: exit status %d", script, st);
   return 0;
 }

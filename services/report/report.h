@@ -139,7 +139,8 @@ struct rep_results {
 /* Whether the numeric option NAME ("max-load-error-pct") was given on the command line. */
 bool rep_opts_given(const struct rep_opts *o, const char *name);
 void rep_opts_defaults(struct rep_opts *o);
-/* Parses argv; returns 0 to go on, 1 after --help (exit 0), -1 on bad usage (printed). */
+/* Parses argv; returns 0 to go on, 1 after --help or --version (exit 0), -1 on bad usage
+ * (printed). */
 int rep_opts_parse(struct rep_opts *o, int argc, char **argv);
 void rep_usage(FILE *f);
 /* Takes windows and thresholds from the scenario's report: section for run_id; the

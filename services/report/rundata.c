@@ -3,23 +3,12 @@
 #include <jansson.h>
 #include <math.h>
 #include <sqlite3.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "report.h"
-
-static int fail(char *err, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
-
-static int fail(char *err, size_t len, const char *fmt, ...)
-{
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(err, len, fmt, ap);
-  va_end(ap);
-  return -1;
-}
+#include "tb/svc.h"
 
 static void copy_text(char *dst, size_t len, sqlite3_stmt *st, int col)
 {
@@ -86,14 +75,14 @@ static int load_side(sqlite3 *db, const char *run_id, int side, double rate_hz,
   size_t n = 0;
   if (sqlite3_prepare_v2(db, "SELECT count(*) FROM samples WHERE run_id = ?1 AND side = ?2", -1,
                          &st, NULL) != SQLITE_OK)
-    return fail(err, len, "%s", sqlite3_errmsg(db));
+    return tb_svc_fail(err, len, -1, "%s", sqlite3_errmsg(db));
   sqlite3_bind_text(st, 1, run_id, -1, SQLITE_STATIC);
   sqlite3_bind_int(st, 2, side);
   if (sqlite3_step(st) == SQLITE_ROW)
     n = (size_t)sqlite3_column_int64(st, 0);
   sqlite3_finalize(st);
   if (series_alloc(s, n, false) < 0) {
-    fail(err, len, "out of memory for %zu samples", n);
+    tb_svc_fail(err, len, -1, "out of memory for %zu samples", n);
     goto out;
   }
   if (sqlite3_prepare_v2(db,
@@ -102,7 +91,7 @@ static int load_side(sqlite3 *db, const char *run_id, int side, double rate_hz,
                          " grade_rad, inclination_rad FROM samples"
                          " WHERE run_id = ?1 AND side = ?2 ORDER BY seq",
                          -1, &st, NULL) != SQLITE_OK) {
-    fail(err, len, "%s", sqlite3_errmsg(db));
+    tb_svc_fail(err, len, -1, "%s", sqlite3_errmsg(db));
     goto out;
   }
   sqlite3_bind_text(st, 1, run_id, -1, SQLITE_STATIC);
@@ -124,7 +113,7 @@ static int load_side(sqlite3 *db, const char *run_id, int side, double rate_hz,
   }
   sqlite3_finalize(st);
   if (rc != SQLITE_DONE && rc != SQLITE_ROW) {
-    fail(err, len, "reading samples: %s", sqlite3_errmsg(db));
+    tb_svc_fail(err, len, -1, "reading samples: %s", sqlite3_errmsg(db));
     goto out;
   }
   s->n = i;
@@ -137,8 +126,8 @@ static int load_side(sqlite3 *db, const char *run_id, int side, double rate_hz,
                               : (double)(s->t_ns[i] - s->t_ns[0]) * 1e-9;
   for (i = 1; i < s->n; i++)
     if (!(s->t_s[i] > s->t_s[i - 1])) {
-      fail(err, len, "side %d: sample time does not increase at seq %llu", side,
-           (unsigned long long)s->seq[i]);
+      tb_svc_fail(err, len, -1, "side %d: sample time does not increase at seq %llu", side,
+                  (unsigned long long)s->seq[i]);
       goto out;
     }
   ret = 0;
@@ -154,7 +143,7 @@ static int join_sides(struct rep_run *r, char *err, size_t len)
   if (r->n_sides == 1) {
     const struct rep_series *o = a->n ? a : b;
     if (series_alloc(&r->veh, o->n, true) < 0)
-      return fail(err, len, "out of memory");
+      return tb_svc_fail(err, len, -1, "out of memory");
     for (size_t i = 0; i < o->n; i++) {
       r->veh.seq[i] = o->seq[i];
       r->veh.t_ns[i] = o->t_ns[i];
@@ -172,7 +161,7 @@ static int join_sides(struct rep_run *r, char *err, size_t len)
     return 0;
   }
   if (series_alloc(&r->veh, a->n < b->n ? a->n : b->n, true) < 0)
-    return fail(err, len, "out of memory");
+    return tb_svc_fail(err, len, -1, "out of memory");
   size_t i = 0, j = 0, k = 0;
   while (i < a->n && j < b->n) {
     if (a->seq[i] < b->seq[j]) {
@@ -212,7 +201,8 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
   sqlite3_stmt *st = NULL;
   int ret = -1;
   if (sqlite3_open_v2(db_path, &db, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
-    fail(err, len, "%s: cannot open: %s", db_path, db ? sqlite3_errmsg(db) : "no memory");
+    tb_svc_fail(err, len, -1, "%s: cannot open: %s", db_path,
+                db ? sqlite3_errmsg(db) : "no memory");
     goto err_open;
   }
   sqlite3_busy_timeout(db, 5000);
@@ -220,7 +210,7 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
                          "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'samples'",
                          -1, &st, NULL) != SQLITE_OK ||
       sqlite3_step(st) != SQLITE_ROW) {
-    fail(err, len, "%s: not a trackbench recorder database (no samples table)", db_path);
+    tb_svc_fail(err, len, -1, "%s: not a trackbench recorder database (no samples table)", db_path);
     goto err_query;
   }
   sqlite3_finalize(st);
@@ -236,13 +226,13 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
       sqlite3_finalize(st);
       st = NULL;
       if (sqlite3_prepare_v2(db, latest[q], -1, &st, NULL) != SQLITE_OK) {
-        fail(err, len, "%s: %s", db_path, sqlite3_errmsg(db));
+        tb_svc_fail(err, len, -1, "%s: %s", db_path, sqlite3_errmsg(db));
         goto err_query;
       }
       found = sqlite3_step(st) == SQLITE_ROW;
     }
     if (!found) {
-      fail(err, len, "%s: no runs recorded", db_path);
+      tb_svc_fail(err, len, -1, "%s: no runs recorded", db_path);
       goto err_query;
     }
     copy_text(r->run_id, sizeof r->run_id, st, 0);
@@ -260,7 +250,7 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
                          " json_extract(params_json, '$.left_share')"
                          " FROM runs WHERE run_id = ?1",
                          -1, &st, NULL) != SQLITE_OK) {
-    fail(err, len, "%s: %s", db_path, sqlite3_errmsg(db));
+    tb_svc_fail(err, len, -1, "%s: %s", db_path, sqlite3_errmsg(db));
     goto err_query;
   }
   sqlite3_bind_text(st, 1, r->run_id, -1, SQLITE_STATIC);
@@ -284,7 +274,7 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
                            " (SELECT max(abs(wakeup_latency_ns)) FROM samples"
                            "  WHERE run_id = ?1 AND side = ?2)",
                            -1, &st, NULL) != SQLITE_OK) {
-      fail(err, len, "%s: %s", db_path, sqlite3_errmsg(db));
+      tb_svc_fail(err, len, -1, "%s: %s", db_path, sqlite3_errmsg(db));
       goto err_query;
     }
     sqlite3_bind_text(st, 1, r->run_id, -1, SQLITE_STATIC);
@@ -304,13 +294,14 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
       r->n_sides++;
   }
   if (r->n_sides == 0) {
-    fail(err, len, "%s: run '%s' has no samples", db_path, r->run_id);
+    tb_svc_fail(err, len, -1, "%s: run '%s' has no samples", db_path, r->run_id);
     goto err_query;
   }
   if (join_sides(r, err, len) < 0)
     goto err_query;
   if (r->veh.n < 2) {
-    fail(err, len, "%s: run '%s': fewer than 2 cycles recorded on both sides", db_path, r->run_id);
+    tb_svc_fail(err, len, -1, "%s: run '%s': fewer than 2 cycles recorded on both sides", db_path,
+                r->run_id);
     goto err_query;
   }
   ret = 0;
@@ -340,11 +331,13 @@ int rep_list_runs(const char *db_path, bool json, FILE *out, char *err, size_t l
   int ret = -1;
   json_t *list = NULL;
   if (sqlite3_open_v2(db_path, &db, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
-    fail(err, len, "%s: cannot open: %s", db_path, db ? sqlite3_errmsg(db) : "no memory");
+    tb_svc_fail(err, len, -1, "%s: cannot open: %s", db_path,
+                db ? sqlite3_errmsg(db) : "no memory");
     goto out;
   }
   if (sqlite3_prepare_v2(db, list_sql, -1, &st, NULL) != SQLITE_OK) {
-    fail(err, len, "%s: not a trackbench recorder database (%s)", db_path, sqlite3_errmsg(db));
+    tb_svc_fail(err, len, -1, "%s: not a trackbench recorder database (%s)", db_path,
+                sqlite3_errmsg(db));
     goto out;
   }
   if (json)
@@ -384,7 +377,7 @@ int rep_list_runs(const char *db_path, bool json, FILE *out, char *err, size_t l
     }
   }
   if (rc != SQLITE_DONE) {
-    fail(err, len, "%s: %s", db_path, sqlite3_errmsg(db));
+    tb_svc_fail(err, len, -1, "%s: %s", db_path, sqlite3_errmsg(db));
     goto out;
   }
   if (json) {

@@ -2,8 +2,6 @@
 /* tbctl: supervision of a bench over DDS: status, live monitor, start/stop/estop/reset. */
 #include <getopt.h>
 #include <inttypes.h>
-#include <pthread.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,24 +9,14 @@
 
 #include <dds/dds.h>
 
+#include "tb/cli.h"
+#include "tb/svc.h"
 #include "tb/topics.h"
 
 #define TAKE_MAX 32
 
-static const char *const state_names[] = {"idle",     "configured", "ready", "running",
-                                          "stopping", "fault",      "estop"};
-static const char *const mode_names[] = {"off", "road_load", "torque", "inertia"};
-static const char *const sev_names[] = {"info", "warn", "controlled_stop", "estop"};
-static const char *const alarm_names[] = {"NONE",          "PARAM_REJECTED", "OVERSPEED",
-                                          "OVERTORQUE",    "TRACKING_ERROR", "SENSOR_IMPLAUSIBLE",
-                                          "DRIVE_FAULT",   "HEARTBEAT_LOST", "BUS_OFF",
-                                          "CYCLE_OVERRUN", "MASTER_LOST",    "RING_OVERFLOW",
-                                          "STOP_TIMEOUT"};
-static const char *const cmd_names[] = {"idle", "configure", "start", "stop", "estop", "reset"};
-static const char *const side_names[] = {"left", "right"};
-
-#define NAME(table, v)                                                                             \
-  ((unsigned)(v) < sizeof(table) / sizeof((table)[0]) ? (table)[(unsigned)(v)] : "?")
+/* The wire enums' names (tb_svc's tables; "?" for a value outside them). */
+#define NAME(table, v) tb_svc_name(TB_SVC_NAMES_##table, (int)(v))
 
 struct options {
   dds_domainid_t domain;
@@ -63,19 +51,9 @@ struct ctl {
   tb_RecorderStatus recorder;
 };
 
-/* SIGINT/SIGTERM are blocked in every thread; one thread sigwait()s and sets this flag,
- * which the loops poll (they wait in short sleeps, so no guard condition is needed). */
-static volatile sig_atomic_t got_signal;
-static sigset_t stop_signals;
-
-static void *signal_thread(void *arg)
-{
-  (void)arg;
-  int signo = 0;
-  if (sigwait(&stop_signals, &signo) == 0)
-    got_signal = signo;
-  return NULL;
-}
+/* SIGINT/SIGTERM are blocked in every thread; tb_svc's thread sigwait()s and records the
+ * signal, which the loops poll (they wait in short sleeps, so no guard condition is needed). */
+static struct tb_svc_sig stop;
 
 static void usage(FILE *out)
 {
@@ -108,25 +86,12 @@ static void usage(FILE *out)
           "  --inertia-kgm2 J   start: inertia set-point for --mode inertia\n"
           "  --run-id ID        start: run id (default tbctl-UTC time)\n"
           "  --duration-s S     start: stop after S seconds\n"
-          "  --help             this text\n"
+          "  --help, -h         this text\n"
+          "  --version          the program's name and version\n"
           "\n"
           "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
           "Exit status: 0 done (status: both stations found), 1 a station missing or a\n"
           "command not confirmed, 2 bad usage, 128+signal when interrupted (monitor: 0).\n");
-}
-
-static int64_t mono_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
-
-static int64_t real_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
 static dds_entity_t make_reader(struct ctl *c, enum tb_topic t)
@@ -256,13 +221,13 @@ static void poll_bench(struct ctl *c)
 /* Wait until both stations are known or the timeout passes. */
 static void discover(struct ctl *c)
 {
-  int64_t end = mono_ns() + (int64_t)(c->opt->timeout_s * 1e9);
+  int64_t end = tb_mono_ns() + (int64_t)(c->opt->timeout_s * 1e9);
   do {
     poll_bench(c);
     if (c->have[0] && c->have[1])
       break;
     dds_sleepfor(DDS_MSECS(50));
-  } while (mono_ns() < end && !got_signal);
+  } while (tb_mono_ns() < end && !tb_svc_sig_signo(&stop));
   /* A little longer for the durable parameters, which come from another writer. */
   dds_sleepfor(DDS_MSECS(100));
   poll_bench(c);
@@ -351,19 +316,10 @@ static void count_endpoints(struct ctl *c, struct endpoint_count *ec)
 
 /* ---- status ------------------------------------------------------------------------------ */
 
+/* A JSON string on stdout, through jansson (tb_svc). */
 static void json_str(const char *s)
 {
-  putchar('"');
-  for (; *s; s++) {
-    unsigned char ch = (unsigned char)*s;
-    if (ch == '"' || ch == '\\')
-      printf("\\%c", ch);
-    else if (ch < 0x20)
-      printf("\\u%04x", ch);
-    else
-      putchar(ch);
-  }
-  putchar('"');
+  tb_svc_json_str(stdout, s);
 }
 
 static void status_json(const struct ctl *c, const struct endpoint_count *ec)
@@ -378,8 +334,8 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
     const tb_StationStatus *s = &c->status[k];
     printf("%s\n  {\"side\": \"%s\", \"alive\": %s, \"state\": \"%s\", \"mode\": \"%s\", "
            "\"run_id\": ",
-           first ? "" : ",", side_names[k], c->alive[k] ? "true" : "false",
-           NAME(state_names, s->state), NAME(mode_names, s->mode));
+           first ? "" : ",", NAME(SIDE, k), c->alive[k] ? "true" : "false", NAME(STATE, s->state),
+           NAME(MODE, s->mode));
     first = 0;
     json_str(s->run_id);
     printf(", \"command_seq\": %u, \"message\": ", s->command_seq);
@@ -388,7 +344,7 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
     for (uint32_t i = 0; i < s->alarms._length; i++) {
       const tb_Alarm *a = &s->alarms._buffer[i];
       printf("%s{\"code\": \"ALARM_%s\", \"severity\": \"%s\", \"t_real_ns\": %lld, \"text\": ",
-             i ? ", " : "", NAME(alarm_names, a->code), NAME(sev_names, a->severity),
+             i ? ", " : "", NAME(ALARM, a->code), NAME(SEVERITY, a->severity),
              (long long)a->t_real_ns);
       json_str(a->text);
       printf("}");
@@ -413,7 +369,7 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
   printf(", \"last_command\": ");
   if (c->have_control) {
     printf("{\"command\": \"%s\", \"command_seq\": %u, \"run_id\": ",
-           NAME(cmd_names, c->control.command), c->control.command_seq);
+           NAME(COMMAND, c->control.command), c->control.command_seq);
     json_str(c->control.run_id);
     printf(", \"scenario\": ");
     json_str(c->control.scenario);
@@ -453,17 +409,16 @@ static void status_text(const struct ctl *c, const struct endpoint_count *ec)
          c->opt->partition, ec->participants);
   for (int k = 0; k < 2; k++) {
     if (!c->have[k]) {
-      printf("%-5s  not found\n", side_names[k]);
+      printf("%-5s  not found\n", NAME(SIDE, k));
       continue;
     }
     const tb_StationStatus *s = &c->status[k];
-    printf("%-5s  %s%s, mode %s, run '%s', command %u%s%s\n", side_names[k],
-           NAME(state_names, s->state), c->alive[k] ? "" : " (NOT ALIVE: last known)",
-           NAME(mode_names, s->mode), s->run_id, s->command_seq, s->message[0] ? ", " : "",
-           s->message);
+    printf("%-5s  %s%s, mode %s, run '%s', command %u%s%s\n", NAME(SIDE, k), NAME(STATE, s->state),
+           c->alive[k] ? "" : " (NOT ALIVE: last known)", NAME(MODE, s->mode), s->run_id,
+           s->command_seq, s->message[0] ? ", " : "", s->message);
     for (uint32_t i = 0; i < s->alarms._length; i++)
-      printf("       alarm ALARM_%s (%s): %s\n", NAME(alarm_names, s->alarms._buffer[i].code),
-             NAME(sev_names, s->alarms._buffer[i].severity), s->alarms._buffer[i].text);
+      printf("       alarm ALARM_%s (%s): %s\n", NAME(ALARM, s->alarms._buffer[i].code),
+             NAME(SEVERITY, s->alarms._buffer[i].severity), s->alarms._buffer[i].text);
     printf("       loop %.0f Hz, %llu cycles, %llu overruns, wake-up p99 %.1f us max %.1f us, "
            "cycle max %.1f us, %llu samples, %llu ring overflows\n",
            s->control_rate_hz, (unsigned long long)s->cycles, (unsigned long long)s->overruns,
@@ -478,7 +433,7 @@ static void status_text(const struct ctl *c, const struct endpoint_count *ec)
   printf("in force: vehicle %s, profile %s", c->n_vehicles ? c->vehicle_id : "-",
          c->n_profiles ? c->profile_id : "-");
   if (c->have_control)
-    printf(", last command %s #%u run '%s' scenario '%s'", NAME(cmd_names, c->control.command),
+    printf(", last command %s #%u run '%s' scenario '%s'", NAME(COMMAND, c->control.command),
            c->control.command_seq, c->control.run_id, c->control.scenario);
   printf("\nrun control writers (master/tbctl): %d; sample readers (recorder, master, "
          "monitor): %d\n",
@@ -519,16 +474,16 @@ static int cmd_monitor(struct ctl *c)
     return 1;
   discover(c);
   long lines = 0;
-  int64_t next = mono_ns();
-  while (!got_signal && (c->opt->count <= 0 || lines < c->opt->count)) {
+  int64_t next = tb_mono_ns();
+  while (!tb_svc_sig_signo(&stop) && (c->opt->count <= 0 || lines < c->opt->count)) {
     poll_bench(c);
-    int64_t now = mono_ns();
+    int64_t now = tb_mono_ns();
     if (now < next) {
       dds_sleepfor(DDS_MSECS(20));
       continue;
     }
     next += (int64_t)(c->opt->interval_s * 1e9);
-    time_t t = (time_t)(real_ns() / 1000000000);
+    time_t t = (time_t)(tb_real_ns() / 1000000000);
     struct tm tm;
     char stamp[16];
     gmtime_r(&t, &tm);
@@ -536,11 +491,11 @@ static int cmd_monitor(struct ctl *c)
     for (int k = 0; k < 2; k++) {
       const tb_StationStatus *s = &c->status[k];
       if (!c->have[k]) {
-        printf("%s %-5s not found\n", stamp, side_names[k]);
+        printf("%s %-5s not found\n", stamp, NAME(SIDE, k));
         continue;
       }
-      printf("%s %-5s %-10s %-9s run %-20s", stamp, side_names[k], NAME(state_names, s->state),
-             NAME(mode_names, s->mode), s->run_id[0] ? s->run_id : "-");
+      printf("%s %-5s %-10s %-9s run %-20s", stamp, NAME(SIDE, k), NAME(STATE, s->state),
+             NAME(MODE, s->mode), s->run_id[0] ? s->run_id : "-");
       if (c->have_sample[k]) {
         const tb_StationSample *x = &c->last_sample[k];
         printf(" seq %-8llu target %8.3f meas %8.3f rad/s torque %9.1f Nm s %8.2f m",
@@ -584,7 +539,7 @@ static int send_command(struct ctl *c, tb_RunCommand cmd, const char *run_id, ui
     rc.side[k].torque_setpoint_nm = c->opt->torque_nm;
     rc.side[k].inertia_setpoint_kgm2 = c->opt->inertia_kgm2;
   }
-  rc.issued_realtime_ns = real_ns();
+  rc.issued_realtime_ns = tb_real_ns();
   dds_return_t r = dds_write(c->w_control, &rc);
   if (r < 0) {
     fprintf(stderr, "tbctl: write: %s\n", dds_strretcode(r));
@@ -596,7 +551,7 @@ static int send_command(struct ctl *c, tb_RunCommand cmd, const char *run_id, ui
 /* Wait until both known stations report command_seq >= seq. @return 1 confirmed. */
 static int confirm(struct ctl *c, uint32_t seq)
 {
-  int64_t end = mono_ns() + (int64_t)(c->opt->timeout_s * 1e9);
+  int64_t end = tb_mono_ns() + (int64_t)(c->opt->timeout_s * 1e9);
   for (;;) {
     poll_bench(c);
     int ok = 0;
@@ -604,16 +559,16 @@ static int confirm(struct ctl *c, uint32_t seq)
       ok += c->have[k] && (int32_t)(c->status[k].command_seq - seq) >= 0;
     if (ok == 2)
       return 1;
-    if (mono_ns() > end || got_signal)
+    if (tb_mono_ns() > end || tb_svc_sig_signo(&stop))
       break;
     dds_sleepfor(DDS_MSECS(20));
   }
   for (int k = 0; k < 2; k++)
     if (!c->have[k])
-      fprintf(stderr, "tbctl: %s station not found\n", side_names[k]);
+      fprintf(stderr, "tbctl: %s station not found\n", NAME(SIDE, k));
     else if ((int32_t)(c->status[k].command_seq - seq) < 0)
       fprintf(stderr, "tbctl: %s station did not take command %u (it is at %u, %s)\n",
-              side_names[k], seq, c->status[k].command_seq, NAME(state_names, c->status[k].state));
+              NAME(SIDE, k), seq, c->status[k].command_seq, NAME(STATE, c->status[k].state));
   return 0;
 }
 
@@ -621,9 +576,8 @@ static void print_states(const struct ctl *c)
 {
   for (int k = 0; k < 2; k++)
     if (c->have[k])
-      fprintf(stderr, "tbctl: %s station %s%s%s\n", side_names[k],
-              NAME(state_names, c->status[k].state), c->status[k].message[0] ? ": " : "",
-              c->status[k].message);
+      fprintf(stderr, "tbctl: %s station %s%s%s\n", NAME(SIDE, k), NAME(STATE, c->status[k].state),
+              c->status[k].message[0] ? ": " : "", c->status[k].message);
 }
 
 static int cmd_simple(struct ctl *c, tb_RunCommand cmd)
@@ -635,7 +589,7 @@ static int cmd_simple(struct ctl *c, tb_RunCommand cmd)
   const char *run = c->have[0] ? c->status[0].run_id : "";
   if (send_command(c, cmd, run, seq) < 0)
     return 1;
-  fprintf(stderr, "tbctl: %s sent (command %u)\n", NAME(cmd_names, cmd), seq);
+  fprintf(stderr, "tbctl: %s sent (command %u)\n", NAME(COMMAND, cmd), seq);
   int ok = confirm(c, seq);
   dds_sleepfor(DDS_MSECS(300)); /* let the state change show in the next status */
   poll_bench(c);
@@ -654,14 +608,14 @@ static int cmd_start(struct ctl *c)
       fprintf(stderr,
               "tbctl: %s station is %s, not ready (configure it first, e.g. with "
               "tb-master)\n",
-              side_names[k], c->have[k] ? NAME(state_names, c->status[k].state) : "not found");
+              NAME(SIDE, k), c->have[k] ? NAME(STATE, c->status[k].state) : "not found");
       return 1;
     }
   char run_id[33];
   if (c->opt->run_id) {
     snprintf(run_id, sizeof run_id, "%s", c->opt->run_id);
   } else {
-    time_t t = (time_t)(real_ns() / 1000000000);
+    time_t t = (time_t)(tb_real_ns() / 1000000000);
     struct tm tm;
     gmtime_r(&t, &tm);
     strftime(run_id, sizeof run_id, "tbctl-%Y%m%dT%H%M%SZ", &tm);
@@ -671,8 +625,8 @@ static int cmd_start(struct ctl *c)
     return 1;
   fprintf(stderr, "tbctl: start sent (command %u, run %s); Ctrl-C stops the run\n", seq, run_id);
   int ok = confirm(c, seq);
-  int64_t end = c->opt->duration_s > 0 ? mono_ns() + (int64_t)(c->opt->duration_s * 1e9) : 0;
-  while (ok && !got_signal && (end == 0 || mono_ns() < end)) {
+  int64_t end = c->opt->duration_s > 0 ? tb_mono_ns() + (int64_t)(c->opt->duration_s * 1e9) : 0;
+  while (ok && !tb_svc_sig_signo(&stop) && (end == 0 || tb_mono_ns() < end)) {
     poll_bench(c);
     int running = 0;
     for (int k = 0; k < 2; k++)
@@ -685,8 +639,7 @@ static int cmd_start(struct ctl *c)
     }
     dds_sleepfor(DDS_MSECS(50));
   }
-  int sig = got_signal;
-  got_signal = 0; /* the stop below must still be confirmed */
+  int sig = tb_svc_sig_take(&stop); /* the stop below must still be confirmed */
   uint32_t stop_seq = next_seq(c);
   if (stop_seq <= seq)
     stop_seq = seq + 1;
@@ -702,16 +655,29 @@ static int cmd_start(struct ctl *c)
   return ok ? 0 : 1;
 }
 
-#define NUM(var, lo_, hi_, name)                                                                   \
-  do {                                                                                             \
-    double v_ = strtod(optarg, &end);                                                              \
-    if (*end || end == optarg || !(v_ >= (lo_) && v_ <= (hi_))) {                                  \
-      fprintf(stderr, "tbctl: %s: '%s' is not in %g..%g\n", name, optarg, (double)(lo_),           \
-              (double)(hi_));                                                                      \
-      return 2;                                                                                    \
-    }                                                                                              \
-    var = v_;                                                                                      \
-  } while (0)
+/* A number option through tb_cli, with tbctl's message. @return 0, or 2 (bad usage). */
+static int num(const char *name, const char *text, double lo, double hi, double *out)
+{
+  double v;
+  if (tb_cli_parse_double(text, lo, hi, &v) != TB_OK) {
+    fprintf(stderr, "tbctl: %s: '%s' is not in %g..%g\n", name, text, lo, hi);
+    return 2;
+  }
+  *out = v;
+  return 0;
+}
+
+/* An integer option, the same way. */
+static int integer(const char *name, const char *text, long lo, long hi, long *out)
+{
+  long v;
+  if (tb_cli_parse_long(text, lo, hi, &v) != TB_OK) {
+    fprintf(stderr, "tbctl: %s: '%s' is not in %g..%g\n", name, text, (double)lo, (double)hi);
+    return 2;
+  }
+  *out = v;
+  return 0;
+}
 
 /* Options before and after the command. @return -1 go on, else the exit status. */
 static int parse_options(int argc, char **argv, const char *optstring, struct options *opt)
@@ -728,38 +694,33 @@ static int parse_options(int argc, char **argv, const char *optstring, struct op
                                      {"run-id", required_argument, NULL, 'r'},
                                      {"duration-s", required_argument, NULL, 'd'},
                                      {"help", no_argument, NULL, 'h'},
+                                     TB_SVC_OPTION_VERSION,
                                      {NULL, 0, NULL, 0}};
   int ch;
-  char *end;
   while ((ch = getopt_long(argc, argv, optstring, lo, NULL)) != -1) {
-    double v;
+    long v;
+    int bad = 0;
     switch (ch) {
     case 'D':
-      NUM(v, 0, 230, "--domain");
-      opt->domain = (dds_domainid_t)v;
+      if ((bad = integer("--domain", optarg, 0, 230, &v)) == 0)
+        opt->domain = (dds_domainid_t)v;
       break;
     case 'p': opt->partition = optarg; break;
-    case 't': NUM(opt->timeout_s, 0.1, 60, "--timeout"); break;
+    case 't': bad = num("--timeout", optarg, 0.1, 60, &opt->timeout_s); break;
     case 'j': opt->json = 1; break;
-    case 'n':
-      NUM(v, 1, 1e9, "--count");
-      opt->count = (long)v;
-      break;
-    case 'i': NUM(opt->interval_s, 0.05, 60, "--interval-s"); break;
-    case 'm':
-      if (strcmp(optarg, "road_load") == 0)
-        opt->mode = tb_MODE_ROAD_LOAD;
-      else if (strcmp(optarg, "torque") == 0)
-        opt->mode = tb_MODE_TORQUE;
-      else if (strcmp(optarg, "inertia") == 0)
-        opt->mode = tb_MODE_INERTIA;
-      else {
+    case 'n': bad = integer("--count", optarg, 1, 1000000000, &opt->count); break;
+    case 'i': bad = num("--interval-s", optarg, 0.05, 60, &opt->interval_s); break;
+    case 'm': {
+      int mode = tb_MODE_OFF;
+      if (tb_svc_name_find(TB_SVC_NAMES_MODE, optarg, &mode) != TB_OK || mode == tb_MODE_OFF) {
         fprintf(stderr, "tbctl: --mode: '%s' is not road_load, torque or inertia\n", optarg);
         return 2;
       }
+      opt->mode = mode;
       break;
-    case 'T': NUM(opt->torque_nm, -1e5, 1e5, "--torque-nm"); break;
-    case 'J': NUM(opt->inertia_kgm2, 0, 1e6, "--inertia-kgm2"); break;
+    }
+    case 'T': bad = num("--torque-nm", optarg, -1e5, 1e5, &opt->torque_nm); break;
+    case 'J': bad = num("--inertia-kgm2", optarg, 0, 1e6, &opt->inertia_kgm2); break;
     case 'r':
       if (strlen(optarg) == 0 || strlen(optarg) > 32) {
         fprintf(stderr, "tbctl: --run-id: '%s' must be 1..32 characters\n", optarg);
@@ -767,10 +728,13 @@ static int parse_options(int argc, char **argv, const char *optstring, struct op
       }
       opt->run_id = optarg;
       break;
-    case 'd': NUM(opt->duration_s, 0.01, 86400, "--duration-s"); break;
+    case 'd': bad = num("--duration-s", optarg, 0.01, 86400, &opt->duration_s); break;
     case 'h': usage(stdout); return 0;
+    case TB_SVC_OPT_VERSION: return tb_svc_print_version("tbctl");
     default: usage(stderr); return 2;
     }
+    if (bad)
+      return bad;
   }
   return -1;
 }
@@ -781,7 +745,7 @@ int main(int argc, char **argv)
                         .timeout_s = 2.0,
                         .interval_s = 1.0,
                         .mode = tb_MODE_ROAD_LOAD};
-  int ret = parse_options(argc, argv, "+", &opt);
+  int ret = parse_options(argc, argv, "+h", &opt);
   if (ret >= 0)
     return ret;
   if (optind >= argc) {
@@ -791,24 +755,18 @@ int main(int argc, char **argv)
   }
   const char *command = argv[optind];
   optind++;
-  if ((ret = parse_options(argc, argv, "", &opt)) >= 0)
+  if ((ret = parse_options(argc, argv, "h", &opt)) >= 0)
     return ret;
   if (optind < argc) {
     fprintf(stderr, "tbctl: unexpected argument '%s'\n", argv[optind]);
     return 2;
   }
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  pthread_t sig_thread;
-  int perr = pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
-  if (perr == 0)
-    perr = pthread_create(&sig_thread, NULL, signal_thread, NULL);
-  if (perr != 0) {
+  int perr = 0;
+  if (tb_svc_sig_block(&stop, &perr) != TB_OK ||
+      tb_svc_sig_start(&stop, NULL, NULL, &perr) != TB_OK) {
     fprintf(stderr, "tbctl: signal set-up: %s\n", strerror(perr));
     return 1;
   }
-  pthread_detach(sig_thread); /* blocked in sigwait until exit */
   struct ctl c;
   memset(&c, 0, sizeof c);
   c.opt = &opt;
@@ -827,11 +785,13 @@ int main(int argc, char **argv)
   else {
     fprintf(stderr, "tbctl: '%s' is not a command (status, monitor, start, stop, estop, reset)\n",
             command);
-    return 2;
+    ret = 2;
   }
   if (c.pp > 0)
     dds_delete(c.pp);
-  if (got_signal && strcmp(command, "monitor") != 0 && ret == 0)
-    ret = 128 + got_signal;
+  tb_svc_sig_stop(&stop);
+  /* Interrupted: 128 + signo (monitor ends on Ctrl-C by design: 0). */
+  if (strcmp(command, "monitor") != 0)
+    ret = tb_svc_sig_exit_code(&stop, ret);
   return ret;
 }
