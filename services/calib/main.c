@@ -17,6 +17,7 @@
 #include "tb/calib_file.h"
 #include "tb/cli.h"
 #include "tb/store.h"
+#include "tb/svc.h"
 
 enum { EXIT_FAIL = 1, EXIT_USAGE = 2 };
 #define RPM (M_PI / 30.0)
@@ -26,6 +27,7 @@ static void usage(FILE *f)
   fprintf(
       f,
       "Usage: tb-calib COMMAND [options]\n"
+      "       tb-calib --help | -h | --version\n"
       "Inertia calibration of the load bench (Lv et al. 2019, §4 and §5.1) on the simulated\n"
       "rigs: the bench simulator's physics (tb_plant, a deploy/benches file) and the station's\n"
       "control core (tb_stc) run in-process in lock-step (docs/calibration.md).\n"
@@ -203,6 +205,10 @@ static int parse(int argc, char **argv, struct opts *o)
     usage(stdout);
     return -1;
   }
+  if (strcmp(argv[1], "--version") == 0) {
+    (void)tb_svc_print_version("tb-calib");
+    return -1;
+  }
   o->cmd = argv[1];
   static const char *const cmds[] = {"standard", "basic",    "electrical",
                                      "correct",  "response", "analyse"};
@@ -284,7 +290,7 @@ static int parse(int argc, char **argv, struct opts *o)
       break;
     case 'G':
       if (strcmp(optarg, "1") == 0 || strcmp(optarg, "-1") == 0)
-        o->torque_sign = atof(optarg);
+        o->torque_sign = optarg[0] == '-' ? -1.0 : 1.0;
       else
         r = bad("--torque-sign", optarg, "1, -1");
       break;
@@ -351,13 +357,6 @@ static int parse(int argc, char **argv, struct opts *o)
     o->id = o->id_buf;
   }
   return 0;
-}
-
-static int64_t now_ns(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
 }
 
 /* Store rows; returns 0 or EXIT_USAGE after a message. */
@@ -497,7 +496,7 @@ static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
                                      .reference_kgm2 = ref,
                                      .deviation = dev,
                                      .result_json = text,
-                                     .created_realtime_ns = now_ns()};
+                                     .created_realtime_ns = tb_real_ns()};
   int rc = store_rows(o, &row, 1);
   free(text);
   json_decref(j);
@@ -578,7 +577,7 @@ static int cmd_electrical(const struct opts *o)
                                             .reference_kgm2 = sp[i],
                                             .deviation = dev,
                                             .result_json = texts[i],
-                                            .created_realtime_ns = now_ns()};
+                                            .created_realtime_ns = tb_real_ns()};
     if (!o->json)
       printf("  set point %9.2f (J_a %9.2f): J_s %9.2f, J_a %9.2f, deviation %+.3f %%\n", sp[i],
              ja_req, js, ja, 100.0 * dev);
@@ -742,7 +741,7 @@ static int cmd_response(const struct opts *o)
                                      .reference_kgm2 = NAN,
                                      .deviation = NAN,
                                      .result_json = text,
-                                     .created_realtime_ns = now_ns()};
+                                     .created_realtime_ns = tb_real_ns()};
   int rc = store_rows(o, &row, 1);
   free(text);
   json_decref(j);

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # tb-ctlsim: runs the load-control reference simulations, prints metrics, writes CSV and a PNG plot.
-# jansson writes the --json output (Debian libjansson-dev, in deploy/install-deps.sh).
-pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
-tb_add_program(tb-ctlsim SOURCES main.c DEPS tb_ctl_sim tb_control tb_signal tb_error PkgConfig::JANSSON m)
+# jansson writes the --json output (found in the top CMakeLists.txt).
+tb_add_program(tb-ctlsim SOURCES main.c
+  DEPS tb_ctl_sim tb_control tb_signal tb_cli tb_svc tb_error PkgConfig::JANSSON m)
 add_test(NAME ctlsim_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_cli.sh $<TARGET_FILE:tb-ctlsim>)
 set_tests_properties(ctlsim_cli PROPERTIES TIMEOUT 120 LABELS "integration")

@@ -12,9 +12,11 @@
 
 #include <jansson.h>
 
+#include "tb/cli.h"
 #include "tb/control.h"
 #include "tb/ctl_sim.h"
 #include "tb/error.h"
+#include "tb/svc.h"
 
 enum { EXIT_USAGE = 2 };
 
@@ -104,19 +106,20 @@ static void usage(FILE *f)
              "  --csv FILE          write the time series of every case\n"
              "  --png FILE          draw the Fig. 12 comparison with gnuplot\n"
              "  --json              machine-readable output on stdout\n"
-             "  --help              this text\n");
+             "  --help, -h          this text\n"
+             "  --version           the program's name and version\n");
 }
 
+/* A number through tb_cli, with tb-ctlsim's messages (not a number; outside the range). */
 static int parse_double(const char *opt, const char *s, double lo, double hi, double *out)
 {
-  char *end;
-  errno = 0;
-  const double v = strtod(s, &end);
-  if (errno || end == s || *end != '\0' || !isfinite(v)) {
+  double v = NAN;
+  const int ret = tb_cli_parse_double(s, lo, hi, &v);
+  if (ret == TB_EPARSE) {
     fprintf(stderr, "tb-ctlsim: %s: '%s' is not a number\n", opt, s);
     return TB_EINVAL;
   }
-  if (v < lo || v > hi) {
+  if (ret != TB_OK) {
     fprintf(stderr, "tb-ctlsim: %s: %g is outside the allowed range [%g, %g]\n", opt, v, lo, hi);
     return TB_EINVAL;
   }
@@ -152,6 +155,7 @@ static int parse_args(int argc, char **argv, struct opts *o)
                                      {"torque-rms-nm", required_argument, NULL, O_TRMS},
                                      {"torque-bw-hz", required_argument, NULL, O_TBW},
                                      {"help", no_argument, NULL, O_HELP},
+                                     TB_SVC_OPTION_VERSION,
                                      {NULL, 0, NULL, 0}};
   *o = (struct opts){.rate_hz = 1000.0,
                      .duration_s = 20.0,
@@ -162,7 +166,7 @@ static int parse_args(int argc, char **argv, struct opts *o)
   opterr = 0;
   int c;
   double v;
-  while ((c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", lo, NULL)) != -1) {
     switch (c) {
     case O_RATE:
       if (parse_double("--rate-hz", optarg, 100.0, 20000.0, &o->rate_hz) != TB_OK)
@@ -173,19 +177,18 @@ static int parse_args(int argc, char **argv, struct opts *o)
         return TB_EINVAL;
       break;
     case O_SEED: {
-      char *end;
-      errno = 0;
-      const unsigned long long s = strtoull(optarg, &end, 0);
-      if (errno || end == optarg || *end != '\0' || optarg[0] == '-') {
+      uint64_t s = 0; /* at most INT64_MAX: JSON integers are signed 64-bit */
+      const int ret = tb_cli_parse_u64(optarg, 0, (uint64_t)INT64_MAX, &s);
+      if (ret == TB_EPARSE) {
         fprintf(stderr, "tb-ctlsim: --seed: '%s' is not a non-negative integer\n", optarg);
         return TB_EINVAL;
       }
-      if (s > (unsigned long long)INT64_MAX) { /* JSON integers are signed 64-bit */
-        fprintf(stderr, "tb-ctlsim: --seed: %llu is outside the allowed range [0, %lld]\n", s,
-                (long long)INT64_MAX);
+      if (ret != TB_OK) {
+        fprintf(stderr, "tb-ctlsim: --seed: %llu is outside the allowed range [0, %lld]\n",
+                (unsigned long long)s, (long long)INT64_MAX);
         return TB_EINVAL;
       }
-      o->seed = (uint64_t)s;
+      o->seed = s;
       break;
     }
     case O_CSV: o->csv = optarg; break;
@@ -213,7 +216,9 @@ static int parse_args(int argc, char **argv, struct opts *o)
       if (parse_double("--torque-bw-hz", optarg, 0.1, 50.0, &o->torque_bw_hz) != TB_OK)
         return TB_EINVAL;
       break;
+    case 'h':
     case O_HELP: usage(stdout); exit(0);
+    case TB_SVC_OPT_VERSION: exit(tb_svc_print_version("tb-ctlsim"));
     default:
       fprintf(stderr, "tb-ctlsim: unknown or incomplete option '%s' (see --help)\n",
               argv[optind - 1]);

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "tb/cli.h"
+#include "tb/svc.h"
 #include "tb/vehicle.h"
 #include "tb/vehicle_file.h"
 
@@ -17,7 +19,7 @@ static const char usage_text[] =
     "  tb-vehicle inertia [--json] [--slip RATIO] VEHICLE.yaml\n"
     "  tb-vehicle simulate --vehicle VEHICLE.yaml --profile PROFILE.yaml\n"
     "                      (--torque TORQUE.yaml | --torque-nm NM) [options]\n"
-    "  tb-vehicle --help\n"
+    "  tb-vehicle --help | -h | --version\n"
     "\n"
     "Tracked-vehicle physics of trackbench (Lv et al. 2019, corrected; docs/vehicle.md).\n"
     "\n"
@@ -53,30 +55,7 @@ static void usage(FILE *f)
 
 static int parse_double(const char *opt, const char *s, double lo, double hi, double *out)
 {
-  char *end;
-  errno = 0;
-  double v = strtod(s, &end);
-  if (end == s || *end || errno || !isfinite(v) || v < lo || v > hi) {
-    fprintf(stderr, "tb-vehicle: %s: '%s' is not a number in %g..%g\n", opt, s, lo, hi);
-    return -1;
-  }
-  *out = v;
-  return 0;
-}
-
-static void json_string(FILE *f, const char *s)
-{
-  fputc('"', f);
-  for (; *s; s++) {
-    unsigned char c = (unsigned char)*s;
-    if (c == '"' || c == '\\')
-      fprintf(f, "\\%c", c);
-    else if (c < 0x20)
-      fprintf(f, "\\u%04x", c);
-    else
-      fputc(c, f);
-  }
-  fputc('"', f);
+  return tb_cli_double("tb-vehicle", opt, s, lo, hi, out) == TB_OK ? 0 : -1;
 }
 
 static int cmd_inertia(int argc, char **argv)
@@ -87,7 +66,7 @@ static int cmd_inertia(int argc, char **argv)
                                        {NULL, 0, NULL, 0}};
   int json = 0, c;
   double slip = -1.0;
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
     switch (c) {
     case 'j': json = 1; break;
     case 's':
@@ -131,9 +110,9 @@ static int cmd_inertia(int argc, char **argv)
   size_t np = sizeof(parts) / sizeof(parts[0]);
   if (json) {
     printf("{\"vehicle\": ");
-    json_string(stdout, vf.name);
+    tb_svc_json_str(stdout, vf.name);
     printf(", \"file\": ");
-    json_string(stdout, argv[optind]);
+    tb_svc_json_str(stdout, argv[optind]);
     printf(", \"mass_kg\": %.17g, \"sprocket_radius_m\": %.17g, \"slip_ratio\": %.17g, "
            "\"parts_kgm2\": {",
            vf.build.mass_kg, vf.build.sprocket_radius_m, slip);
@@ -178,7 +157,7 @@ static int sim_parse(int argc, char **argv, struct sim_opts *o)
   double every = 10;
   int c;
   *o = (struct sim_opts){.duration_s = 60, .dt_s = 1e-3};
-  while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
     int bad = 0;
     switch (c) {
     case 'v': o->vehicle = optarg; break;
@@ -305,9 +284,9 @@ static int cmd_simulate(int argc, char **argv)
   csv = NULL;
   if (o.json) {
     printf("{\"vehicle\": ");
-    json_string(stdout, vf.name);
+    tb_svc_json_str(stdout, vf.name);
     printf(", \"profile\": ");
-    json_string(stdout, prof_name);
+    tb_svc_json_str(stdout, prof_name);
     printf(", \"equivalent_inertia_kgm2\": %.17g, \"dt_s\": %.17g, \"steps\": %ld, "
            "\"time_s\": %.17g, \"distance_m\": %.17g, \"profile_length_m\": %.17g, "
            "\"omega_rad_s\": %.17g, \"speed_m_s\": %.17g, \"max_speed_m_s\": %.17g, "
@@ -319,7 +298,7 @@ static int cmd_simulate(int argc, char **argv)
            out.road_nm, torque, out.at_rest ? "true" : "false");
     if (o.output) {
       printf(", \"csv\": ");
-      json_string(stdout, o.output);
+      tb_svc_json_str(stdout, o.output);
     }
     printf("}\n");
   }
@@ -338,6 +317,8 @@ int main(int argc, char **argv)
     usage(stderr);
     return EXIT_USAGE;
   }
+  if (strcmp(argv[1], "--version") == 0)
+    return tb_svc_print_version("tb-vehicle");
   if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
       strcmp(argv[1], "help") == 0) {
     usage(stdout);
