@@ -3,18 +3,15 @@
  * CAN buses; optional truth topic on DDS. */
 #include <errno.h>
 #include <sys/resource.h>
-#include <limits.h>
 #include <linux/can/error.h>
 #include <getopt.h>
 #include <inttypes.h>
 #include <math.h>
 #include <poll.h>
-#include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/signalfd.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -24,6 +21,7 @@
 #include "tb/can.h"
 #include "tb/plant_bench.h"
 #include "tb/rt.h"
+#include "tb/svc.h"
 #include "tb/topics.h"
 #include "truth.h"
 
@@ -102,24 +100,17 @@ static void usage(FILE *out)
           "  --duration-s S        stop after S seconds (simulated in lockstep)\n"
           "  --quiet               no progress lines (otherwise one a second on stderr)\n"
           "  --json                print a summary as JSON on stdout at exit\n"
-          "  --help                this text\n"
+          "  --help, -h            this text\n"
+          "  --version             the program's name and version\n"
           "\n"
           "Exit status: 0 after --duration-s or on SIGINT/SIGTERM, 1 on runtime errors,\n"
           "2 on bad input (bench file errors name file:line: field).\n");
 }
 
-static int parse_u(const char *opt, const char *s, unsigned long lo, unsigned long hi,
-                   unsigned long *v)
+/* Integers as strtoull reads them with base 0 (0x hexadecimal node ids), through tb_cli. */
+static int parse_u(const char *opt, const char *s, uint64_t lo, uint64_t hi, uint64_t *v)
 {
-  char *end;
-  errno = 0;
-  unsigned long x = strtoul(s, &end, 0);
-  if (errno || *end || end == s || s[0] == '-' || x < lo || x > hi) {
-    fprintf(stderr, PROG ": %s: '%s' is not an integer in %lu..%lu\n", opt, s, lo, hi);
-    return -1;
-  }
-  *v = x;
-  return 0;
+  return tb_cli_u64(PROG, opt, s, lo, hi, v) == TB_OK ? 0 : -1;
 }
 
 static int parse_d(const char *opt, const char *s, double lo, double hi, double *v)
@@ -148,10 +139,11 @@ static int parse_args(int argc, char **argv, struct options *o)
                                            {"rated-torque-nm", required_argument, NULL, 'R'},
                                            {"quick-stop-ms", required_argument, NULL, 'Q'},
                                            {"help", no_argument, NULL, 'h'},
+                                           TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
-  unsigned long u;
+  uint64_t u;
   int c;
-  while ((c = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+  while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
     case 'b': o->bench = optarg; break;
     case 'B': {
@@ -194,7 +186,7 @@ static int parse_args(int argc, char **argv, struct options *o)
       break;
     case 'f': o->faults = optarg; break;
     case 's':
-      if (parse_u("--seed", optarg, 0, ULONG_MAX, &u))
+      if (parse_u("--seed", optarg, 0, UINT64_MAX, &u))
         return 2;
       o->seed = u;
       o->seed_set = true;
@@ -241,6 +233,7 @@ static int parse_args(int argc, char **argv, struct options *o)
         return 2;
       break;
     case 'h': usage(stdout); return 0;
+    case TB_SVC_OPT_VERSION: return tb_svc_print_version(PROG);
     default: usage(stderr); return 2;
     }
   }
@@ -301,6 +294,7 @@ struct app {
   struct tb_bsim_truth *truth;
   uint64_t truth_every;
   char bench_id[33];
+  struct tb_svc_sig *sig; /* SIGINT/SIGTERM, read from sfd in the loop's ppoll */
   int sfd;
   bool done; /* lock-step: --duration-s of simulated time reached */
   const char *stop_reason;
@@ -509,9 +503,9 @@ static int run(struct app *a)
     }
     now = tb_mono_ns();
     if (pr > 0 && (pfd[nfd - 1].revents & POLLIN)) {
-      struct signalfd_siginfo si;
-      if (read(a->sfd, &si, sizeof si) == (ssize_t)sizeof si) {
-        reason = si.ssi_signo == SIGINT ? "SIGINT" : "SIGTERM";
+      int signo = tb_svc_sig_fd_read(a->sig, a->sfd);
+      if (signo != 0) {
+        reason = signo == SIGINT ? "SIGINT" : "SIGTERM";
         break;
       }
     }
@@ -593,7 +587,8 @@ int main(int argc, char **argv)
   cfg.epoch_ns = 1000000000LL;
   cfg.driver_with_run = !o.no_dds && !o.driver_on_plant_time;
 
-  struct app a = {.opt = &o, .sfd = -1};
+  static struct tb_svc_sig sig;
+  struct app a = {.opt = &o, .sig = &sig, .sfd = -1};
   snprintf(a.bench_id, sizeof a.bench_id, "benchsim");
   ret = tb_bsim_create(&a.sim, &cfg, err, sizeof err);
   if (ret) {
@@ -620,15 +615,15 @@ int main(int argc, char **argv)
   }
 
   /* Stop signals are blocked before any thread exists and read through a signalfd in the
-   * loop's ppoll: the loop waits in one place for frames, the clock and signals. */
-  sigset_t stop;
-  sigemptyset(&stop);
-  sigaddset(&stop, SIGINT);
-  sigaddset(&stop, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &stop, NULL);
-  a.sfd = signalfd(-1, &stop, SFD_CLOEXEC | SFD_NONBLOCK);
-  if (a.sfd < 0) {
-    fprintf(stderr, PROG ": signalfd: %s\n", strerror(errno));
+   * loop's ppoll: the loop waits in one place for frames, the clock and signals. A signal
+   * ends the run normally (exit 0, the summary says which). */
+  int serr = 0;
+  if (tb_svc_sig_block(&sig, &serr) != TB_OK) {
+    fprintf(stderr, PROG ": pthread_sigmask: %s\n", strerror(serr));
+    goto out_can;
+  }
+  if (tb_svc_sig_fd(&sig, &a.sfd, &serr) != TB_OK) {
+    fprintf(stderr, PROG ": signalfd: %s\n", strerror(serr));
     goto out_can;
   }
 
