@@ -35,7 +35,11 @@ static int flush(struct station_writer_args *w, tb_StationSampleBatch *b)
    * max_blocking_time) rather than drop when a reader lags. */
   dds_return_t rc;
   while ((rc = dds_write(w->writer, b)) == DDS_RETCODE_TIMEOUT)
-    ;
+    if (atomic_load(&w->st->stop)) {
+      fprintf(stderr, "tb-station: stopping with %u samples not written (a reader blocks)\n",
+              b->samples._length);
+      return -1;
+    }
   if (rc != DDS_RETCODE_OK) {
     fprintf(stderr, "tb-station: writing samples: %s\n", dds_strretcode(rc));
     return -1;
