@@ -9,3 +9,6 @@ tb_add_test(test_ode SOURCES tests/test_ode.c DEPS tb_ode)
 # The test checks the private dense solver and vectors (src/) against SUNDIALS' own.
 target_include_directories(test_ode PRIVATE src)
 target_link_libraries(test_ode PRIVATE SUNDIALS::nvecserial_shared SUNDIALS::cvode_shared)
+# The compiled kernels that stand in for the packaged SUNDIALS ones: vectorised loops.
+set_source_files_properties(src/dense.c src/vector.c PROPERTIES
+  COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")

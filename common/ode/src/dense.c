@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* tb_ode: a small dense SUNMatrix and an LU linear solver that skips identity columns. */
+/* tb_ode: a small dense SUNMatrix and a direct linear solver that skips identity columns. */
 #include "dense.h"
 
 #include <math.h>
@@ -16,8 +16,8 @@
  * such a state j (a position, an energy integral): J's column j is zero. Ordering the states
  * as active A (columns not e_j) and passive P:
  *
- *   M = [ M_AA  0 ]    so   M_AA x_A = b_A         (LU with partial pivoting)
- *       [ M_PA  I ]         x_P = b_P - M_PA x_A   (the nonzeros of M_PA only)
+ *   M = [ M_AA  0 ]    so   x_A = M_AA^-1 b_A      (Gauss-Jordan, partial pivoting)
+ *       [ M_PA  I ]         x_P = b_P - M_PA x_A
  *
  * The matrix implements the operations the CVODE and ARKODE linear-solver interfaces use
  * with a user Jacobian: clone, destroy, zero, copy, scale-add-identity (SUNMatrix docs).
@@ -158,17 +158,14 @@ double *tb_ode_dense_data(SUNMatrix a)
 
 struct dense_ls {
   size_t n;
-  size_t m;      /* active columns */
-  size_t np;     /* passive columns */
-  size_t *act;   /* [n] active state indices */
-  size_t *pas;   /* [n] passive state indices */
-  size_t *piv;   /* [n] row swapped with row k at step k */
-  double *lu;    /* [m * m] column-major: L below the diagonal (unit), U on and above */
-  double *inv_d; /* [m] 1 / U(k, k) */
-  size_t ncpl;   /* nonzeros of M_PA */
-  size_t *cpl_r; /* [n * n] row in pas[] */
-  size_t *cpl_c; /* [n * n] column in act[] */
-  double *cpl_v; /* [n * n] value */
+  size_t m;        /* active columns */
+  size_t np;       /* passive columns */
+  size_t *act;     /* [n] active state indices */
+  size_t *pas;     /* [n] passive state indices */
+  double *gj;      /* [2 n * n] Gauss-Jordan work: [M_AA | I] -> [I | M_AA^-1], row-major */
+  double *mpa;     /* [n * n] -M_PA M_AA^-1, np x m, row-major */
+  double *sol;     /* [n * n] the solve operator [M_AA^-1; -M_PA M_AA^-1], (m + np) x m */
+  bool contiguous; /* act = 0..m-1 and pas = m..n-1: no gather, no scatter */
   sunindextype last_flag;
 };
 
@@ -200,6 +197,60 @@ static bool identity_column(const double *col, size_t n, size_t j)
   return true;
 }
 
+/* row[j] -= f * src[j], j < len: the elimination's one loop. */
+TB_ODE_KERNEL static void row_axpy(size_t len, double f, const double *restrict src,
+                                   double *restrict row)
+{
+  for (size_t j = 0; j < len; j++)
+    row[j] -= f * src[j];
+}
+
+/*
+ * Gauss-Jordan elimination with partial pivoting on [A | I] (m x 2m, row-major, in g) until
+ * the left half is I; the right half is then A^-1 (Golub & Van Loan, Matrix Computations,
+ * §3.4 for the pivoting). False when a pivot is zero. Each elimination is a contiguous row
+ * update, which vectorises.
+ */
+static bool gauss_jordan(double *g, size_t m)
+{
+  const size_t w = 2 * m;
+  for (size_t k = 0; k < m; k++) {
+    size_t p = k;
+    double big = fabs(g[k * w + k]);
+    for (size_t i = k + 1; i < m; i++)
+      if (fabs(g[i * w + k]) > big) {
+        big = fabs(g[i * w + k]);
+        p = i;
+      }
+    if (big == 0.0)
+      return false;
+    if (p != k)
+      for (size_t j = 0; j < w; j++) {
+        double t = g[k * w + j];
+        g[k * w + j] = g[p * w + j];
+        g[p * w + j] = t;
+      }
+    double *rk = g + k * w;
+    const double inv = 1.0 / rk[k];
+    for (size_t j = 0; j < w; j++)
+      rk[j] *= inv;
+    for (size_t i = 0; i < m; i++) {
+      const double f = g[i * w + k];
+      if (i != k && f != 0.0)
+        row_axpy(w, f, rk, g + i * w);
+    }
+  }
+  return true;
+}
+
+/*
+ * Setup inverts M_AA and forms the whole solve as one (m + np) x m matrix, column-major: the
+ * columns of M_AA^-1 over -M_PA M_AA^-1. A solve is then one matrix-vector product of
+ * contiguous columns, which vectorises; setups are rare (an integrator keeps its Newton matrix
+ * over many steps), solves are several per step. The inverse's error is of the LU solve's
+ * order (cond(M) times the roundoff) and enters only the Newton corrections, which the
+ * iteration itself checks.
+ */
 static int ls_setup(SUNLinearSolver s, SUNMatrix a)
 {
   struct dense_ls *l = LS(s);
@@ -215,54 +266,52 @@ static int ls_setup(SUNLinearSolver s, SUNMatrix a)
     else
       l->act[l->m++] = j;
   }
-  const size_t m = l->m;
-  for (size_t c = 0; c < m; c++)
-    for (size_t r = 0; r < m; r++)
-      l->lu[c * m + r] = d[l->act[c] * n + l->act[r]];
-  l->ncpl = 0;
-  for (size_t c = 0; c < m; c++)
-    for (size_t r = 0; r < l->np; r++) {
-      double v = d[l->act[c] * n + l->pas[r]];
-      if (v != 0.0) {
-        l->cpl_r[l->ncpl] = r;
-        l->cpl_c[l->ncpl] = c;
-        l->cpl_v[l->ncpl++] = v;
-      }
-    }
-
-  /* Gaussian elimination with partial pivoting (Golub & Van Loan, Matrix Computations, §3.4). */
-  double *lu = l->lu;
-  for (size_t k = 0; k < m; k++) {
-    size_t p = k;
-    double big = fabs(lu[k * m + k]);
-    for (size_t i = k + 1; i < m; i++)
-      if (fabs(lu[k * m + i]) > big) {
-        big = fabs(lu[k * m + i]);
-        p = i;
-      }
-    l->piv[k] = p;
-    if (big == 0.0)
-      return (int)(l->last_flag = SUNLS_LUFACT_FAIL); /* recoverable: a smaller step */
-    if (p != k)
-      for (size_t j = 0; j < m; j++) {
-        double t = lu[j * m + k];
-        lu[j * m + k] = lu[j * m + p];
-        lu[j * m + p] = t;
-      }
-    const double inv = 1.0 / lu[k * m + k];
-    l->inv_d[k] = inv;
-    double *colk = lu + k * m;
-    for (size_t i = k + 1; i < m; i++)
-      colk[i] *= inv;
-    for (size_t j = k + 1; j < m; j++) {
-      double *colj = lu + j * m;
-      const double f = colj[k];
-      if (f != 0.0)
-        for (size_t i = k + 1; i < m; i++)
-          colj[i] -= f * colk[i];
+  const size_t m = l->m, np = l->np, rows = m + np, w = 2 * m;
+  l->contiguous = true;
+  for (size_t r = 0; r < m; r++)
+    l->contiguous &= l->act[r] == r;
+  double *g = l->gj;
+  for (size_t r = 0; r < m; r++) {
+    double *gr = g + r * w;
+    for (size_t c = 0; c < m; c++) {
+      gr[c] = d[l->act[c] * n + l->act[r]];
+      gr[m + c] = r == c ? 1.0 : 0.0;
     }
   }
+  if (!gauss_jordan(g, m))
+    return (int)(l->last_flag = SUNLS_LUFACT_FAIL); /* recoverable: a smaller step */
+  /* The passive rows, -M_PA M_AA^-1: each a combination of the rows of the inverse. */
+  double *q = l->mpa;
+  for (size_t r = 0; r < np; r++) {
+    double *qr = q + r * m;
+    for (size_t c = 0; c < m; c++)
+      qr[c] = 0.0;
+    for (size_t k = 0; k < m; k++) {
+      const double f = d[l->act[k] * n + l->pas[r]];
+      if (f != 0.0)
+        row_axpy(m, f, g + k * w + m, qr);
+    }
+  }
+  for (size_t c = 0; c < m; c++) {
+    double *col = l->sol + c * rows;
+    for (size_t r = 0; r < m; r++)
+      col[r] = g[r * w + m + c];
+    for (size_t r = 0; r < np; r++)
+      col[m + r] = q[r * m + c];
+  }
   return (int)(l->last_flag = SUNLS_SUCCESS);
+}
+
+/* acc (rows) += sol (rows x m, column-major) b (m): the solve's one loop. */
+TB_ODE_KERNEL static void matvec_acc(size_t rows, size_t m, const double *restrict sol,
+                                     const double *restrict b, double *restrict acc)
+{
+  for (size_t c = 0; c < m; c++) {
+    const double bc = b[c];
+    const double *col = sol + c * rows;
+    for (size_t r = 0; r < rows; r++)
+      acc[r] += col[r] * bc;
+  }
 }
 
 /* x = M^-1 b; x and b may be the same vector (b is read before x is written). */
@@ -271,40 +320,32 @@ static int ls_solve(SUNLinearSolver s, SUNMatrix a, N_Vector x, N_Vector b, real
   (void)a;
   (void)tol;
   const struct dense_ls *l = LS(s);
-  const size_t m = l->m, np = l->np;
+  const size_t m = l->m, np = l->np, n = m + np;
   const double *bd = N_VGetArrayPointer(b);
   double *xd = N_VGetArrayPointer(x);
-  double z[TB_ODE_DENSE_MAX], zp[TB_ODE_DENSE_MAX];
-  for (size_t r = 0; r < m; r++)
-    z[r] = bd[l->act[r]];
-  for (size_t r = 0; r < np; r++)
-    zp[r] = bd[l->pas[r]];
-  const double *lu = l->lu;
-  for (size_t k = 0; k < m; k++) {
-    const size_t p = l->piv[k];
-    if (p != k) {
-      double t = z[k];
-      z[k] = z[p];
-      z[p] = t;
+  double bb[TB_ODE_DENSE_MAX], acc[TB_ODE_DENSE_MAX];
+  if (l->contiguous) {
+    memcpy(bb, bd, m * sizeof bb[0]);
+    for (size_t r = 0; r < m; r++)
+      acc[r] = 0.0;
+    memcpy(acc + m, bd + m, np * sizeof acc[0]);
+  } else {
+    for (size_t r = 0; r < m; r++) {
+      bb[r] = bd[l->act[r]];
+      acc[r] = 0.0;
     }
-    const double zk = z[k];
-    if (zk != 0.0)
-      for (size_t i = k + 1; i < m; i++)
-        z[i] -= lu[k * m + i] * zk;
+    for (size_t r = 0; r < np; r++)
+      acc[m + r] = bd[l->pas[r]];
   }
-  for (size_t k = m; k-- > 0;) {
-    const double zk = z[k] * l->inv_d[k];
-    z[k] = zk;
-    if (zk != 0.0)
-      for (size_t i = 0; i < k; i++)
-        z[i] -= lu[k * m + i] * zk;
+  matvec_acc(n, m, l->sol, bb, acc);
+  if (l->contiguous) {
+    memcpy(xd, acc, n * sizeof acc[0]);
+  } else {
+    for (size_t r = 0; r < m; r++)
+      xd[l->act[r]] = acc[r];
+    for (size_t r = 0; r < np; r++)
+      xd[l->pas[r]] = acc[m + r];
   }
-  for (size_t q = 0; q < l->ncpl; q++)
-    zp[l->cpl_r[q]] -= l->cpl_v[q] * z[l->cpl_c[q]];
-  for (size_t r = 0; r < m; r++)
-    xd[l->act[r]] = z[r];
-  for (size_t r = 0; r < np; r++)
-    xd[l->pas[r]] = zp[r];
   return (int)SUNLS_SUCCESS;
 }
 
@@ -316,8 +357,8 @@ static sunindextype ls_lastflag(SUNLinearSolver s)
 static int ls_space(SUNLinearSolver s, long *lenrw, long *leniw)
 {
   const size_t n = LS(s)->n;
-  *lenrw = (long)(2 * n * n + n);
-  *leniw = (long)(5 * n + 2 * n * n);
+  *lenrw = (long)(4 * n * n);
+  *leniw = (long)(2 * n + 3);
   return SUNLS_SUCCESS;
 }
 
@@ -325,12 +366,9 @@ static void ls_content_free(struct dense_ls *l)
 {
   free(l->act);
   free(l->pas);
-  free(l->piv);
-  free(l->lu);
-  free(l->inv_d);
-  free(l->cpl_r);
-  free(l->cpl_c);
-  free(l->cpl_v);
+  free(l->gj);
+  free(l->mpa);
+  free(l->sol);
   free(l);
 }
 
@@ -359,13 +397,10 @@ SUNLinearSolver tb_ode_dense_solver_new(size_t n, SUNContext ctx)
   l->n = n;
   l->act = calloc(n, sizeof *l->act);
   l->pas = calloc(n, sizeof *l->pas);
-  l->piv = calloc(n, sizeof *l->piv);
-  l->lu = calloc(n * n, sizeof *l->lu);
-  l->inv_d = calloc(n, sizeof *l->inv_d);
-  l->cpl_r = calloc(n * n, sizeof *l->cpl_r);
-  l->cpl_c = calloc(n * n, sizeof *l->cpl_c);
-  l->cpl_v = calloc(n * n, sizeof *l->cpl_v);
-  if (!l->act || !l->pas || !l->piv || !l->lu || !l->inv_d || !l->cpl_r || !l->cpl_c || !l->cpl_v)
+  l->gj = calloc(2 * n * n, sizeof *l->gj);
+  l->mpa = calloc(n * n, sizeof *l->mpa);
+  l->sol = calloc(n * n, sizeof *l->sol);
+  if (!l->act || !l->pas || !l->gj || !l->mpa || !l->sol)
     goto err_arrays;
   s->content = l;
   s->ops->gettype = ls_gettype;

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* tb_ode private: a small dense SUNMatrix and its LU linear solver, compiled here (dense.c). */
+/* tb_ode private: a small dense SUNMatrix and its direct linear solver, compiled here (dense.c). */
 #ifndef TB_ODE_DENSE_H
 #define TB_ODE_DENSE_H
 
@@ -9,6 +9,7 @@
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_matrix.h>
 
+#include "kernel.h"
 #include "tb/ode.h"
 
 #define TB_ODE_DENSE_MAX TB_ODE_MAX_STATES
@@ -20,9 +21,9 @@ SUNMatrix tb_ode_dense_new(size_t n, SUNContext ctx);
 /* The matrix's storage (n * n values, column-major). */
 double *tb_ode_dense_data(SUNMatrix a);
 
-/* A direct solver for systems with a tb_ode_dense_new matrix: LU with partial pivoting of
- * the columns that are not columns of the identity, so that states nothing depends on
- * (positions, energy integrals) cost nothing in the factorisation. Allocates; NULL on
+/* A direct solver for systems with a tb_ode_dense_new matrix: Gauss-Jordan with partial
+ * pivoting of the columns that are not columns of the identity, so that states nothing
+ * depends on (positions, energy integrals) cost nothing in the factorisation. Allocates; NULL on
  * failure. Free with SUNLinSolFree. */
 SUNLinearSolver tb_ode_dense_solver_new(size_t n, SUNContext ctx);
 

@@ -20,21 +20,22 @@
 #include "vector.h"
 
 /*
- * TB_ODE_DIRK settings (ARKODE user guide, ARKStep optional inputs):
- * - the table: ARK4(3)6L[2]SA's implicit half (Kennedy & Carpenter 2003), order 4 with an
- *   embedded order 3, L-stable and stiffly accurate; its first stage is explicit, so five
- *   Newton solves a step;
- * - the predictor of the Newton iterations: ARKODE's maximum-order interpolant of the last
- *   step (method 1); it only starts the iteration, the converged stage does not depend on it;
- * - the implicit right-hand side at each stage is deduced from the converged Newton
- *   correction instead of evaluated again (one right-hand side less per stage).
+ * TB_ODE_DIRK settings (ARKODE user guide: ARKStep optional inputs, Butcher tables):
+ * - the table ESDIRK4(3)6L[2]SA (Kennedy & Carpenter 2016): order 4 with an embedded order
+ *   3, stiffly accurate, and both the method and its embedding A- and L-stable, so the error
+ *   estimate holds for stiff components too (the locked clutch and the compliant shafts of the
+ *   plant). The first stage is explicit: five Newton solves a step. With ARK4(3)6L[2]SA's
+ *   implicit table, whose embedding is not L-stable, the plant's compliant-shaft torque
+ *   strayed 96 N*m from a tight reference where this table strays 9 (rtol 1e-7, the
+ *   scenario of test_plant_solver);
+ * - the Newton predictor: the maximum-order interpolant of the last step (method 1); it only
+ *   starts the iteration, and needed the fewest iterations of the predictors;
+ * - each stage's right-hand side is evaluated at the converged stage, not deduced from the
+ *   Newton correction: deduced, the Newton error passes into the solution unchecked by the
+ *   error estimate (there the rigid-shaft torque strayed 635 N*m, against 0.9 N*m).
  */
-#ifndef TB_ODE_DIRK_TABLE
-#define TB_ODE_DIRK_TABLE ARKODE_ARK436L2SA_DIRK_6_3_4
-#endif
-#ifndef TB_ODE_DIRK_PREDICTOR
-#define TB_ODE_DIRK_PREDICTOR 1
-#endif
+static const ARKODE_DIRKTableID dirk_table = ARKODE_ESDIRK436L2SA_6_3_4;
+static const int dirk_predictor = 1;
 
 struct tb_ode {
   enum tb_ode_method method;
@@ -171,11 +172,11 @@ static int arkode_setup(tb_ode *ode, const struct tb_ode_cfg *cfg, double t0_s, 
   if (ARKStepSetUserData(ode->mem, ode) != ARK_SUCCESS ||
       ARKStepSStolerances(ode->mem, cfg->rtol, cfg->atol) != ARK_SUCCESS ||
       ARKStepSetMaxNumSteps(ode->mem, cfg->max_steps ? cfg->max_steps : 10000) != ARK_SUCCESS ||
-      ARKStepSetTableNum(ode->mem, TB_ODE_DIRK_TABLE, ARKODE_ERK_NONE) != ARK_SUCCESS ||
+      ARKStepSetTableNum(ode->mem, dirk_table, ARKODE_ERK_NONE) != ARK_SUCCESS ||
       ARKStepSetLinearSolver(ode->mem, ode->ls, ode->a) != ARKLS_SUCCESS ||
       ARKStepSetJacFn(ode->mem, jac_dq) != ARKLS_SUCCESS ||
-      ARKStepSetPredictorMethod(ode->mem, TB_ODE_DIRK_PREDICTOR) != ARK_SUCCESS ||
-      ARKStepSetDeduceImplicitRhs(ode->mem, SUNTRUE) != ARK_SUCCESS)
+      ARKStepSetPredictorMethod(ode->mem, dirk_predictor) != ARK_SUCCESS ||
+      ARKStepSetDeduceImplicitRhs(ode->mem, SUNFALSE) != ARK_SUCCESS)
     return TB_ESOLVER;
   if (cfg->max_step_s > 0.0 && ARKStepSetMaxStep(ode->mem, cfg->max_step_s) != ARK_SUCCESS)
     return TB_ESOLVER;

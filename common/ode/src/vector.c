@@ -18,7 +18,7 @@
 #define LEN(v)  ((size_t)NV_LENGTH_S(v))
 #define DATA(v) NV_DATA_S(v)
 
-static void vec_linearsum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z)
+TB_ODE_KERNEL static void vec_linearsum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z)
 {
   const double *xd = DATA(x), *yd = DATA(y);
   double *zd = DATA(z);
@@ -26,14 +26,14 @@ static void vec_linearsum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vect
     zd[i] = a * xd[i] + b * yd[i];
 }
 
-static void vec_const(realtype c, N_Vector z)
+TB_ODE_KERNEL static void vec_const(realtype c, N_Vector z)
 {
   double *zd = DATA(z);
   for (size_t i = 0, n = LEN(z); i < n; i++)
     zd[i] = c;
 }
 
-static void vec_prod(N_Vector x, N_Vector y, N_Vector z)
+TB_ODE_KERNEL static void vec_prod(N_Vector x, N_Vector y, N_Vector z)
 {
   const double *xd = DATA(x), *yd = DATA(y);
   double *zd = DATA(z);
@@ -41,7 +41,7 @@ static void vec_prod(N_Vector x, N_Vector y, N_Vector z)
     zd[i] = xd[i] * yd[i];
 }
 
-static void vec_div(N_Vector x, N_Vector y, N_Vector z)
+TB_ODE_KERNEL static void vec_div(N_Vector x, N_Vector y, N_Vector z)
 {
   const double *xd = DATA(x), *yd = DATA(y);
   double *zd = DATA(z);
@@ -49,7 +49,7 @@ static void vec_div(N_Vector x, N_Vector y, N_Vector z)
     zd[i] = xd[i] / yd[i];
 }
 
-static void vec_scale(realtype c, N_Vector x, N_Vector z)
+TB_ODE_KERNEL static void vec_scale(realtype c, N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -57,7 +57,7 @@ static void vec_scale(realtype c, N_Vector x, N_Vector z)
     zd[i] = c * xd[i];
 }
 
-static void vec_abs(N_Vector x, N_Vector z)
+TB_ODE_KERNEL static void vec_abs(N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -65,7 +65,7 @@ static void vec_abs(N_Vector x, N_Vector z)
     zd[i] = fabs(xd[i]);
 }
 
-static void vec_inv(N_Vector x, N_Vector z)
+TB_ODE_KERNEL static void vec_inv(N_Vector x, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -73,7 +73,7 @@ static void vec_inv(N_Vector x, N_Vector z)
     zd[i] = 1.0 / xd[i];
 }
 
-static void vec_addconst(N_Vector x, realtype b, N_Vector z)
+TB_ODE_KERNEL static void vec_addconst(N_Vector x, realtype b, N_Vector z)
 {
   const double *xd = DATA(x);
   double *zd = DATA(z);
@@ -90,15 +90,25 @@ static realtype vec_maxnorm(N_Vector x)
   return m;
 }
 
-static realtype vec_wsqrsum(N_Vector x, N_Vector w)
+/* Sum of (x_i w_i)^2 in four interleaved partial sums, added at the end in a fixed order:
+ * the same result whichever kernel runs, and one the compiler can vectorise without
+ * reordering (SUNDIALS sums in one chain; the difference is rounding). */
+TB_ODE_KERNEL static realtype vec_wsqrsum(N_Vector x, N_Vector w)
 {
+  const size_t n = LEN(x);
   const double *xd = DATA(x), *wd = DATA(w);
-  double s = 0.0;
-  for (size_t i = 0, n = LEN(x); i < n; i++) {
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4)
+    for (size_t k = 0; k < 4; k++) {
+      double p = xd[i + k] * wd[i + k];
+      s[k] += p * p;
+    }
+  for (; i < n; i++) {
     double p = xd[i] * wd[i];
-    s += p * p;
+    s[0] += p * p;
   }
-  return s;
+  return (s[0] + s[1]) + (s[2] + s[3]);
 }
 
 static realtype vec_wrmsnorm(N_Vector x, N_Vector w)
@@ -115,28 +125,42 @@ static realtype vec_min(N_Vector x)
   return m;
 }
 
-/* z = sum c[j] X[j]; z may be one of the X (each element is read before it is written). */
-static int vec_linearcombination(int nv, realtype *c, N_Vector *X, N_Vector z)
+/* z += c x for distinct z and x. */
+static inline void axpy(size_t n, double c, const double *restrict x, double *restrict z)
 {
+  for (size_t i = 0; i < n; i++)
+    z[i] += c * x[i];
+}
+
+/* z = sum c[j] X[j]; z may be X[0] (not another X, as in SUNDIALS' serial version), so the
+ * sum is built column by column in SUNDIALS' order. */
+TB_ODE_KERNEL static int vec_linearcombination(int nv, realtype *c, N_Vector *X, N_Vector z)
+{
+  if (nv < 1)
+    return -1;
+  const size_t n = LEN(z);
   double *zd = DATA(z);
-  for (size_t i = 0, n = LEN(z); i < n; i++) {
-    double s = c[0] * DATA(X[0])[i];
-    for (int j = 1; j < nv; j++)
-      s += c[j] * DATA(X[j])[i];
-    zd[i] = s;
-  }
+  const double *x0 = DATA(X[0]);
+  if (x0 != zd || c[0] != 1.0)
+    for (size_t i = 0; i < n; i++)
+      zd[i] = c[0] * x0[i];
+  for (int j = 1; j < nv; j++)
+    axpy(n, c[j], DATA(X[j]), zd);
   return 0;
 }
 
 /* Z[j] = a[j] x + Y[j]; Z[j] may be Y[j]. */
-static int vec_scaleaddmulti(int nv, realtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+TB_ODE_KERNEL static int vec_scaleaddmulti(int nv, realtype *a, N_Vector x, N_Vector *Y,
+                                           N_Vector *Z)
 {
+  const size_t n = LEN(x);
   const double *xd = DATA(x);
   for (int j = 0; j < nv; j++) {
     const double *yd = DATA(Y[j]);
     double *zd = DATA(Z[j]);
-    for (size_t i = 0, n = LEN(x); i < n; i++)
-      zd[i] = a[j] * xd[i] + yd[i];
+    const double aj = a[j];
+    for (size_t i = 0; i < n; i++)
+      zd[i] = aj * xd[i] + yd[i];
   }
   return 0;
 }

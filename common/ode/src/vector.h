@@ -8,6 +8,8 @@
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_nvector.h>
 
+#include "kernel.h"
+
 /* A SUNDIALS serial vector of n values (NV_DATA_S layout) whose linear sums, scalings, norms
  * and fused combinations run this file's loops; clones inherit them. Allocates; NULL on
  * failure. Free with N_VDestroy. */

@@ -26,11 +26,11 @@ enum tb_ode_method {
   TB_ODE_BDF,   /**< stiff problems: CVODE BDF with Newton iteration and a dense linear solver */
   TB_ODE_ADAMS, /**< non-stiff problems: CVODE Adams-Moulton with fixed-point iteration */
   TB_ODE_DIRK   /**< stiff problems whose inputs are held over each advance and jump between
-                     them (a zero-order hold): ARKODE's L-stable, stiffly accurate
-                     diagonally implicit Runge-Kutta method ARK4(3)6L[2]SA of order 4, Newton
-                     with difference-quotient Jacobians and a dense LU compiled here. A
-                     one-step method starts each step from the state alone, so a jump at an
-                     advance boundary needs no tb_ode_reset (BDF's history would span it). */
+                     them (a zero-order hold): ARKODE's ESDIRK4(3)6L[2]SA, order 4, L-stable
+                     with an L-stable error estimate, Newton with difference-quotient
+                     Jacobians and a dense solver compiled here. A one-step method starts each
+                     step from the state alone, so a jump at an advance boundary needs no
+                     tb_ode_reset (BDF's history would span it and need a restart). */
 };
 
 struct tb_ode_cfg {
