@@ -35,9 +35,18 @@ struct shaft {
   size_t i_twist; /* state of a compliant shaft */
 };
 
+enum angle_kind {
+  ANGLE_STATE,   /* the group's angle is state i_th */
+  ANGLE_DERIVED, /* group th_base's angle plus the twist of shaft th_shaft */
+  ANGLE_NONE     /* no output shows it (the engine's) */
+};
+
 struct group {
   double j_kgm2;
   size_t i_w, i_th;
+  enum angle_kind angle;
+  size_t th_base;
+  int th_shaft;
 };
 
 /* Derived quantities of one right-hand-side evaluation, for outputs and sensors. */
@@ -76,6 +85,17 @@ struct tb_plant {
   struct shaft shaft[TB_PLANT_SIDES];
   struct group grp[N_BODIES];
   size_t n_grp;
+  size_t n_live; /* present bodies, as the model's loops use them */
+  struct live {
+    enum body_id b;
+    size_t i_w, grp;
+    const struct tb_plant_friction *fr;
+    int station;
+  } live[N_BODIES];
+  size_t n_angle; /* angle states: th' = w */
+  struct {
+    size_t i_th, i_w;
+  } angle[N_BODIES];
   size_t i_motor[TB_PLANT_SIDES], i_temp[TB_PLANT_SIDES], i_ein, i_ediss;
   struct tb_sig_bandrand bandrand[TB_PLANT_SIDES];
   struct tb_sig_rng rng;
@@ -206,7 +226,7 @@ int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
   cfg->initial_speed_rad_s = 0.0;
   cfg->seed = 1;
   cfg->drive_fault_torque_off = true;
-  cfg->rtol = 1e-7;
+  cfg->rtol = 1e-8;
   cfg->solver = TB_PLANT_SOLVER_DIRK;
   return TB_OK;
 }
@@ -527,6 +547,8 @@ static double script_held(const struct tb_plant_script *sc, double t)
 /* Friction torque opposing w: B w + Tc tanh(w/eps) + tanh(w/eps) curve(|w|). */
 static double friction_nm(const struct tb_plant_friction *f, double w)
 {
+  if (f->coulomb_nm == 0.0 && f->curve.n == 0)
+    return f->viscous_nms_rad * w; /* the terms below are zero: no tanh to evaluate */
   double sg = tanh(w / f->coulomb_eps_rad_s);
   return f->viscous_nms_rad * w + f->coulomb_nm * sg + sg * curve_eval(&f->curve, fabs(w));
 }
@@ -579,6 +601,8 @@ static double source_nm(const struct tb_plant *p, int s, double t_s)
  */
 static double through(double torque_in_ratio, double w_out, double eff)
 {
+  if (eff == 1.0)
+    return torque_in_ratio; /* no loss: no tanh to evaluate */
   return torque_in_ratio - (1.0 - eff) * fabs(torque_in_ratio) * tanh(w_out / GEAR_LOSS_EPS_RAD_S);
 }
 
@@ -601,11 +625,22 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
   double fscale[TB_PLANT_SIDES] = {1.0, 1.0}, gscale[TB_PLANT_SIDES] = {1.0, 1.0};
   double temp[TB_PLANT_SIDES] = {0}, motor_nm[TB_PLANT_SIDES] = {0};
 
-  for (size_t b = 0; b < N_BODIES; b++)
-    if (p->body[b].present) {
-      w[b] = y[p->grp[p->body[b].grp].i_w];
-      th[b] = y[p->grp[p->body[b].grp].i_th];
-    }
+  for (size_t k = 0; k < p->n_live; k++)
+    w[p->live[k].b] = y[p->live[k].i_w];
+  /* Angles, stored energy and the rigid-shaft torques are outputs only: nothing in ydot
+   * depends on them (the integrator's Jacobian columns for the angles are zero). */
+  if (d != NULL) {
+    double gth[N_BODIES] = {0};
+    for (size_t g = 0; g < p->n_grp; g++)
+      if (p->grp[g].angle == ANGLE_STATE)
+        gth[g] = y[p->grp[g].i_th];
+    for (size_t g = 0; g < p->n_grp; g++)
+      if (p->grp[g].angle == ANGLE_DERIVED)
+        gth[g] = gth[p->grp[g].th_base] + y[p->shaft[p->grp[g].th_shaft].i_twist];
+    for (size_t b = 0; b < N_BODIES; b++)
+      if (p->body[b].present)
+        th[b] = gth[p->body[b].grp];
+  }
 
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     const struct tb_plant_station *st = &cfg->station[s];
@@ -637,17 +672,18 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
   }
 
   /* Friction of every body. */
-  for (size_t b = 0; b < N_BODIES; b++) {
-    const struct body *bd = &p->body[b];
-    if (!bd->present || bd->fr == NULL)
+  for (size_t k = 0; k < p->n_live; k++) {
+    const struct live *lb = &p->live[k];
+    if (lb->fr == NULL)
       continue;
-    double f = friction_nm(bd->fr, w[b]);
-    if (bd->station >= 0)
-      f *= fscale[bd->station];
+    const enum body_id b = lb->b;
+    double f = friction_nm(lb->fr, w[b]);
+    if (lb->station >= 0)
+      f *= fscale[lb->station];
     torque[b] -= f;
     p_diss += f * w[b];
-    if (bd->station >= 0)
-      heat[bd->station] += f * w[b];
+    if (lb->station >= 0)
+      heat[lb->station] += f * w[b];
   }
 
   /* Torque spikes on the sprocket side of each station's shaft. */
@@ -682,9 +718,12 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
        * does; otherwise stopping the vehicle in gear would stall the engine for good. */
       cap *= clampd((we - 0.45 * v->idle_speed_rad_s) / (0.15 * v->idle_speed_rad_s), 0.0, 1.0);
       thr = p->throttle_cmd * cap; /* the driver lifts off while the clutch is open */
-      thr = fmax(thr, v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we));
-      if (we > v->max_speed_rad_s)
-        thr *= fmax(0.0, 1.0 - (we - v->max_speed_rad_s) / (0.05 * v->max_speed_rad_s));
+      const double idle_thr = v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we);
+      thr = idle_thr > thr ? idle_thr : thr;
+      if (we > v->max_speed_rad_s) {
+        const double cut = 1.0 - (we - v->max_speed_rad_s) / (0.05 * v->max_speed_rad_s);
+        thr *= cut > 0.0 ? cut : 0.0;
+      }
       thr = clampd(thr, 0.0, 1.0);
       double t_full = thr * curve_eval(&v->full_load_nm, we);
       double drag = v->engine_drag_nms_rad * we;
@@ -700,7 +739,7 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
       torque[B_LOAD_L] += 0.5 * t_out; /* equal-torque differential */
       torque[B_LOAD_R] += 0.5 * t_out;
       /* The driver's service brake on each sprocket (a smooth Coulomb torque). */
-      for (int s = 0; s < TB_PLANT_SIDES; s++) {
+      for (int s = 0; s < TB_PLANT_SIDES && p->brake_cmd != 0.0; s++) {
         enum body_id lb = s == 0 ? B_LOAD_L : B_LOAD_R;
         double tb = p->brake_cmd * v->brake_max_nm * tanh(w[lb] / 0.05);
         torque[lb] -= tb;
@@ -727,13 +766,15 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
     double dw = w[sh->b] - w[sh->a];
     /* The damping builds up over the first BACKLASH_RAMP_RAD of contact so that the torque
      * is continuous when the play closes (a jump there makes the solver crawl). */
-    double engage = half > 0.0 ? fmin(1.0, fabs(dz) / BACKLASH_RAMP_RAD) : 1.0;
+    double ramp = fabs(dz) / BACKLASH_RAMP_RAD;
+    double engage = half > 0.0 && ramp < 1.0 ? ramp : 1.0;
     double damp = contact ? engage * sh->c * dw : 0.0;
     double tsh = sh->k * dz + damp;
     torque[sh->a] += tsh;
     torque[sh->b] -= tsh;
     p_diss += damp * dw;
-    elastic += 0.5 * sh->k * dz * dz;
+    if (d != NULL)
+      elastic += 0.5 * sh->k * dz * dz;
     shaft_nm[s] = tsh;
     if (ydot != NULL)
       ydot[sh->i_twist] = dw;
@@ -742,21 +783,21 @@ static void model(const struct tb_plant *p, double t_s, const double *y, double 
   /* Groups. */
   double alpha[N_BODIES] = {0}, kinetic = 0.0;
   double gsum[N_BODIES] = {0};
-  for (size_t b = 0; b < N_BODIES; b++)
-    if (p->body[b].present)
-      gsum[p->body[b].grp] += torque[b];
+  for (size_t k = 0; k < p->n_live; k++)
+    gsum[p->live[k].grp] += torque[p->live[k].b];
   for (size_t g = 0; g < p->n_grp; g++) {
     double wg = y[p->grp[g].i_w];
     alpha[g] = gsum[g] / p->grp[g].j_kgm2;
-    kinetic += 0.5 * p->grp[g].j_kgm2 * wg * wg;
-    if (ydot != NULL) {
+    if (d != NULL)
+      kinetic += 0.5 * p->grp[g].j_kgm2 * wg * wg;
+    if (ydot != NULL)
       ydot[p->grp[g].i_w] = alpha[g];
-      ydot[p->grp[g].i_th] = wg;
-    }
   }
+  for (size_t k = 0; k < p->n_angle && ydot != NULL; k++)
+    ydot[p->angle[k].i_th] = y[p->angle[k].i_w];
 
   /* Rigid shafts: the torque the sprocket side must give the bench for its acceleration. */
-  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+  for (int s = 0; s < TB_PLANT_SIDES && d != NULL; s++) {
     const struct shaft *sh = &p->shaft[s];
     if (sh->present && sh->rigid)
       shaft_nm[s] = p->body[sh->a].j_kgm2 * alpha[p->body[sh->a].grp] - torque[sh->a];
@@ -858,10 +899,39 @@ static void layout(struct tb_plant *p)
       p->body[b].grp = p->n_grp;
       p->grp[p->n_grp++].j_kgm2 = p->body[b].j_kgm2;
     }
-  for (size_t g = 0; g < p->n_grp; g++) {
-    p->grp[g].i_w = n++;
-    p->grp[g].i_th = n++;
+  p->n_live = 0;
+  /* The far side of a compliant shaft turns through the near side's angle plus the twist
+   * (phi' = w_b - w_a integrates to th_b - th_a): its angle is no state of its own. */
+  /* Angles are outputs: the benches' and the shaft ends' (encoders, truth). */
+  for (size_t g = 0; g < p->n_grp; g++)
+    p->grp[g].angle = ANGLE_NONE;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    enum body_id bench = s == 0 ? B_BENCH_L : B_BENCH_R;
+    if (p->body[bench].present)
+      p->grp[p->body[bench].grp].angle = ANGLE_STATE;
+    if (p->shaft[s].present) {
+      p->grp[p->body[p->shaft[s].a].grp].angle = ANGLE_STATE;
+      p->grp[p->body[p->shaft[s].b].grp].angle = ANGLE_STATE;
+    }
   }
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct shaft *sh = &p->shaft[s];
+    if (!sh->present || sh->rigid)
+      continue;
+    size_t ga = p->body[sh->a].grp, gb = p->body[sh->b].grp, in_gb = 0;
+    for (size_t b = 0; b < N_BODIES; b++)
+      in_gb += p->body[b].present && p->body[b].grp == gb;
+    if (ga != gb && in_gb == 1 && p->grp[ga].angle == ANGLE_STATE) {
+      p->grp[gb].angle = ANGLE_DERIVED;
+      p->grp[gb].th_base = ga;
+      p->grp[gb].th_shaft = s;
+    }
+  }
+  /* The states that the right-hand side depends on first, then the angles and the energy
+   * integrals, which nothing depends on: the integrator's linear algebra takes the first
+   * block as one piece (tb_ode, dense.c). */
+  for (size_t g = 0; g < p->n_grp; g++)
+    p->grp[g].i_w = n++;
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     if (p->shaft[s].present && !p->shaft[s].rigid)
       p->shaft[s].i_twist = n++;
@@ -874,9 +944,24 @@ static void layout(struct tb_plant *p)
         p->i_temp[s] = n++;
     }
   }
+  for (size_t g = 0; g < p->n_grp; g++)
+    p->grp[g].i_th = p->grp[g].angle == ANGLE_STATE ? n++ : NO_STATE;
   p->i_ein = n++;
   p->i_ediss = n++;
   p->n = n;
+  p->n_angle = 0;
+  for (size_t g = 0; g < p->n_grp; g++)
+    if (p->grp[g].angle == ANGLE_STATE) {
+      p->angle[p->n_angle].i_th = p->grp[g].i_th;
+      p->angle[p->n_angle++].i_w = p->grp[g].i_w;
+    }
+  for (size_t b = 0; b < N_BODIES; b++)
+    if (p->body[b].present)
+      p->live[p->n_live++] = (struct live){.b = (enum body_id)b,
+                                           .i_w = p->grp[p->body[b].grp].i_w,
+                                           .grp = p->body[b].grp,
+                                           .fr = p->body[b].fr,
+                                           .station = p->body[b].station};
 }
 
 static void initial_state(struct tb_plant *p)
@@ -1034,12 +1119,12 @@ static void true_meter(const struct tb_plant *p, const struct diag *d, int s, do
   *angle_rad = d->th[p->shaft[s].b];
 }
 
-static void sample(struct tb_plant *p, int s, bool torque, bool encoder, double t_s)
+/* Station s's sensors at t_s, from d: the model's outputs at (t_s, p->y). */
+static void sample(struct tb_plant *p, const struct diag *d, int s, bool torque, bool encoder,
+                   double t_s)
 {
-  struct diag d;
-  model(p, t_s, p->y, NULL, &d);
   double tq, ang;
-  true_meter(p, &d, s, &tq, &ang);
+  true_meter(p, d, s, &tq, &ang);
   const struct tb_plant_station *st = &p->cfg.station[s];
   const struct tb_plant_fault_side *fs = &p->fs.side[s];
   if (torque) {
@@ -1172,10 +1257,16 @@ static void add_event(double *ev, size_t *n, double t)
     ev[(*n)++] = t;
 }
 
-static int cmp_double(const void *a, const void *b)
+/* Ascending order of the few instants of a step (insertion sort: usually one or two). */
+static void sort_events(double *ev, size_t n)
 {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
+  for (size_t i = 1; i < n; i++) {
+    double v = ev[i];
+    size_t j = i;
+    for (; j > 0 && ev[j - 1] > v; j--)
+      ev[j] = ev[j - 1];
+    ev[j] = v;
+  }
 }
 
 int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
@@ -1246,19 +1337,28 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
   add_event(ev, &nev, t1);
   if (nev >= MAX_EVENTS)
     return TB_EINVAL; /* sensor frames far shorter than the step */
-  qsort(ev, nev, sizeof ev[0], cmp_double);
+  sort_events(ev, nev);
 
+  /* The model's outputs are evaluated once per instant that samples a sensor, and those of
+   * the last instant (t1) serve the outputs. */
+  struct diag d;
+  bool d_at_t1 = false;
   for (size_t i = 0; i < nev; i++) {
     double te = ev[i];
     if (te > t0 && (ret = tb_ode_advance(p->ode, te, p->y)) != TB_OK)
       return ret;
+    bool have_d = false;
     for (int s = 0; s < TB_PLANT_SIDES; s++) {
       if (!cfg->station[s].present)
         continue;
       struct sensor_state *ts = &p->torque_sensor[s], *es = &p->encoder_sensor[s];
       bool do_t = ts->t_next_s <= te + snap, do_e = es->t_next_s <= te + snap;
+      if ((do_t || do_e) && !have_d) {
+        model(p, te, p->y, NULL, &d);
+        have_d = true;
+      }
       if (do_t || do_e)
-        sample(p, s, do_t, do_e, te);
+        sample(p, &d, s, do_t, do_e, te);
       if (do_t) {
         ts->k_next++;
         ts->t_next_s = (double)ts->k_next * cfg->station[s].torque_meter.frame_period_s +
@@ -1270,12 +1370,13 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
                        cfg->station[s].encoder.phase_s;
       }
     }
+    d_at_t1 = have_d && te == t1;
   }
   p->t_ns = t1_ns;
   p->t_s = t1;
 
-  struct diag d;
-  model(p, t1, p->y, NULL, &d);
+  if (!d_at_t1)
+    model(p, t1, p->y, NULL, &d);
   memset(out, 0, sizeof *out);
   out->t_s = t1;
   for (int s = 0; s < TB_PLANT_SIDES; s++) {

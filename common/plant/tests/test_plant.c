@@ -195,7 +195,8 @@ static void test_motor_step_eq39(void **state)
     worst = fmax(worst, fabs(out.truth[0].motor_torque_nm - want));
     peak = fmax(peak, out.truth[0].motor_torque_nm);
   }
-  /* rtol 1e-7 on a 1000 N*m state: 1e-3 N*m leaves a factor 10 for error accumulation. */
+  /* The default rtol 1e-8 on a 1000 N*m state: 1e-3 N*m leaves a factor 100 for error
+   * accumulation (the earlier default 1e-7 left 10). */
   assert_true(worst < 1e-3);
   /* zeta = 0.133: the analytic overshoot is exp(-pi zeta / sqrt(1 - zeta^2)) = 65.6 %. */
   assert_true(fabs(peak / 1000.0 - 1.656) < 0.01);
@@ -232,7 +233,7 @@ static void test_flywheel_constant_torque(void **state)
   run(p, &in, 5.0, &out);
   const double jfw = 2227.84, j = 507.0 + jfw, alpha = 4.0 * 500.0 / j;
   double want = alpha * (5.0 - 0.00726);
-  /* CVODE at rtol 1e-7: 1e-6 relative. */
+  /* The solver at its default rtol 1e-8 (earlier 1e-7): 1e-6 relative. */
   assert_true(fabs(out.truth[0].load_speed_rad_s - want) / want < 1e-6);
   assert_true(fabs(out.truth[0].bench_speed_rad_s - want) / want < 1e-6);
   /* Angle: alpha ((t - a1)^2 / 2 + a1^2 / 2 - a2) from the double integral of the step
@@ -260,7 +261,8 @@ static void test_friction_decay(void **state)
   struct tb_plant_outputs out;
   run(p, &in, 10.0, &out);
   double want = 20.0 * exp(-48.0 * 10.0 / (507.0 + 523.96));
-  /* Global error of CVODE at rtol 1e-7 over 10 s (10000 restarts): 1e-5 relative. */
+  /* Global error at the default rtol 1e-8 (earlier 1e-7, with 10000 restarts) over 10 s:
+   * 1e-5 relative. */
   assert_true(fabs(out.truth[0].bench_speed_rad_s - want) / want < 1e-5);
   assert_true(out.truth[0].motor_torque_nm == 0.0);
   /* The shaft gives the right bench what its motion needs: T = J_R alpha + B_R w, and the
@@ -397,8 +399,9 @@ static void test_energy_balance(void **state)
   assert_true(out.energy_in_j > 1e5);
   assert_true(out.energy_dissipated_j > 1e4);
   assert_true(out.truth[0].temperature_c > 20.0);
-  /* The three are integrated to rtol 1e-7 over 3000 steps with input jumps at each: a
-   * residual of 1e-5 of the work in leaves a factor ~100 over what is expected. */
+  /* The three are integrated to rtol 1e-8 (earlier 1e-7) over 3000 steps with input jumps at
+   * each: a residual of 1e-5 of the work in leaves a factor ~100 over what is expected at
+   * 1e-7. */
   assert_true(worst < 1e-5 * out.energy_in_j);
   tb_plant_destroy(&p);
 }

@@ -215,7 +215,8 @@ struct tb_plant_cfg {
   bool drive_fault_torque_off; /**< true (default): a drive fault removes the motor torque at
                                     once; false: the caller's drive model (tb_co_drive) does
                                     its fault reaction and the plant only reports the fault */
-  double rtol;                 /**< solver relative and absolute tolerance (default 1e-7) */
+  double rtol;                 /**< solver relative and absolute tolerance (default 1e-8; the
+                                    earlier BDF used 1e-7) */
   enum tb_plant_solver solver; /**< integration method (default TB_PLANT_SOLVER_DIRK) */
 };
 
@@ -297,7 +298,7 @@ double tb_plant_load_inertia_kgm2(const struct tb_plant_cfg *cfg);
 
 /**
  * Create a plant at t = 0 with the configuration copied in and a fault schedule (may be
- * NULL; copied). Allocates (the plant and its CVODE integrator); not cycle-safe.
+ * NULL; copied). Allocates (the plant and its SUNDIALS integrator); not cycle-safe.
  * @return TB_OK, TB_EINVAL (bad cfg; message in err), TB_ENOMEM, TB_ESOLVER.
  */
 TB_MUST_CHECK int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
