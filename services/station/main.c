@@ -13,12 +13,12 @@
 
 #include "station.h"
 #include "tb/cli.h"
+#include "tb/svc.h"
 #include "tb/topics.h"
 #include "tb/wire.h"
 
-static sigset_t stop_signals;
+static struct tb_svc_sig stop_sig; /* SIGINT/SIGTERM, recorded by tb_svc's signal thread */
 static dds_entity_t guard;
-static volatile sig_atomic_t stopped_by;
 
 static void usage(FILE *out)
 {
@@ -49,7 +49,8 @@ static void usage(FILE *out)
           "  --duration-s S      stop after S seconds of station time\n"
           "  --no-rt             do not lock memory or ask for SCHED_FIFO\n"
           "  --quiet             no progress lines\n"
-          "  --help              this text\n"
+          "  --help, -h          this text\n"
+          "  --version           the program's name and version\n"
           "\n"
           "Test only (tests/station; refused without --allow-test-faults, never on a bench):\n"
           "  --test-stall-writer-ms MS  the sample writer sleeps MS ms (1..60000) at the\n"
@@ -88,15 +89,12 @@ static void config_defaults(struct station_config *c)
 
 /* ---- signals --------------------------------------------------------------------------- */
 
-static void *signal_thread(void *arg)
+/* In the signal thread: the waitset wakes at once. */
+static void wake_guard(void *arg, int signo)
 {
   (void)arg;
-  int signo = 0;
-  if (sigwait(&stop_signals, &signo) == 0 && signo != SIGUSR1) {
-    stopped_by = signo;
-    dds_set_guardcondition(guard, true);
-  }
-  return NULL;
+  (void)signo;
+  (void)dds_set_guardcondition(guard, true);
 }
 
 /* ---- DDS: run control and parameters ---------------------------------------------------- */
@@ -420,10 +418,11 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
                                            {"test-stall-writer-ms", required_argument, NULL, 'W'},
                                            {"allow-test-faults", no_argument, NULL, 'A'},
                                            {"lockstep-pace", required_argument, NULL, 'P'},
+                                           TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
   int opt;
   bool side_given = false;
-  while ((opt = getopt_long(argc, argv, "", longopts, NULL)) != -1) {
+  while ((opt = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (opt) {
     case 's':
       if (strcmp(optarg, "left") == 0)
@@ -483,6 +482,7 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
       }
       break;
     case 'h': usage(stdout); return 1;
+    case TB_SVC_OPT_VERSION: (void)tb_svc_print_version("tb-station"); return 1;
     default: usage(stderr); return 2;
     }
   }
@@ -527,7 +527,7 @@ int main(int argc, char **argv)
   }
   /* The command line wins over the file. */
   st.cfg.side = side;
-  st.cfg.side_name = side == tb_SIDE_LEFT ? "left" : "right";
+  st.cfg.side_name = tb_svc_name(TB_SVC_NAMES_SIDE, (int)side);
   st.cfg.duration_s = duration;
   st.cfg.quiet = quiet;
   st.cfg.partition = partition;
@@ -553,23 +553,21 @@ int main(int argc, char **argv)
     fprintf(stderr, "tb-station %s: %s\n", st.cfg.side_name, err);
     return ret == TB_ERANGE || ret == TB_EINVAL ? 2 : 1;
   }
-  sigemptyset(&stop_signals);
-  sigaddset(&stop_signals, SIGINT);
-  sigaddset(&stop_signals, SIGTERM);
-  sigaddset(&stop_signals, SIGUSR1);
-  pthread_sigmask(SIG_BLOCK, &stop_signals, NULL);
-
   struct dds_side d = {.configure_slot_posted = -1};
   int exit_code = 1;
+  int perr = 0;
+  if (tb_svc_sig_block(&stop_sig, &perr) != TB_OK) { /* before DDS starts its threads */
+    fprintf(stderr, "tb-station: pthread_sigmask: %s\n", strerror(perr));
+    goto out_can;
+  }
   if (dds_setup(&st, &d) != 0) {
     fprintf(stderr, "tb-station %s: DDS set-up failed on domain %d\n", st.cfg.side_name,
             (int)st.cfg.domain);
     goto out_can;
   }
-  pthread_t t_sig, t_ctl, t_wr;
+  pthread_t t_ctl, t_wr;
   struct station_writer_args wa = {.st = &st, .writer = d.wr_samples};
-  int perr = pthread_create(&t_sig, NULL, signal_thread, NULL);
-  if (perr != 0) {
+  if (tb_svc_sig_start(&stop_sig, wake_guard, NULL, &perr) != TB_OK) {
     fprintf(stderr, "tb-station: pthread_create: %s\n", strerror(perr));
     goto out_dds;
   }
@@ -598,7 +596,7 @@ int main(int argc, char **argv)
   bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
   int64_t last_status = 0, last_progress = tb_mono_ns();
   exit_code = 0;
-  while (!atomic_load(&st.stop) && stopped_by == 0) {
+  while (!atomic_load(&st.stop) && tb_svc_sig_signo(&stop_sig) == 0) {
     dds_attach_t trig[4];
     (void)dds_waitset_wait(d.waitset, trig, 4, DDS_MSECS(20));
     (void)dds_take_guardcondition(st.wake_guard, &(bool){false});
@@ -634,9 +632,7 @@ out_writer:
   (void)dds_wait_for_acks(d.wr_samples, DDS_SECS(5));
   publish_status(&st, &d);
 out_sig:
-  if (stopped_by == 0)
-    pthread_kill(t_sig, SIGUSR1);
-  pthread_join(t_sig, NULL);
+  tb_svc_sig_stop(&stop_sig);
 out_dds:
   dds_delete(d.pp);
 out_can:
@@ -644,7 +640,5 @@ out_can:
     tb_stc_vehicle_release(&st.vehicle[k]);
   tb_can_close(&st.can);
   free(st.sample_storage);
-  if (stopped_by != 0 && exit_code == 0)
-    exit_code = 128 + stopped_by;
-  return exit_code;
+  return tb_svc_sig_exit_code(&stop_sig, exit_code); /* 128 + signo after a stop signal */
 }
