@@ -200,6 +200,7 @@ static void await_grant(struct station *st, uint64_t ls_cycle)
   snapshot_begin(st);
   st->snap.lockstep_held = true;
   st->snap.lockstep_cycle = ls_cycle;
+  st->snap.bus_running = true; /* a hold comes only with the bus running */
   snapshot_end(st);
   atomic_store(&st->hold_mark, ls_cycle + 1);
   sem_post(&st->writer_sem);
@@ -347,6 +348,7 @@ void *station_control_thread(void *arg)
       s->alarm_t_real_ns[a] = st->cyc.alarm_stamp_ns[a];
     }
     s->call_errors = st->cyc.call_errors;
+    s->bus_running = ms.phase == TB_CO_MASTER_RUNNING;
     s->cycles = cycles;
     s->overruns = per.overruns;
     if (cycles % 100 == 0) {

@@ -548,13 +548,14 @@ int main(int argc, char **argv)
     return 1;
   }
   /* Set up in dependency order: control (CAN, CANopen, core), DDS, threads. */
+  struct dds_side d = {.configure_slot_posted = -1};
+  int exit_code = 1;
   int ret = station_control_setup(&st, err, sizeof err);
   if (ret != TB_OK) {
     fprintf(stderr, "tb-station %s: %s\n", st.cfg.side_name, err);
-    return ret == TB_ERANGE || ret == TB_EINVAL ? 2 : 1;
+    exit_code = ret == TB_ERANGE || ret == TB_EINVAL ? 2 : 1;
+    goto out_can; /* what the set-up opened before it failed */
   }
-  struct dds_side d = {.configure_slot_posted = -1};
-  int exit_code = 1;
   int perr = 0;
   if (tb_svc_sig_block(&stop_sig, &perr) != TB_OK) { /* before DDS starts its threads */
     fprintf(stderr, "tb-station: pthread_sigmask: %s\n", strerror(perr));
@@ -563,7 +564,7 @@ int main(int argc, char **argv)
   if (dds_setup(&st, &d) != 0) {
     fprintf(stderr, "tb-station %s: DDS set-up failed on domain %d\n", st.cfg.side_name,
             (int)st.cfg.domain);
-    goto out_can;
+    goto out_dds; /* the participant holds whatever was created */
   }
   pthread_t t_ctl, t_wr;
   struct station_writer_args wa = {.st = &st, .writer = d.wr_samples};
@@ -591,8 +592,11 @@ int main(int argc, char **argv)
             "tb-station %s: TEST FAULT armed: the sample writer will stall for %u ms at the "
             "first run (--test-stall-writer-ms); not for a bench\n",
             st.cfg.side_name, st.cfg.test_writer_stall_ms);
-  sd_notify(0, "READY=1");
-  uint64_t watchdog_us = 0;
+  /* systemd: READY once the CANopen start-up is through (the bus runs), and the watchdog fed
+   * only while the control thread makes progress: its cycle count moved since the last
+   * feed, or it holds at a lock-step grant (waiting for tb-master is no hang). */
+  bool ready_sent = false;
+  uint64_t watchdog_us = 0, fed_cycles = UINT64_MAX;
   bool watchdog = sd_watchdog_enabled(0, &watchdog_us) > 0;
   int64_t last_status = 0, last_progress = tb_mono_ns();
   exit_code = 0;
@@ -609,17 +613,25 @@ int main(int argc, char **argv)
       d.status_mark = flushed;
       publish_status(&st, &d);
       last_status = now;
-      if (watchdog)
+      struct station_snapshot s;
+      station_snapshot_read(&st, &s);
+      if (!ready_sent && s.bus_running) {
+        sd_notify(0, "READY=1");
+        ready_sent = true;
+      }
+      if (watchdog && (s.cycles != fed_cycles || s.lockstep_held)) {
         sd_notify(0, "WATCHDOG=1");
+        fed_cycles = s.cycles;
+      }
     }
     if (!st.cfg.quiet && now - last_progress >= 2000000000LL) {
       struct station_snapshot s;
       station_snapshot_read(&st, &s);
       fprintf(stderr,
               "tb-station %s: %s, %" PRIu64 " cycles, %" PRIu64 " overruns, latency p99 %" PRId64
-              " us, %" PRIu64 " samples published\n",
+              " us, %" PRIu64 " samples published, %" PRIu64 " failed calls\n",
               st.cfg.side_name, tb_st_state_name(s.state), s.cycles, s.overruns,
-              s.latency_p99_ns / 1000, (uint64_t)atomic_load(&st.samples_published));
+              s.latency_p99_ns / 1000, (uint64_t)atomic_load(&st.samples_published), s.call_errors);
       last_progress = now;
     }
   }
@@ -634,7 +646,8 @@ out_writer:
 out_sig:
   tb_svc_sig_stop(&stop_sig);
 out_dds:
-  dds_delete(d.pp);
+  if (d.pp > 0)
+    dds_delete(d.pp);
 out_can:
   for (int k = 0; k < 2; k++)
     tb_stc_vehicle_release(&st.vehicle[k]);

@@ -24,4 +24,9 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
                            RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
     endforeach()
   endif()
+  # systemd notify: READY=1 after the CANopen start-up, the watchdog fed on progress.
+  add_test(NAME station_systemd_notify
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_notify.py ${CMAKE_BINARY_DIR}/bin
+            ${PROJECT_SOURCE_DIR})
+  set_tests_properties(station_systemd_notify PROPERTIES LABELS integration TIMEOUT 60)
 endif()
