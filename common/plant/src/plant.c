@@ -616,8 +616,10 @@ static double through(double torque_in_ratio, double w_out, double eff)
  *   clutch:         T_c = cap(t) tanh((w_e - w_in) / w_ref), w_in = i (w_L + w_R) / 2
  *   thermal:        C T' = P_friction(bench) - G (T - T_amb)
  */
-static void model(const struct tb_plant *p, double t_s, const double *y, double *ydot,
-                  struct diag *d)
+/* Inlined into its two callers (rhs: ydot only; outputs: d only), so that each gets a copy
+ * without the other's work and branches. */
+__attribute__((always_inline)) static inline void
+model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struct diag *d)
 {
   const struct tb_plant_cfg *cfg = &p->cfg;
   double w[N_BODIES] = {0}, th[N_BODIES] = {0}, torque[N_BODIES] = {0};
@@ -836,6 +838,12 @@ static int rhs(double t_s, const double *y, double *ydot, void *user)
   return 0;
 }
 
+/* The model's outputs at (t_s, y), for sensors and outputs. */
+static void outputs_at(const struct tb_plant *p, double t_s, const double *y, struct diag *d)
+{
+  model(p, t_s, y, NULL, d);
+}
+
 /* ---------------------------------------------------------------------------------------
  * Life cycle. */
 
@@ -1047,7 +1055,7 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
     goto free_plant;
   }
   struct diag d;
-  model(p, 0.0, p->y, NULL, &d);
+  outputs_at(p, 0.0, p->y, &d);
   p->stored0_j = d.stored_j;
   *out = p;
   return TB_OK;
@@ -1354,7 +1362,7 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
       struct sensor_state *ts = &p->torque_sensor[s], *es = &p->encoder_sensor[s];
       bool do_t = ts->t_next_s <= te + snap, do_e = es->t_next_s <= te + snap;
       if ((do_t || do_e) && !have_d) {
-        model(p, te, p->y, NULL, &d);
+        outputs_at(p, te, p->y, &d);
         have_d = true;
       }
       if (do_t || do_e)
@@ -1376,7 +1384,7 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
   p->t_s = t1;
 
   if (!d_at_t1)
-    model(p, t1, p->y, NULL, &d);
+    outputs_at(p, t1, p->y, &d);
   memset(out, 0, sizeof *out);
   out->t_s = t1;
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
