@@ -37,6 +37,8 @@ limits:
   tracking_rad_s: 3.0        # tracking error: warn above half, stop after 0.5 s above
   overrun_stop_count: 10     # missed control periods (1..64) within overrun_window_s:
   overrun_window_s: 1.0      # controlled stop (one overrun warns)
+  inertia_min_kgm2: 500      # inertia mode: set points taken (the calibrated 1000..30000
+  inertia_max_kgm2: 40000    # with a margin); a start outside is refused, PARAM_REJECTED
 realtime:
   lock_memory: true          # mlockall; a warning where not permitted
   priority: 80               # SCHED_FIFO of the control thread; 0 leaves it time-shared

@@ -349,6 +349,7 @@ void *station_control_thread(void *arg)
     }
     s->call_errors = st->cyc.call_errors;
     s->bus_running = ms.phase == TB_CO_MASTER_RUNNING;
+    s->setpoint_rejected = st->core.setpoint_rejected;
     s->cycles = cycles;
     s->overruns = per.overruns;
     if (cycles % 100 == 0) {

@@ -230,7 +230,10 @@ static void handle_run_control(struct station *st, struct dds_side *d)
       continue;
     case tb_CMD_START:
       if ((unsigned)sc->mode > tb_MODE_INERTIA) {
-        reject(st, d, rc.command_seq, "run_control.side.mode: not a known mode");
+        char why[96];
+        snprintf(why, sizeof why, "run_control.side[%s].mode: %u is not a known mode (0..3)",
+                 st->cfg.side_name, (unsigned)sc->mode);
+        reject(st, d, rc.command_seq, why);
         continue;
       }
       cmd.kind = CMD_START;
@@ -325,7 +328,10 @@ static void publish_status(struct station *st, struct dds_side *d)
   memcpy(out.run_id, s.run_id, sizeof out.run_id);
   snprintf(out.message, sizeof out.message, "%s", s.message);
   uint32_t n = 0;
-  if (d->reject_t_ns && s.state == TB_ST_IDLE && s.message[0])
+  if (s.setpoint_rejected && s.message[0])
+    alarms[n++] = (tb_Alarm){
+        .code = tb_ALARM_PARAM_REJECTED, .severity = tb_SEV_WARN, .t_real_ns = tb_real_ns()};
+  else if (d->reject_t_ns && s.state == TB_ST_IDLE && s.message[0])
     alarms[n++] = (tb_Alarm){
         .code = tb_ALARM_PARAM_REJECTED, .severity = tb_SEV_WARN, .t_real_ns = d->reject_t_ns};
   for (int a = 1; a < TB_ALARM_COUNT && n < 16; a++)

@@ -99,6 +99,7 @@ struct station_snapshot {
   uint64_t lockstep_timeouts;
   uint64_t call_errors;    /* CANopen/ring calls that failed (tb_stc_cycle.call_errors) */
   bool bus_running;        /* the CANopen start-up is through (READY=1 to systemd) */
+  bool setpoint_rejected;  /* the last start's set point was out of range (message) */
   bool lockstep_held;      /* waiting for the next grant, every granted cycle run */
   uint64_t lockstep_cycle; /* SYNC cycles run */
   uint64_t run_samples;    /* samples of run_id pushed to the ring */

@@ -293,8 +293,9 @@ static void describe_wait(const struct tb_scn_seq *q, int k, char *out, size_t l
   if (!s->present)
     snprintf(out, len, "%s station not found", side_name[k]);
   else
-    snprintf(out, len, "%s station %s, command %u of %u", side_name[k],
-             tb_scn_state_name(s->st.state), s->st.command_seq, q->seq);
+    snprintf(out, len, "%s station %s, command %u of %u%s%s", side_name[k],
+             tb_scn_state_name(s->st.state), s->st.command_seq, q->seq,
+             s->st.message[0] ? ": " : "", s->st.message);
 }
 
 static void wait_configured(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_command *cmd)

@@ -21,6 +21,10 @@ void tb_stc_cfg_default(struct tb_stc_cfg *cfg, double dt_s, double rated_speed_
   cfg->stop_speed_eps_rad_s = 0.05;
   cfg->stop_margin_s = 2.0;
   cfg->torque_mode_rate_nm_s = 5.0 * rated_torque_nm;
+  /* The inertia mode's tested range: the simulated rig's calibration table (1000..30000
+   * kg·m², docs/calibration.md) with a margin; the loop is marginal below ~1000. */
+  cfg->inertia_min_kgm2 = 500.0;
+  cfg->inertia_max_kgm2 = 40000.0;
   cfg->physical_inertia_kgm2 = 0.0;
   /* The paper's drive (eq. 39) compensated to a 3 ms critically damped lag, and the
    * measured driving torque fed forward with an 8 ms lead (docs/control.md). */
@@ -158,6 +162,7 @@ int tb_stc_cmd_configure(struct tb_stc *c, struct tb_stc_vehicle *v)
   if (ret == TB_OK) {
     c->veh = v;
     c->msg[0] = '\0';
+    c->setpoint_rejected = false;
   }
   return ret;
 }
@@ -184,6 +189,25 @@ int tb_stc_cmd_start(struct tb_stc *c, enum tb_stc_mode mode, double torque_nm, 
     return TB_EINVAL;
   if (mode == TB_STC_TORQUE && !isfinite(torque_nm))
     return TB_EINVAL;
+  /* Set points within the station's limits (issue: a 1e12 N·m start drove both motors to
+   * their limit; an inertia of 1e-300 or 1e300 tripped overspeed or overtorque). */
+  c->setpoint_rejected = false;
+  if (mode == TB_STC_TORQUE && fabs(torque_nm) > c->cfg.ctl.u_max) {
+    snprintf(c->msg, sizeof c->msg,
+             "start refused: torque_setpoint_nm: %g is outside -%g..%g (limits.command_torque_nm)",
+             torque_nm, c->cfg.ctl.u_max, c->cfg.ctl.u_max);
+    c->setpoint_rejected = true;
+    return TB_ERANGE;
+  }
+  if (mode == TB_STC_INERTIA &&
+      (inertia_kgm2 < c->cfg.inertia_min_kgm2 || inertia_kgm2 > c->cfg.inertia_max_kgm2)) {
+    snprintf(c->msg, sizeof c->msg,
+             "start refused: inertia_setpoint_kgm2: %g is outside %g..%g (limits.inertia_min_kgm2"
+             "..inertia_max_kgm2)",
+             inertia_kgm2, c->cfg.inertia_min_kgm2, c->cfg.inertia_max_kgm2);
+    c->setpoint_rejected = true;
+    return TB_ERANGE;
+  }
   if (c->sensor_missing) {
     snprintf(c->msg, sizeof c->msg, "no sensor reading yet: the run cannot start");
     return TB_ESTATE;

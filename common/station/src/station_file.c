@@ -29,7 +29,9 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
                                 .torque_limit_nm = 45000.0,
                                 .tracking_limit_rad_s = 3.0,
                                 .overrun_stop_count = d.limits.overrun_stop_count,
-                                .overrun_window_s = d.limits.overrun_window_s};
+                                .overrun_window_s = d.limits.overrun_window_s,
+                                .inertia_min_kgm2 = d.inertia_min_kgm2,
+                                .inertia_max_kgm2 = d.inertia_max_kgm2};
 }
 
 static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz,
@@ -107,8 +109,9 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
   const tb_cfg_node *ctl = tb_cfg_section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
     ret = parse_control(doc, ctl, rate_hz, s);
-  static const char *const lim_keys[] = {"command_torque_nm",  "torque_nm",        "tracking_rad_s",
-                                         "overrun_stop_count", "overrun_window_s", NULL};
+  static const char *const lim_keys[] = {
+      "command_torque_nm", "torque_nm",        "tracking_rad_s",   "overrun_stop_count",
+      "overrun_window_s",  "inertia_min_kgm2", "inertia_max_kgm2", NULL};
   const tb_cfg_node *lim = tb_cfg_section(doc, root, "limits", lim_keys, &ret);
   if (lim && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, lim, "command_torque_nm", 1, 1e6, s->command_torque_nm,
@@ -126,6 +129,12 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
   if (lim && ret == TB_OK)
     ret = tb_cfg_opt_double(doc, lim, "overrun_window_s", 0.01, 60, s->overrun_window_s,
                             &s->overrun_window_s);
+  if (lim && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lim, "inertia_min_kgm2", 1, 1e6, s->inertia_min_kgm2,
+                            &s->inertia_min_kgm2);
+  if (lim && ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, lim, "inertia_max_kgm2", s->inertia_min_kgm2, 1e6,
+                            s->inertia_max_kgm2, &s->inertia_max_kgm2);
   return ret;
 }
 
@@ -157,6 +166,8 @@ void tb_stc_settings_apply(const struct tb_stc_settings *s, double dt_s, struct 
   cfg->limits.overrun_stop_count = s->overrun_stop_count;
   cfg->limits.overrun_window_s = s->overrun_window_s;
   cfg->physical_inertia_kgm2 = s->physical_inertia_kgm2;
+  cfg->inertia_min_kgm2 = s->inertia_min_kgm2;
+  cfg->inertia_max_kgm2 = s->inertia_max_kgm2;
   cfg->ctl.dob.q_tau_s = s->q_tau_s;
   cfg->ctl.kp = s->kp;
   cfg->ctl.ki = s->ki;

@@ -412,6 +412,42 @@ static void test_commands(void **state)
   close_fixture(&f);
 }
 
+/* Set points beyond the station's limits are refused at the start, named with their range,
+ * and the station stays READY (a 1e12 N·m start once drove both motors to their limit). */
+static void test_setpoints_out_of_range_refused(void **state)
+{
+  (void)state;
+  static struct fixture f;
+  open_fixture(&f, NULL);
+  to_ready(&f);
+  const struct {
+    enum tb_stc_mode mode;
+    double torque_nm, inertia_kgm2;
+    const char *field;
+  } bad[] = {{TB_STC_TORQUE, 1e12, 0, "torque_setpoint_nm: 1e+12 is outside -40000..40000"},
+             {TB_STC_TORQUE, -40001, 0, "torque_setpoint_nm: -40001 is outside"},
+             {TB_STC_INERTIA, 0, 1e-300, "inertia_setpoint_kgm2: 1e-300 is outside 500..40000"},
+             {TB_STC_INERTIA, 0, 1e300, "inertia_setpoint_kgm2: 1e+300 is outside 500..40000"},
+             {TB_STC_INERTIA, 0, 499, "inertia_setpoint_kgm2: 499 is outside"}};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    command(&f, (struct tb_stc_command){.kind = TB_STC_CMD_START,
+                                        .mode = bad[i].mode,
+                                        .torque_nm = bad[i].torque_nm,
+                                        .inertia_kgm2 = bad[i].inertia_kgm2});
+    assert_int_equal(f.out.core.state, TB_ST_READY);
+    assert_true(f.core.setpoint_rejected);
+    assert_non_null(strstr(f.core.msg, bad[i].field));
+    run(&f, 20);
+    assert_true(fabs(tb_bsim_outputs(f.sim)->truth[0].motor_torque_nm) < 100.0);
+  }
+  /* The limits themselves are taken. */
+  command(&f, (struct tb_stc_command){
+                  .kind = TB_STC_CMD_START, .mode = TB_STC_INERTIA, .inertia_kgm2 = 40000});
+  assert_int_equal(f.out.core.state, TB_ST_RUNNING);
+  assert_false(f.core.setpoint_rejected);
+  close_fixture(&f);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -426,6 +462,7 @@ int main(void)
       cmocka_unit_test(test_overruns_stop),
       cmocka_unit_test(test_ring_overflow_warns),
       cmocka_unit_test(test_commands),
+      cmocka_unit_test(test_setpoints_out_of_range_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -48,6 +48,8 @@ struct tb_stc_cfg {
                                        command over the torque rate) plus
                                        this; beyond it: ALARM_STOP_TIMEOUT, e-stop; > 0 */
   double torque_mode_rate_nm_s;   /**< torque mode: setpoint slew limit, > 0 */
+  double inertia_min_kgm2;        /**< inertia mode: the smallest set point taken, > 0 */
+  double inertia_max_kgm2;        /**< inertia mode: the largest set point taken */
   double physical_inertia_kgm2;   /**< inertia of the vehicle side physically on this
                                        shaft (its sprocket, ...), taken off the simulated
                                        share of J_e; >= 0 */
@@ -122,8 +124,10 @@ struct tb_stc {
   bool stop_torque_phase;
   double stop_elapsed_s, stop_budget_s; /**< time in STOPPING and what it may take (< 0: not
                                              stopping) */
-  bool want_enable; /**< the drive is to be enabled (from configure until a stop) */
-  char msg[160];    /**< last rejection or fault text */
+  bool want_enable;       /**< the drive is to be enabled (from configure until a stop) */
+  bool setpoint_rejected; /**< the last start named a set point out of range (msg says
+                               which); cleared by the next configure or start */
+  char msg[160];          /**< last rejection or fault text */
 };
 
 /**

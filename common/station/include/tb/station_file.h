@@ -38,6 +38,7 @@ struct tb_stc_settings {
   double tracking_limit_rad_s; /**< tracking error: warn above half, stop after 0.5 s above */
   unsigned overrun_stop_count; /**< missed periods within overrun_window_s: controlled stop */
   double overrun_window_s;
+  double inertia_min_kgm2, inertia_max_kgm2; /**< inertia mode's set points taken */
 };
 
 /** The defaults: the values written in deploy/stations/station.yaml (the loop's from
