@@ -42,7 +42,7 @@ enum angle_kind {
 };
 
 struct group {
-  double j_kgm2;
+  double j_kgm2, inv_j;
   size_t i_w, i_th;
   enum angle_kind angle;
   size_t th_base;
@@ -90,9 +90,12 @@ struct tb_plant {
     enum body_id b;
     size_t i_w, grp;
     const struct tb_plant_friction *fr;
+    double inv_eps; /* 1 / fr->coulomb_eps_rad_s */
     int station;
   } live[N_BODIES];
-  size_t n_angle; /* angle states: th' = w */
+  double inv_a2[TB_PLANT_SIDES], inv_c[TB_PLANT_SIDES], inv_slip_ref; /* model constants */
+  double inv_stall_band; /* 1 / (0.15 idle speed), the anti-stall clutch's band */
+  size_t n_angle;        /* angle states: th' = w */
   struct {
     size_t i_th, i_w;
   } angle[N_BODIES];
@@ -544,12 +547,14 @@ static double script_held(const struct tb_plant_script *sc, double t)
   return v;
 }
 
-/* Friction torque opposing w: B w + Tc tanh(w/eps) + tanh(w/eps) curve(|w|). */
-static double friction_nm(const struct tb_plant_friction *f, double w)
+/* Friction torque opposing w: B w + Tc tanh(w/eps) + tanh(w/eps) curve(|w|); inv_eps = 1/eps.
+ * (The model multiplies by precomputed reciprocals where it would divide by a constant: the
+ * same equations, a division's latency less, a rounding apart.) */
+static double friction_nm(const struct tb_plant_friction *f, double inv_eps, double w)
 {
   if (f->coulomb_nm == 0.0 && f->curve.n == 0)
     return f->viscous_nms_rad * w; /* the terms below are zero: no tanh to evaluate */
-  double sg = tanh(w / f->coulomb_eps_rad_s);
+  double sg = tanh(w * inv_eps);
   return f->viscous_nms_rad * w + f->coulomb_nm * sg + sg * curve_eval(&f->curve, fabs(w));
 }
 
@@ -603,7 +608,8 @@ static double through(double torque_in_ratio, double w_out, double eff)
 {
   if (eff == 1.0)
     return torque_in_ratio; /* no loss: no tanh to evaluate */
-  return torque_in_ratio - (1.0 - eff) * fabs(torque_in_ratio) * tanh(w_out / GEAR_LOSS_EPS_RAD_S);
+  return torque_in_ratio -
+         (1.0 - eff) * fabs(torque_in_ratio) * tanh(w_out * (1.0 / GEAR_LOSS_EPS_RAD_S));
 }
 
 /*
@@ -659,7 +665,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
       double u = st->motor_gain * gscale[s] * p->cmd_nm[s];
       if (st->motor_a2_s2 > 0.0) {
         ydot[p->i_motor[s]] = dtm;
-        ydot[p->i_motor[s] + 1] = (u - tm - st->motor_a1_s * dtm) / st->motor_a2_s2;
+        ydot[p->i_motor[s] + 1] = (u - tm - st->motor_a1_s * dtm) * p->inv_a2[s];
       } else { /* a2 = 0: first order, a1 Tm' + Tm = K g u */
         ydot[p->i_motor[s]] = (u - tm) / st->motor_a1_s;
         ydot[p->i_motor[s] + 1] = 0.0;
@@ -679,7 +685,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     if (lb->fr == NULL)
       continue;
     const enum body_id b = lb->b;
-    double f = friction_nm(lb->fr, w[b]);
+    double f = friction_nm(lb->fr, lb->inv_eps, w[b]);
     if (lb->station >= 0)
       f *= fscale[lb->station];
     torque[b] -= f;
@@ -718,7 +724,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
       /* Anti-stall: the clutch lets go as the engine is pulled far below its idle speed
        * (full capacity at 60 % of idle, none at 45 %), as a driver or an automated clutch
        * does; otherwise stopping the vehicle in gear would stall the engine for good. */
-      cap *= clampd((we - 0.45 * v->idle_speed_rad_s) / (0.15 * v->idle_speed_rad_s), 0.0, 1.0);
+      cap *= clampd((we - 0.45 * v->idle_speed_rad_s) * p->inv_stall_band, 0.0, 1.0);
       thr = p->throttle_cmd * cap; /* the driver lifts off while the clutch is open */
       const double idle_thr = v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we);
       thr = idle_thr > thr ? idle_thr : thr;
@@ -735,7 +741,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
       double ratio = v->gear_ratio[gear - 1] * v->final_drive_ratio;
       double w_out = 0.5 * (w[B_LOAD_L] + w[B_LOAD_R]);
       double w_in = ratio * w_out;
-      clutch_nm = cap * v->clutch_capacity_nm * tanh((we - w_in) / v->clutch_slip_ref_rad_s);
+      clutch_nm = cap * v->clutch_capacity_nm * tanh((we - w_in) * p->inv_slip_ref);
       double t_out = through(clutch_nm * ratio, w_out, v->gearbox_efficiency);
       torque[B_ENGINE] += engine_nm - clutch_nm;
       torque[B_LOAD_L] += 0.5 * t_out; /* equal-torque differential */
@@ -768,7 +774,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     double dw = w[sh->b] - w[sh->a];
     /* The damping builds up over the first BACKLASH_RAMP_RAD of contact so that the torque
      * is continuous when the play closes (a jump there makes the solver crawl). */
-    double ramp = fabs(dz) / BACKLASH_RAMP_RAD;
+    double ramp = fabs(dz) * (1.0 / BACKLASH_RAMP_RAD);
     double engage = half > 0.0 && ramp < 1.0 ? ramp : 1.0;
     double damp = contact ? engage * sh->c * dw : 0.0;
     double tsh = sh->k * dz + damp;
@@ -789,7 +795,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     gsum[p->live[k].grp] += torque[p->live[k].b];
   for (size_t g = 0; g < p->n_grp; g++) {
     double wg = y[p->grp[g].i_w];
-    alpha[g] = gsum[g] / p->grp[g].j_kgm2;
+    alpha[g] = gsum[g] * p->grp[g].inv_j;
     if (d != NULL)
       kinetic += 0.5 * p->grp[g].j_kgm2 * wg * wg;
     if (ydot != NULL)
@@ -809,8 +815,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     const struct tb_plant_station *st = &cfg->station[s];
     if (p->i_temp[s] != NO_STATE && ydot != NULL)
       ydot[p->i_temp[s]] =
-          (heat[s] - st->thermal.conductance_w_k * (temp[s] - st->thermal.ambient_c)) /
-          st->thermal.capacity_j_k;
+          (heat[s] - st->thermal.conductance_w_k * (temp[s] - st->thermal.ambient_c)) * p->inv_c[s];
   }
   if (ydot != NULL) {
     ydot[p->i_ein] = p_in;
@@ -965,11 +970,22 @@ static void layout(struct tb_plant *p)
     }
   for (size_t b = 0; b < N_BODIES; b++)
     if (p->body[b].present)
-      p->live[p->n_live++] = (struct live){.b = (enum body_id)b,
-                                           .i_w = p->grp[p->body[b].grp].i_w,
-                                           .grp = p->body[b].grp,
-                                           .fr = p->body[b].fr,
-                                           .station = p->body[b].station};
+      p->live[p->n_live++] = (struct live){
+          .b = (enum body_id)b,
+          .i_w = p->grp[p->body[b].grp].i_w,
+          .grp = p->body[b].grp,
+          .fr = p->body[b].fr,
+          .inv_eps = p->body[b].fr != NULL ? 1.0 / p->body[b].fr->coulomb_eps_rad_s : 0.0,
+          .station = p->body[b].station};
+  for (size_t g = 0; g < p->n_grp; g++)
+    p->grp[g].inv_j = 1.0 / p->grp[g].j_kgm2;
+  for (int s = 0; s < TB_PLANT_SIDES; s++) {
+    const struct tb_plant_station *st = &cfg->station[s];
+    p->inv_a2[s] = st->motor_a2_s2 > 0.0 ? 1.0 / st->motor_a2_s2 : 0.0;
+    p->inv_c[s] = st->thermal.capacity_j_k > 0.0 ? 1.0 / st->thermal.capacity_j_k : 0.0;
+  }
+  p->inv_slip_ref = 1.0 / cfg->vehicle.clutch_slip_ref_rad_s;
+  p->inv_stall_band = 1.0 / (0.15 * cfg->vehicle.idle_speed_rad_s);
 }
 
 static void initial_state(struct tb_plant *p)
