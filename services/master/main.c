@@ -622,6 +622,8 @@ static int run_master(const struct options *opt, const struct tb_scn *scn, struc
           enum tb_scn_phase phase0 = seq.phase;
           going = tb_scn_seq_step(&seq, now, &cmd, &progress);
           print_progress(&m, progress);
+          if (cmd.kind == TB_SCN_CMD_START)
+            tb_scn_pace_run(&m.pace, cmd.run_id);
           if (cmd.kind != TB_SCN_CMD_NONE && publish(&m, &cmd) != TB_OK)
             tb_scn_seq_abort(&seq, "publishing failed", now);
           if (!going || cmd.kind != TB_SCN_CMD_NONE || (seq.step == step0 && seq.phase == phase0))

@@ -100,7 +100,8 @@ static void wake_guard(void *arg, int signo)
 /* ---- DDS: run control and parameters ---------------------------------------------------- */
 
 struct dds_side {
-  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, rd_grant, wr_status, wr_samples, waitset;
+  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, rd_grant, rd_estop, wr_status, wr_samples,
+      waitset;
   uint32_t last_cmd_seq;
   /* Lock-step pacing: the last command handled (posted, rejected or ignored; a configure
    * waiting for its parameters is not), the grant waiting for a command, and the hold
@@ -210,7 +211,10 @@ static void handle_run_control(struct station *st, struct dds_side *d)
   void *samples[1] = {&rc};
   dds_sample_info_t info;
   while (dds_take(d->rd_control, samples, &info, 1, 1) == 1) {
-    if (!info.valid_data || (d->have_cmd && rc.command_seq == d->last_cmd_seq))
+    /* A command is taken once per command_seq, but an e-stop always: one that carries a
+     * number already seen (a tbctl racing the master) must not be dropped. */
+    if (!info.valid_data ||
+        (d->have_cmd && rc.command_seq == d->last_cmd_seq && rc.command != tb_CMD_ESTOP))
       continue;
     d->have_cmd = true;
     d->last_cmd_seq = rc.command_seq;
@@ -271,6 +275,22 @@ static void handle_run_control(struct station *st, struct dds_side *d)
     atomic_store(&st->master_alive, live.alive_count > 0);
     if (live.alive_count > 0)
       atomic_store(&st->master_seen, true);
+  }
+}
+
+/* tb_estop: every sample is an e-stop at once (its own topic, every sample kept: a start
+ * published in the same instant cannot overwrite it as on the one run-control instance). */
+static void handle_estop(struct station *st, struct dds_side *d)
+{
+  tb_EStop e;
+  void *samples[1] = {&e};
+  dds_sample_info_t info;
+  while (dds_take(d->rd_estop, samples, &info, 1, 1) == 1) {
+    if (!info.valid_data)
+      continue;
+    struct station_cmd cmd = {.kind = CMD_ESTOP, .command_seq = d->last_cmd_seq};
+    fprintf(stderr, "tb-station %s: e-stop from %.64s\n", st->cfg.side_name, e.source);
+    (void)post(st, &cmd);
   }
 }
 
@@ -383,6 +403,12 @@ static int dds_setup(struct station *st, struct dds_side *d)
     if (cond < 0 || dds_waitset_attach(d->waitset, cond, i) < 0)
       return -1;
   }
+  dds_qos_t *eq = tb_topic_qos(TB_TOPIC_ESTOP);
+  d->rd_estop = dds_create_reader(sub, tb_topic_create(d->pp, TB_TOPIC_ESTOP), eq, NULL);
+  dds_delete_qos(eq);
+  dds_entity_t econd = d->rd_estop < 0 ? -1 : dds_create_readcondition(d->rd_estop, DDS_ANY_STATE);
+  if (econd < 0 || dds_waitset_attach(d->waitset, econd, 12) < 0)
+    return -1;
   dds_qos_t *gq = tb_topic_qos(TB_TOPIC_LOCKSTEP_GRANT);
   d->rd_grant = dds_create_reader(sub, tb_topic_create(d->pp, TB_TOPIC_LOCKSTEP_GRANT), gq, NULL);
   dds_delete_qos(gq);
@@ -610,6 +636,7 @@ int main(int argc, char **argv)
     dds_attach_t trig[4];
     (void)dds_waitset_wait(d.waitset, trig, 4, DDS_MSECS(20));
     (void)dds_take_guardcondition(st.wake_guard, &(bool){false});
+    handle_estop(&st, &d);
     handle_run_control(&st, &d);
     handle_grant(&st, &d);
     int64_t now = tb_mono_ns();

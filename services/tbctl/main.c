@@ -35,7 +35,7 @@ struct ctl {
   const struct options *opt;
   dds_entity_t pp, sub, pub;
   dds_entity_t r_status, r_control, r_samples, r_vehicle, r_profile, r_recorder;
-  dds_entity_t w_control;
+  dds_entity_t w_control, w_estop;
   int have[2];
   int alive[2];
   tb_StationStatus status[2];
@@ -128,7 +128,12 @@ static int connect_bench(struct ctl *c, int with_samples, int with_writer)
     c->w_control = c->pub < 0 || topic < 0 || !q ? DDS_RETCODE_ERROR
                                                  : dds_create_writer(c->pub, topic, q, NULL);
     dds_delete_qos(q);
-    if (c->w_control < 0)
+    q = tb_topic_qos(TB_TOPIC_ESTOP);
+    topic = tb_topic_create(c->pp, TB_TOPIC_ESTOP);
+    c->w_estop = c->pub < 0 || topic < 0 || !q ? DDS_RETCODE_ERROR
+                                               : dds_create_writer(c->pub, topic, q, NULL);
+    dds_delete_qos(q);
+    if (c->w_control < 0 || c->w_estop < 0)
       goto fail;
   }
   return 0;
@@ -580,6 +585,41 @@ static void print_states(const struct ctl *c)
               c->status[k].message[0] ? ": " : "", c->status[k].message);
 }
 
+/* E-stop: on its own topic (every sample delivered, whatever the run-control instance
+ * holds) and on run control; done only when both stations report ESTOP. */
+static int cmd_estop(struct ctl *c)
+{
+  if (connect_bench(c, 0, 1) < 0)
+    return 1;
+  discover(c);
+  char host[32] = "";
+  (void)gethostname(host, sizeof host - 1);
+  tb_EStop e = {.issued_realtime_ns = tb_real_ns()};
+  snprintf(e.source, sizeof e.source, "tbctl on %.31s pid %ld", host, (long)getpid());
+  dds_return_t r = dds_write(c->w_estop, &e);
+  uint32_t seq = next_seq(c);
+  const char *run = c->have[0] ? c->status[0].run_id : "";
+  if (r < 0 || send_command(c, tb_CMD_ESTOP, run, seq) < 0) {
+    fprintf(stderr, "tbctl: e-stop not sent: %s\n", r < 0 ? dds_strretcode(r) : "run control");
+    return 1;
+  }
+  fprintf(stderr, "tbctl: e-stop sent (tb_estop and command %u)\n", seq);
+  int64_t end = tb_mono_ns() + (int64_t)(c->opt->timeout_s * 1e9);
+  int done = 0;
+  while (!done && tb_mono_ns() < end && !tb_svc_sig_signo(&stop)) {
+    dds_sleepfor(DDS_MSECS(20));
+    poll_bench(c);
+    done = c->have[0] && c->have[1] && c->status[0].state == tb_STATE_ESTOP &&
+           c->status[1].state == tb_STATE_ESTOP;
+  }
+  print_states(c);
+  if (!done)
+    fprintf(stderr, "tbctl: e-stop NOT confirmed: both stations must report estop\n");
+  (void)dds_wait_for_acks(c->w_estop, DDS_SECS(1));
+  (void)dds_wait_for_acks(c->w_control, DDS_SECS(1));
+  return done ? 0 : 1;
+}
+
 static int cmd_simple(struct ctl *c, tb_RunCommand cmd)
 {
   if (connect_bench(c, 0, 1) < 0)
@@ -779,7 +819,7 @@ int main(int argc, char **argv)
   else if (strcmp(command, "stop") == 0)
     ret = cmd_simple(&c, tb_CMD_STOP);
   else if (strcmp(command, "estop") == 0)
-    ret = cmd_simple(&c, tb_CMD_ESTOP);
+    ret = cmd_estop(&c);
   else if (strcmp(command, "reset") == 0)
     ret = cmd_simple(&c, tb_CMD_RESET);
   else {

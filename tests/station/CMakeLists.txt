@@ -5,7 +5,7 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
    AND TARGET tbctl)
   foreach(case torque inertia road-load silent-node bus-off drive-fault stuck-sensor
           torque-spike overspeed overtorque tracking-error master-lost rejected late-start
-          restart-idle bad-input)
+          restart-idle bad-input estop-race)
     add_test(NAME station_${case}
       COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_station.py ${CMAKE_BINARY_DIR}/bin
               ${PROJECT_SOURCE_DIR} ${case})
@@ -24,6 +24,9 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
                            RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
     endforeach()
   endif()
+  add_executable(estop_race estop_race.c)
+  set_target_properties(estop_race PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_link_libraries(estop_race PRIVATE tb_topics tb_warnings tb_sanitizers)
   # systemd notify: READY=1 after the CANopen start-up, the watchdog fed on progress.
   add_test(NAME station_systemd_notify
     COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_notify.py ${CMAKE_BINARY_DIR}/bin

@@ -11,7 +11,7 @@ import sys
 import time
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
-from stationtest import alarm, linear_fit, main
+from stationtest import SIDES, alarm, linear_fit, main
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "lib"))
 import rtqual  # noqa: E402  (tests/lib: real-time qualification of the wall-clock cases)
 
@@ -484,6 +484,43 @@ def case_master_lost(b):
 # ---- run protocol ---------------------------------------------------------------------------
 
 
+def estop_race(b, mode, seq):
+    exe = os.path.join(os.path.dirname(b.bin), "tests", "estop_race")
+    r = subprocess.run([exe, str(b.domain), b.partition, mode, str(seq)], capture_output=True,
+                       text=True, env=b.env, timeout=60)
+    b.check(r.returncode == 0, "estop_race %s %d sent (%s)" % (mode, seq, r.stderr.strip()))
+
+
+def case_estop_race(b):
+    """Issue 15: an e-stop is never dropped. (1) A CMD_ESTOP numbered like the START the
+    stations already took (a tbctl racing the master) stops both running stations. (2) After
+    a reset and a new configure, a tb_estop and a CMD_START published in the same instant
+    leave both stations in ESTOP, not RUNNING."""
+    two_flywheels(b)
+    b.station("left", "L")
+    b.station("right", "R")
+    m = b.master("tests/station/estop.yaml", "es")
+    st = b.wait_state(["left", "right"], ["running"], 60)
+    b.check(st is not None, "both stations running the long torque run")
+    seq = (b.side_status("left", st) or {}).get("command_seq", 0)
+    estop_race(b, "collide", seq)
+    st = b.wait_state(["left", "right"], ["estop"], 10)
+    b.check(st is not None, "collide: both stations in estop after a CMD_ESTOP numbered %d, "
+            "the START's own number" % seq)
+    b.verdict(m)
+    subprocess.run([os.path.join(b.bin, "tbctl")] + b.dds() + ["reset"], capture_output=True,
+                   env=b.env, timeout=60)
+    m = b.master("tests/station/late.yaml", "es2")
+    st = b.wait_state(["left", "right"], ["ready", "running"], 60)
+    b.check(st is not None, "reset and configured again")
+    seq = max((b.side_status(k, st) or {}).get("command_seq", 0) for k in SIDES) + 10
+    m.kill()
+    estop_race(b, "together", seq)
+    st = b.wait_state(["left", "right"], ["estop"], 10)
+    b.check(st is not None, "together: a tb_estop and a CMD_START in the same instant leave both "
+            "in estop (%s)" % [(b.side_status(k, b.status()) or {}).get("state") for k in SIDES])
+
+
 def two_flywheels(b):
     """One flywheel rig per station: each station's lock-step clock runs on its own, so one
     station can be missing without holding the other's simulated time."""
@@ -610,7 +647,7 @@ def case_bad_input(b):
     b.check(rc == 2 and "none.yaml" in out, "a missing station file: exit 2 naming it (%r)" % out.strip())
 
 
-CASES = {"torque": case_torque, "inertia": case_inertia, "road-load": case_road_load,
+CASES = {"estop-race": case_estop_race, "torque": case_torque, "inertia": case_inertia, "road-load": case_road_load,
          "silent-node": case_silent_node, "bus-off": case_bus_off, "drive-fault": case_drive_fault,
          "stuck-sensor": case_stuck_sensor, "torque-spike": case_torque_spike,
          "overspeed": case_overspeed, "overtorque": case_overtorque,

@@ -38,6 +38,12 @@ void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pac
   p->last_sync_wall = wall_ns;
 }
 
+void tb_scn_pace_run(struct tb_scn_pace *p, const char *run_id)
+{
+  if (p && run_id)
+    snprintf(p->own_run, sizeof p->own_run, "%s", run_id);
+}
+
 void tb_scn_pace_sample(struct tb_scn_pace *p, int side, const char *run_id, uint64_t seq)
 {
   if (!p || !run_id || side < 0 || side > 1)
@@ -59,7 +65,7 @@ int tb_scn_pace_ready(const struct tb_scn_pace *p, uint64_t *cycle)
     return 0;
   for (int k = 0; k < 2; k++) {
     const struct tb_scn_pace_side *s = &p->side[k];
-    if (s->run_samples > 0 &&
+    if (s->run_samples > 0 && p->own_run[0] && strcmp(s->run_id, p->own_run) == 0 &&
         (strcmp(s->run_id, p->rx[k].run_id) != 0 || p->rx[k].next < s->run_samples))
       return 0; /* samples still on their way */
   }

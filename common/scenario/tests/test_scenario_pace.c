@@ -70,7 +70,9 @@ static void test_ready_needs_both_held_and_every_sample(void **state)
   struct tb_scn_pace_side a = held_at(100, "r1", 80), b = held_at(100, "r1", 80);
   tb_scn_pace_status(&p, 0, &a, 0);
   tb_scn_pace_status(&p, 1, &b, 0);
-  (void)tb_scn_pace_grant(&p, 0, 0); /* granted 100 */
+  (void)tb_scn_pace_grant(&p, 0, 0);        /* granted 100 */
+  assert_true(tb_scn_pace_ready(&p, NULL)); /* r1 is not this master's run: no wait */
+  tb_scn_pace_run(&p, "r1");
   for (uint64_t k = 0; k < 80; k++)
     tb_scn_pace_sample(&p, 0, "r1", k);
   tb_scn_pace_sample(&p, 1, "r0", 500); /* an older run's */
@@ -81,6 +83,7 @@ static void test_ready_needs_both_held_and_every_sample(void **state)
   tb_scn_pace_sample(&p, 1, "r1", 3); /* a repeat changes nothing */
   assert_true(tb_scn_pace_ready(&p, NULL));
   /* a new run whose first samples have not come */
+  tb_scn_pace_run(&p, "r2");
   a = held_at(100, "r2", 5);
   tb_scn_pace_status(&p, 0, &a, 0);
   assert_false(tb_scn_pace_ready(&p, NULL));

@@ -18,6 +18,7 @@ static const struct topic_row topics[TB_TOPIC_COUNT] = {
     [TB_TOPIC_BENCH_TRUTH] = {"tb_bench_truth", &tb_BenchTruth_desc},
     [TB_TOPIC_RECORDER_STATUS] = {"tb_recorder_status", &tb_RecorderStatus_desc},
     [TB_TOPIC_LOCKSTEP_GRANT] = {"tb_lockstep_grant", &tb_LockstepGrant_desc},
+    [TB_TOPIC_ESTOP] = {"tb_estop", &tb_EStop_desc},
 };
 
 const char *tb_topic_name(enum tb_topic topic)
@@ -82,6 +83,13 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
     dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
     dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
+    break;
+  case TB_TOPIC_ESTOP:
+    /* Every e-stop reaches every station (keep all, reliable), however many come at once
+     * and whatever the run-control instance says; volatile: a station started after an
+     * e-stop is not stopped by it (it starts idle anyway). */
+    dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
     break;
   case TB_TOPIC_COUNT: break;
   }

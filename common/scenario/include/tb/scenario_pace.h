@@ -34,8 +34,10 @@ struct tb_scn_pace {
   struct tb_scn_pace_side side[2];
   struct {
     char run_id[TB_SCN_ID_MAX + 1];
-    uint64_t next; /**< highest seq + 1 received of run_id */
-  } rx[2];         /**< the samples received, per side */
+    uint64_t next;                 /**< highest seq + 1 received of run_id */
+  } rx[2];                         /**< the samples received, per side */
+  char own_run[TB_SCN_ID_MAX + 1]; /**< the run this master started last: the only one whose
+                                        samples a sync point waits for */
 };
 
 /**
@@ -53,6 +55,10 @@ TB_MUST_CHECK int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double
  */
 void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pace_side *s,
                         int64_t wall_ns);
+
+/** The master has started run_id: sync points wait for its samples (not for an earlier
+ * master's runs, whose history may be gone). Cycle-safe. */
+void tb_scn_pace_run(struct tb_scn_pace *p, const char *run_id);
 
 /** A sample received (any run: the newest run's count matters). Cycle-safe. */
 void tb_scn_pace_sample(struct tb_scn_pace *p, int side, const char *run_id, uint64_t seq);
