@@ -239,6 +239,7 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
       case TB_TOPIC_BENCH_TRUTH:     /* not subscribed: the simulator's, not the bench's */
       case TB_TOPIC_RECORDER_STATUS: /* its own (written, not stored) */
       case TB_TOPIC_LOCKSTEP_GRANT:  /* pacing of a lock-step test, not bench data */
+      case TB_TOPIC_ESTOP:           /* its effect is in the stations' status and alarms */
       case TB_TOPIC_COUNT: break;
       }
       r->rows_since_commit++;
@@ -263,7 +264,8 @@ static int create_readers(struct recorder *r)
   if (r->status_writer < 0)
     return TB_EIO;
   for (int t = 0; t < TB_TOPIC_COUNT; t++) {
-    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS || t == TB_TOPIC_LOCKSTEP_GRANT)
+    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS ||
+        t == TB_TOPIC_LOCKSTEP_GRANT || t == TB_TOPIC_ESTOP)
       continue; /* the simulator's true state is not bench data; its own status is written */
     dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
     dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
