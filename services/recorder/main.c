@@ -26,23 +26,14 @@ struct options {
   int quiet;
 };
 
-struct side_track {
-  char run_id[sizeof(((tb_StationSampleBatch *)0)->run_id)];
-  struct tb_seq_tracker seq;
-  uint64_t stored;
-  uint64_t last_seq;
-  int64_t newest_t_real_ns; /* t_real_ns of the newest stored sample */
-};
-
 struct recorder {
   const struct options *opt;
   tb_store *store;
   dds_entity_t participant, guard, waitset;
   dds_entity_t readers[TB_TOPIC_COUNT];
   dds_entity_t status_writer;
-  uint64_t gap_rows;
+  struct tb_store_ingest ingest; /* runs, resume points, gaps (common/store) */
   int64_t oldest_uncommitted_ns; /* CLOCK_MONOTONIC of the first row of the open batch */
-  struct side_track side[2];
   uint64_t rows_since_commit;
 };
 
@@ -158,16 +149,16 @@ static void publish_status(struct recorder *r, bool in_txn)
   char host[64] = "host";
   gethostname(host, sizeof host - 1);
   snprintf(st.recorder_id, sizeof st.recorder_id, "%.20s-%d", host, (int)getpid());
-  int newest = r->side[1].newest_t_real_ns > r->side[0].newest_t_real_ns ? 1 : 0;
-  snprintf(st.run_id, sizeof st.run_id, "%s", r->side[newest].run_id);
+  const struct tb_store_side_state *side = r->ingest.side;
+  int newest = side[1].newest_t_real_ns > side[0].newest_t_real_ns ? 1 : 0;
+  snprintf(st.run_id, sizeof st.run_id, "%s", side[newest].run_id);
   int64_t now = tb_real_ns();
   for (int k = 0; k < 2; k++) {
-    st.samples_stored[k] = r->side[k].stored;
-    st.last_seq[k] = r->side[k].last_seq;
-    st.newest_sample_age_ns[k] =
-        r->side[k].newest_t_real_ns ? now - r->side[k].newest_t_real_ns : -1;
+    st.samples_stored[k] = side[k].stored;
+    st.last_seq[k] = side[k].last_seq;
+    st.newest_sample_age_ns[k] = side[k].newest_t_real_ns ? now - side[k].newest_t_real_ns : -1;
   }
-  st.gaps = r->gap_rows;
+  st.gaps = r->ingest.gap_rows;
   st.commit_lag_ns = in_txn ? tb_mono_ns() - r->oldest_uncommitted_ns : 0;
   snprintf(st.db_path, sizeof st.db_path, "%.127s", r->opt->db_path);
   dds_return_t rc = dds_write(r->status_writer, &st);
@@ -175,45 +166,40 @@ static void publish_status(struct recorder *r, bool in_txn)
     fprintf(stderr, "tb-recorder: status: %s\n", dds_strretcode(rc));
 }
 
+/* What the ingest found, on stderr: every gap and late sample, resumes unless --quiet. */
+static void ingest_event(void *arg, const struct tb_store_event *ev)
+{
+  const struct recorder *r = arg;
+  const char *side = tb_svc_name(TB_SVC_NAMES_SIDE, ev->side);
+  switch (ev->kind) {
+  case TB_STORE_EV_RESUME:
+    if (!r->opt->quiet)
+      fprintf(stderr, "tb-recorder: resuming run %s side %s at seq %" PRIu64 "\n", ev->run_id, side,
+              ev->from_seq);
+    break;
+  case TB_STORE_EV_GAP:
+    fprintf(stderr, "tb-recorder: GAP run %s side %s: seq %" PRIu64 "..%" PRIu64 " missing\n",
+            ev->run_id, side, ev->from_seq, ev->to_seq);
+    break;
+  case TB_STORE_EV_LATE:
+    fprintf(stderr,
+            "tb-recorder: LATE run %s side %s: seq %" PRIu64 "..%" PRIu64
+            " arrived after a later one; stored, and out of the gaps table\n",
+            ev->run_id, side, ev->from_seq, ev->to_seq);
+    break;
+  case TB_STORE_EV_BAD_SIDE:
+    fprintf(stderr,
+            "tb-recorder: a sample batch of run %s has side %" PRIu64
+            " (not left or right): ignored\n",
+            ev->run_id, ev->from_seq);
+    break;
+  }
+}
+
 static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
 {
-  if ((unsigned)b->side > tb_SIDE_RIGHT)
-    return TB_OK; /* not a side we know: ignored (counted nowhere else; cannot happen in XCDR) */
-  struct side_track *t = &r->side[b->side];
-  if (strcmp(t->run_id, b->run_id) != 0) {
-    /* A new run on this side, or the recorder restarted into a run it already holds. */
-    bool found = false;
-    uint64_t next = 0;
-    int ret = tb_store_resume_point(r->store, b->run_id, b->side, &found, &next);
-    if (ret != TB_OK)
-      return ret;
-    snprintf(t->run_id, sizeof t->run_id, "%s", b->run_id);
-    tb_seq_tracker_init(&t->seq, found, next);
-    t->stored = 0;
-    t->last_seq = 0;
-    if (found && !r->opt->quiet)
-      fprintf(stderr, "tb-recorder: resuming run %s side %s at seq %" PRIu64 "\n", b->run_id,
-              tb_svc_name(TB_SVC_NAMES_SIDE, (int)b->side), next);
-  }
-  for (uint32_t i = 0; i < b->samples._length; i++) {
-    uint64_t from = 0, to = 0;
-    if (tb_seq_tracker_update(&t->seq, b->samples._buffer[i].seq, &from, &to) == 1) {
-      fprintf(stderr, "tb-recorder: GAP run %s side %s: seq %" PRIu64 "..%" PRIu64 " missing\n",
-              b->run_id, tb_svc_name(TB_SVC_NAMES_SIDE, (int)b->side), from, to);
-      int ret = tb_store_add_gap(r->store, b->run_id, b->side, from, to, tb_real_ns());
-      if (ret != TB_OK)
-        return ret;
-      r->gap_rows++;
-    }
-  }
   unsigned inserted = 0;
-  int ret = tb_store_add_samples(r->store, b, &inserted);
-  t->stored += inserted;
-  for (uint32_t i = 0; i < b->samples._length; i++)
-    if (b->samples._buffer[i].seq >= t->last_seq) {
-      t->last_seq = b->samples._buffer[i].seq;
-      t->newest_t_real_ns = b->samples._buffer[i].t_real_ns;
-    }
+  int ret = tb_store_ingest_batch(&r->ingest, b, tb_real_ns(), &inserted);
   r->rows_since_commit += inserted;
   return ret;
 }
@@ -240,6 +226,7 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
       case TB_TOPIC_RECORDER_STATUS: /* its own (written, not stored) */
       case TB_TOPIC_LOCKSTEP_GRANT:  /* pacing of a lock-step test, not bench data */
       case TB_TOPIC_ESTOP:           /* its effect is in the stations' status and alarms */
+      case TB_TOPIC_MASTER_CLAIM:    /* who runs the bench, not bench data */
       case TB_TOPIC_COUNT: break;
       }
       r->rows_since_commit++;
@@ -264,8 +251,8 @@ static int create_readers(struct recorder *r)
   if (r->status_writer < 0)
     return TB_EIO;
   for (int t = 0; t < TB_TOPIC_COUNT; t++) {
-    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS ||
-        t == TB_TOPIC_LOCKSTEP_GRANT || t == TB_TOPIC_ESTOP)
+    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS || t == TB_TOPIC_LOCKSTEP_GRANT ||
+        t == TB_TOPIC_ESTOP || t == TB_TOPIC_MASTER_CLAIM)
       continue; /* the simulator's true state is not bench data; its own status is written */
     dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
     dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
@@ -288,11 +275,12 @@ static int create_readers(struct recorder *r)
 
 static void progress(const struct recorder *r, double elapsed_s)
 {
+  const struct tb_store_side_state *s = r->ingest.side;
   fprintf(stderr,
           "tb-recorder: %.0f s: left %" PRIu64 " samples (%" PRIu64 " gaps, %" PRIu64
           " missing), right %" PRIu64 " samples (%" PRIu64 " gaps, %" PRIu64 " missing)\n",
-          elapsed_s, r->side[0].stored, r->side[0].seq.gaps, r->side[0].seq.missing,
-          r->side[1].stored, r->side[1].seq.gaps, r->side[1].seq.missing);
+          elapsed_s, s[0].stored, s[0].seq.gaps, s[0].seq.missing, s[1].stored, s[1].seq.gaps,
+          s[1].seq.missing);
 }
 
 /* sig: the stop signal, written by tb_svc's signal thread and read here (atomic). */
@@ -305,6 +293,7 @@ static int record(const struct options *opt, struct tb_svc_sig *sig)
     fprintf(stderr, "tb-recorder: %s\n", err);
     return 1;
   }
+  tb_store_ingest_init(&r.ingest, r.store, ingest_event, &r);
   int exit_code = 1;
   r.participant = dds_create_participant(opt->domain, NULL, NULL);
   if (r.participant < 0) {

@@ -31,3 +31,12 @@ int tb_seq_tracker_update(struct tb_seq_tracker *t, uint64_t seq, uint64_t *gap_
   t->next_seq = seq + 1;
   return 1;
 }
+
+void tb_seq_tracker_filled(struct tb_seq_tracker *t)
+{
+  if (t->duplicates > 0)
+    t->duplicates--;
+  if (t->missing > 0) /* a gap counted before a restart is not in this tracker's count */
+    t->missing--;
+  t->late++;
+}

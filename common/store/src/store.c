@@ -1,34 +1,16 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* The recorder's SQLite database: schema, prepared inserts, resume points, CSV export. */
-#include "tb/store.h"
-
 #include <inttypes.h>
 #include <math.h>
-#include <sqlite3.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* The sample columns, in one place for the schema, the insert and the export. */
-#define SAMPLE_COLUMNS(X)                                                                          \
-  X(t_mono_ns, INTEGER)                                                                            \
-  X(t_real_ns, INTEGER)                                                                            \
-  X(torque_meas_nm, REAL)                                                                          \
-  X(speed_meas_rad_s, REAL)                                                                        \
-  X(target_speed_rad_s, REAL)                                                                      \
-  X(target_accel_rad_s2, REAL)                                                                     \
-  X(torque_cmd_nm, REAL)                                                                           \
-  X(dob_estimate_nm, REAL)                                                                         \
-  X(distance_m, REAL)                                                                              \
-  X(grade_rad, REAL)                                                                               \
-  X(inclination_rad, REAL)                                                                         \
-  X(road_torque_nm, REAL)                                                                          \
-  X(cycle_time_ns, INTEGER)                                                                        \
-  X(wakeup_latency_ns, INTEGER)
+#include "store_priv.h"
 
-#define COL_DECL(name, type)  ", " #name " " #type
-#define COL_NAME(name, type)  ", " #name
-#define COL_PARAM(name, type) ",?"
+#define COL_DECL(name, sql_type, c_type)  ", " #name " " #sql_type
+#define COL_NAME(name, sql_type, c_type)  ", " #name
+#define COL_PARAM(name, sql_type, c_type) ",?"
 
 static const char schema[] =
     "CREATE TABLE IF NOT EXISTS runs("
@@ -36,7 +18,7 @@ static const char schema[] =
     " params_json TEXT, profile_json TEXT, calibration_id TEXT, software_version TEXT,"
     " started_realtime_ns INTEGER, ended_realtime_ns INTEGER, end_command TEXT);"
     "CREATE TABLE IF NOT EXISTS samples(run_id TEXT NOT NULL, side INTEGER NOT NULL,"
-    " seq INTEGER NOT NULL" SAMPLE_COLUMNS(
+    " seq INTEGER NOT NULL" TB_STORE_SAMPLE_COLUMNS(
         COL_DECL) ", PRIMARY KEY(run_id, side, seq))"
                   " WITHOUT ROWID;"
                   "CREATE TABLE IF NOT EXISTS status(rx_realtime_ns INTEGER, side INTEGER, state "
@@ -71,28 +53,9 @@ static const char schema[] =
                   " reference_kgm2 REAL, deviation REAL, result_json TEXT,"
                   " software_version TEXT, created_realtime_ns INTEGER);";
 
-enum stmt_id {
-  ST_SAMPLE,
-  ST_STATUS,
-  ST_ALARM,
-  ST_VEHICLE,
-  ST_PROFILE,
-  ST_RUN_CONTROL,
-  ST_RUN_START,
-  ST_RUN_END,
-  ST_GAP,
-  ST_RESUME,
-  ST_COUNT_SIDE,
-  ST_COUNT_ALL,
-  ST_CALIBRATION,
-  ST_RUN_FILL_PARAMS,
-  ST_RUN_FILL_PROFILE,
-  ST_N
-};
-
 static const char *const stmt_sql[ST_N] = {
-    [ST_SAMPLE] = "INSERT OR IGNORE INTO samples(run_id, side, seq" SAMPLE_COLUMNS(
-        COL_NAME) ") VALUES(?,?,?" SAMPLE_COLUMNS(COL_PARAM) ")",
+    [ST_SAMPLE] = "INSERT OR IGNORE INTO samples(run_id, side, seq" TB_STORE_SAMPLE_COLUMNS(
+        COL_NAME) ") VALUES(?,?,?" TB_STORE_SAMPLE_COLUMNS(COL_PARAM) ")",
     [ST_STATUS] = "INSERT INTO status VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
     [ST_ALARM] = "INSERT OR IGNORE INTO alarms VALUES(?,?,?,?,?,?)",
     [ST_VEHICLE] = "INSERT INTO vehicle_params VALUES(?,?,?)",
@@ -120,19 +83,18 @@ static const char *const stmt_sql[ST_N] = {
     [ST_RUN_END] = "UPDATE runs SET ended_realtime_ns = ?2, end_command = ?3 WHERE run_id = ?1"
                    " AND ended_realtime_ns IS NULL",
     [ST_GAP] = "INSERT INTO gaps VALUES(?,?,?,?,?)",
+    [ST_GAP_FIND] = "SELECT rowid, from_seq, to_seq, rx_realtime_ns FROM gaps"
+                    " WHERE run_id = ?1 AND side = ?2 AND from_seq <= ?3 AND to_seq >= ?3"
+                    " ORDER BY rowid LIMIT 1",
+    [ST_GAP_DELETE] = "DELETE FROM gaps WHERE rowid = ?1",
+    [ST_GAP_SET] = "UPDATE gaps SET from_seq = ?2, to_seq = ?3 WHERE rowid = ?1",
     [ST_RESUME] = "SELECT max(seq) FROM samples WHERE run_id = ? AND side = ?",
     [ST_COUNT_SIDE] = "SELECT count(*) FROM samples WHERE run_id = ? AND side = ?",
     [ST_COUNT_ALL] = "SELECT count(*) FROM samples WHERE run_id = ?",
     [ST_CALIBRATION] = "INSERT INTO calibrations VALUES(?,?,?,?,?,?,?,?,?)",
 };
 
-struct tb_store {
-  sqlite3 *db;
-  sqlite3_stmt *st[ST_N];
-  bool in_txn;
-};
-
-static void set_err(char *err, size_t len, const char *fmt, ...)
+void store_set_err(char *err, size_t len, const char *fmt, ...)
 {
   if (!err || len == 0)
     return;
@@ -142,10 +104,17 @@ static void set_err(char *err, size_t len, const char *fmt, ...)
   va_end(ap);
 }
 
+/* The functions that write refuse a read-only store. */
+#define WRITABLE_OR_RETURN(s)                                                                      \
+  do {                                                                                             \
+    if ((s)->read_only)                                                                            \
+      return TB_ESTATE;                                                                            \
+  } while (0)
+
 int tb_store_open(tb_store **out, const char *path, char *err, size_t err_len)
 {
   if (!out || !path) {
-    set_err(err, err_len, "no database path");
+    store_set_err(err, err_len, "no database path");
     return TB_EINVAL;
   }
   int ret = TB_ENOMEM;
@@ -155,7 +124,7 @@ int tb_store_open(tb_store **out, const char *path, char *err, size_t err_len)
   ret = TB_EIO;
   if (sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) !=
       SQLITE_OK) {
-    set_err(err, err_len, "%s: %s", path, s->db ? sqlite3_errmsg(s->db) : "cannot open");
+    store_set_err(err, err_len, "%s: %s", path, s->db ? sqlite3_errmsg(s->db) : "cannot open");
     goto err_open;
   }
   sqlite3_busy_timeout(s->db, 5000);
@@ -163,14 +132,14 @@ int tb_store_open(tb_store **out, const char *path, char *err, size_t err_len)
   if (sqlite3_exec(s->db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;", NULL, NULL,
                    &msg) != SQLITE_OK ||
       sqlite3_exec(s->db, schema, NULL, NULL, &msg) != SQLITE_OK) {
-    set_err(err, err_len, "%s: %s", path, msg ? msg : sqlite3_errmsg(s->db));
+    store_set_err(err, err_len, "%s: %s", path, msg ? msg : sqlite3_errmsg(s->db));
     sqlite3_free(msg);
     goto err_schema;
   }
   for (int i = 0; i < ST_N; i++) {
     if (sqlite3_prepare_v3(s->db, stmt_sql[i], -1, SQLITE_PREPARE_PERSISTENT, &s->st[i], NULL) !=
         SQLITE_OK) {
-      set_err(err, err_len, "%s: preparing statement %d: %s", path, i, sqlite3_errmsg(s->db));
+      store_set_err(err, err_len, "%s: preparing statement %d: %s", path, i, sqlite3_errmsg(s->db));
       goto err_schema;
     }
   }
@@ -184,6 +153,47 @@ err_open:
   sqlite3_close(s->db);
   free(s);
 err_alloc:
+  return ret;
+}
+
+int tb_store_open_read(tb_store **out, const char *path, char *err, size_t err_len)
+{
+  if (!out || !path) {
+    store_set_err(err, err_len, "no database path");
+    return TB_EINVAL;
+  }
+  tb_store *s = calloc(1, sizeof(*s));
+  if (!s) {
+    store_set_err(err, err_len, "%s: out of memory", path);
+    return TB_ENOMEM;
+  }
+  s->read_only = true;
+  int ret = TB_EIO;
+  if (sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
+    store_set_err(err, err_len, "%s: cannot open: %s", path,
+                  s->db ? sqlite3_errmsg(s->db) : "no memory");
+    goto err_open;
+  }
+  sqlite3_busy_timeout(s->db, 5000);
+  sqlite3_stmt *st = NULL;
+  int rc = sqlite3_prepare_v2(
+      s->db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'samples'", -1, &st,
+      NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_step(st);
+  sqlite3_finalize(st);
+  if (rc != SQLITE_ROW) {
+    store_set_err(err, err_len, "%s: not a trackbench recorder database (%s)", path,
+                  rc == SQLITE_DONE ? "no samples table" : sqlite3_errmsg(s->db));
+    ret = rc == SQLITE_DONE || rc == SQLITE_NOTADB ? TB_EPARSE : TB_EIO;
+    goto err_open;
+  }
+  *out = s;
+  return TB_OK;
+
+err_open:
+  sqlite3_close(s->db);
+  free(s);
   return ret;
 }
 
@@ -220,9 +230,21 @@ int tb_store_commit(tb_store *s)
   return TB_OK;
 }
 
+/* A prepared statement: those of a read-only store are prepared when first used. NULL when
+ * preparing fails. */
+static sqlite3_stmt *stmt(tb_store *s, enum stmt_id id)
+{
+  if (!s->st[id] && sqlite3_prepare_v3(s->db, stmt_sql[id], -1, SQLITE_PREPARE_PERSISTENT,
+                                       &s->st[id], NULL) != SQLITE_OK)
+    s->st[id] = NULL;
+  return s->st[id];
+}
+
 /* Run a prepared statement to completion and reset it. */
 static int run(sqlite3_stmt *st)
 {
+  if (!st)
+    return TB_EIO;
   int rc = sqlite3_step(st);
   sqlite3_reset(st);
   sqlite3_clear_bindings(st);
@@ -234,25 +256,40 @@ static void bind_text(sqlite3_stmt *st, int i, const char *text)
   sqlite3_bind_text(st, i, text, -1, SQLITE_TRANSIENT);
 }
 
+int store_insert_sample(tb_store *s, const char *run_id, tb_Side side, const tb_StationSample *x,
+                        bool *added)
+{
+  sqlite3_stmt *st = stmt(s, ST_SAMPLE);
+  if (!st)
+    return TB_EIO;
+  int k = 1;
+  bind_text(st, k++, run_id);
+  sqlite3_bind_int(st, k++, (int)side);
+  sqlite3_bind_int64(st, k++, (sqlite3_int64)x->seq);
+#define BIND_COL_INTEGER(name)           sqlite3_bind_int64(st, k++, (sqlite3_int64)x->name)
+#define BIND_COL_REAL(name)              sqlite3_bind_double(st, k++, x->name)
+#define BIND_COL(name, sql_type, c_type) BIND_COL_##sql_type(name);
+  TB_STORE_SAMPLE_COLUMNS(BIND_COL)
+#undef BIND_COL
+#undef BIND_COL_REAL
+#undef BIND_COL_INTEGER
+  if (run(st) != TB_OK)
+    return TB_EIO;
+  *added = sqlite3_changes(s->db) > 0;
+  return TB_OK;
+}
+
 int tb_store_add_samples(tb_store *s, const tb_StationSampleBatch *b, unsigned *inserted)
 {
   if (!s || !b)
     return TB_EINVAL;
+  WRITABLE_OR_RETURN(s);
   unsigned n_new = 0;
-  sqlite3_stmt *st = s->st[ST_SAMPLE];
   for (uint32_t i = 0; i < b->samples._length; i++) {
-    const tb_StationSample *x = &b->samples._buffer[i];
-    int k = 1;
-    bind_text(st, k++, b->run_id);
-    sqlite3_bind_int(st, k++, (int)b->side);
-    sqlite3_bind_int64(st, k++, (sqlite3_int64)x->seq);
-#define BIND_COL_INTEGER(name) sqlite3_bind_int64(st, k++, (sqlite3_int64)x->name)
-#define BIND_COL_REAL(name)    sqlite3_bind_double(st, k++, x->name)
-#define BIND_COL(name, type)   BIND_COL_##type(name);
-    SAMPLE_COLUMNS(BIND_COL)
-    if (run(st) != TB_OK)
+    bool added = false;
+    if (store_insert_sample(s, b->run_id, b->side, &b->samples._buffer[i], &added) != TB_OK)
       return TB_EIO;
-    n_new += (unsigned)sqlite3_changes(s->db);
+    n_new += added ? 1u : 0u;
   }
   if (inserted)
     *inserted = n_new;
@@ -263,7 +300,8 @@ int tb_store_add_status(tb_store *s, const tb_StationStatus *x, int64_t rx_realt
 {
   if (!s || !x)
     return TB_EINVAL;
-  sqlite3_stmt *st = s->st[ST_STATUS];
+  WRITABLE_OR_RETURN(s);
+  sqlite3_stmt *st = stmt(s, ST_STATUS);
   int k = 1;
   sqlite3_bind_int64(st, k++, rx_realtime_ns);
   sqlite3_bind_int(st, k++, (int)x->side);
@@ -290,7 +328,7 @@ int tb_store_add_status(tb_store *s, const tb_StationStatus *x, int64_t rx_realt
     return TB_EIO;
   for (uint32_t i = 0; i < x->alarms._length; i++) {
     const tb_Alarm *a = &x->alarms._buffer[i];
-    sqlite3_stmt *sa = s->st[ST_ALARM];
+    sqlite3_stmt *sa = stmt(s, ST_ALARM);
     bind_text(sa, 1, x->run_id);
     sqlite3_bind_int(sa, 2, (int)x->side);
     sqlite3_bind_int(sa, 3, (int)a->code);
@@ -349,16 +387,17 @@ int tb_store_add_vehicle(tb_store *s, const tb_VehicleParams *v, int64_t rx_real
 {
   if (!s || !v)
     return TB_EINVAL;
+  WRITABLE_OR_RETURN(s);
   char *json = vehicle_json(s->db, v);
   if (!json)
     return TB_EIO;
-  sqlite3_stmt *st = s->st[ST_VEHICLE];
+  sqlite3_stmt *st = stmt(s, ST_VEHICLE);
   sqlite3_bind_int64(st, 1, rx_realtime_ns);
   bind_text(st, 2, v->vehicle_id);
   bind_text(st, 3, json);
   int ret = run(st);
   if (ret == TB_OK) {
-    st = s->st[ST_RUN_FILL_PARAMS];
+    st = stmt(s, ST_RUN_FILL_PARAMS);
     bind_text(st, 1, v->vehicle_id);
     bind_text(st, 2, json);
     ret = run(st);
@@ -371,6 +410,7 @@ int tb_store_add_profile(tb_store *s, const tb_SlopeProfile *p, int64_t rx_realt
 {
   if (!s || !p)
     return TB_EINVAL;
+  WRITABLE_OR_RETURN(s);
   /* [[length_m, grade_rad], ...] with full double precision. */
   size_t cap = 32 + (size_t)p->segments._length * 56;
   char *json = malloc(cap);
@@ -382,13 +422,13 @@ int tb_store_add_profile(tb_store *s, const tb_SlopeProfile *p, int64_t rx_realt
     len += (size_t)snprintf(json + len, cap - len, "%s[%.17g,%.17g]", i ? "," : "",
                             p->segments._buffer[i].length_m, p->segments._buffer[i].grade_rad);
   snprintf(json + len, cap - len, "]");
-  sqlite3_stmt *st = s->st[ST_PROFILE];
+  sqlite3_stmt *st = stmt(s, ST_PROFILE);
   sqlite3_bind_int64(st, 1, rx_realtime_ns);
   bind_text(st, 2, p->profile_id);
   bind_text(st, 3, json);
   int ret = run(st);
   if (ret == TB_OK) {
-    st = s->st[ST_RUN_FILL_PROFILE];
+    st = stmt(s, ST_RUN_FILL_PROFILE);
     bind_text(st, 1, p->profile_id);
     bind_text(st, 2, json);
     ret = run(st);
@@ -414,7 +454,8 @@ int tb_store_add_run_control(tb_store *s, const tb_RunControl *rc, int64_t rx_re
 {
   if (!s || !rc)
     return TB_EINVAL;
-  sqlite3_stmt *st = s->st[ST_RUN_CONTROL];
+  WRITABLE_OR_RETURN(s);
+  sqlite3_stmt *st = stmt(s, ST_RUN_CONTROL);
   int k = 1;
   sqlite3_bind_int64(st, k++, rx_realtime_ns);
   bind_text(st, k++, rc->run_id);
@@ -432,7 +473,7 @@ int tb_store_add_run_control(tb_store *s, const tb_RunControl *rc, int64_t rx_re
   if (run(st) != TB_OK)
     return TB_EIO;
   if (rc->command == tb_CMD_START) {
-    sqlite3_stmt *rs = s->st[ST_RUN_START];
+    sqlite3_stmt *rs = stmt(s, ST_RUN_START);
     bind_text(rs, 1, rc->run_id);
     bind_text(rs, 2, rc->scenario);
     bind_text(rs, 3, rc->vehicle_id);
@@ -442,7 +483,7 @@ int tb_store_add_run_control(tb_store *s, const tb_RunControl *rc, int64_t rx_re
     return run(rs);
   }
   if (rc->command == tb_CMD_STOP || rc->command == tb_CMD_ESTOP) {
-    sqlite3_stmt *re = s->st[ST_RUN_END];
+    sqlite3_stmt *re = stmt(s, ST_RUN_END);
     bind_text(re, 1, rc->run_id);
     sqlite3_bind_int64(re, 2, rc->issued_realtime_ns);
     bind_text(re, 3, command_name(rc->command));
@@ -456,13 +497,55 @@ int tb_store_add_gap(tb_store *s, const char *run_id, tb_Side side, uint64_t fro
 {
   if (!s || !run_id || to_seq < from_seq)
     return TB_EINVAL;
-  sqlite3_stmt *st = s->st[ST_GAP];
+  WRITABLE_OR_RETURN(s);
+  sqlite3_stmt *st = stmt(s, ST_GAP);
   bind_text(st, 1, run_id);
   sqlite3_bind_int(st, 2, (int)side);
   sqlite3_bind_int64(st, 3, (sqlite3_int64)from_seq);
   sqlite3_bind_int64(st, 4, (sqlite3_int64)to_seq);
   sqlite3_bind_int64(st, 5, rx_realtime_ns);
   return run(st);
+}
+
+int store_gap_fill(tb_store *s, const char *run_id, tb_Side side, uint64_t seq)
+{
+  sqlite3_stmt *st = stmt(s, ST_GAP_FIND);
+  if (!st)
+    return TB_EIO;
+  bind_text(st, 1, run_id);
+  sqlite3_bind_int(st, 2, (int)side);
+  sqlite3_bind_int64(st, 3, (sqlite3_int64)seq);
+  int rc = sqlite3_step(st);
+  sqlite3_int64 row = 0, rx_ns = 0;
+  uint64_t from = 0, to = 0;
+  if (rc == SQLITE_ROW) {
+    row = sqlite3_column_int64(st, 0);
+    from = (uint64_t)sqlite3_column_int64(st, 1);
+    to = (uint64_t)sqlite3_column_int64(st, 2);
+    rx_ns = sqlite3_column_int64(st, 3);
+  }
+  sqlite3_reset(st);
+  sqlite3_clear_bindings(st);
+  if (rc != SQLITE_ROW)
+    return rc == SQLITE_DONE ? TB_OK : TB_EIO;
+  if (from == to) {
+    st = stmt(s, ST_GAP_DELETE);
+    if (st)
+      sqlite3_bind_int64(st, 1, row);
+    return run(st);
+  }
+  /* [from, seq - 1] stays (or [seq + 1, to] when seq is the first); a seq inside the range
+   * splits it and [seq + 1, to] becomes a row of its own, found at the same time. */
+  st = stmt(s, ST_GAP_SET);
+  if (!st)
+    return TB_EIO;
+  sqlite3_bind_int64(st, 1, row);
+  sqlite3_bind_int64(st, 2, (sqlite3_int64)(seq == from ? seq + 1 : from));
+  sqlite3_bind_int64(st, 3, (sqlite3_int64)(seq == from ? to : seq - 1));
+  int ret = run(st);
+  if (ret == TB_OK && seq > from && seq < to)
+    ret = tb_store_add_gap(s, run_id, side, seq + 1, to, rx_ns);
+  return ret;
 }
 
 static void bind_real_or_null(sqlite3_stmt *st, int i, double v)
@@ -478,7 +561,8 @@ int tb_store_add_calibration(tb_store *s, const struct tb_store_calibration *c)
   if (!s || !c || !c->calibration_id || !c->kind || c->calibration_id[0] == '\0' ||
       c->kind[0] == '\0')
     return TB_EINVAL;
-  sqlite3_stmt *st = s->st[ST_CALIBRATION];
+  WRITABLE_OR_RETURN(s);
+  sqlite3_stmt *st = stmt(s, ST_CALIBRATION);
   bind_text(st, 1, c->calibration_id);
   bind_text(st, 2, c->kind);
   bind_real_or_null(st, 3, c->setpoint_kgm2);
@@ -499,7 +583,9 @@ int tb_store_resume_point(tb_store *s, const char *run_id, tb_Side side, bool *f
 {
   if (!s || !run_id || !found || !next_seq)
     return TB_EINVAL;
-  sqlite3_stmt *st = s->st[ST_RESUME];
+  sqlite3_stmt *st = stmt(s, ST_RESUME);
+  if (!st)
+    return TB_EIO;
   bind_text(st, 1, run_id);
   sqlite3_bind_int(st, 2, (int)side);
   int ret = TB_EIO;
@@ -517,7 +603,9 @@ int tb_store_count_samples(tb_store *s, const char *run_id, int side, uint64_t *
 {
   if (!s || !run_id || !count)
     return TB_EINVAL;
-  sqlite3_stmt *st = s->st[side < 0 ? ST_COUNT_ALL : ST_COUNT_SIDE];
+  sqlite3_stmt *st = stmt(s, side < 0 ? ST_COUNT_ALL : ST_COUNT_SIDE);
+  if (!st)
+    return TB_EIO;
   bind_text(st, 1, run_id);
   if (side >= 0)
     sqlite3_bind_int(st, 2, side);
@@ -573,9 +661,9 @@ int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int 
     if (strcmp(tables[i].name, table) == 0)
       t = i;
   if (t < 0) {
-    set_err(err, err_len,
-            "unknown table '%s' (allowed: samples, status, alarms, gaps, run_control, runs)",
-            table);
+    store_set_err(err, err_len,
+                  "unknown table '%s' (allowed: samples, status, alarms, gaps, run_control, runs)",
+                  table);
     return TB_EINVAL;
   }
   char sql[256];
@@ -583,7 +671,7 @@ int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int 
            tables[t].name, tables[t].has_side ? " AND (?2 < 0 OR side = ?2)" : "", tables[t].order);
   sqlite3_stmt *st = NULL;
   if (sqlite3_prepare_v2(s->db, sql, -1, &st, NULL) != SQLITE_OK) {
-    set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
+    store_set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
     return TB_EIO;
   }
   if (run_id)
@@ -605,7 +693,7 @@ int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int 
   }
   sqlite3_finalize(st);
   if (rc != SQLITE_DONE) {
-    set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
+    store_set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
     return TB_EIO;
   }
   return ferror(out) ? TB_EIO : TB_OK;
