@@ -11,7 +11,6 @@
 
 #include <jansson.h>
 
-#include "dbread.h"
 #include "procs.h"
 #include "tb/calib.h"
 #include "tb/calib_file.h"
@@ -750,23 +749,35 @@ static int cmd_response(const struct opts *o)
 
 static int cmd_analyse(const struct opts *o)
 {
-  struct db_series ds[2] = {{0}};
+  struct tb_store_series ds[2] = {{0}};
   struct tb_cal_phase ph[2];
   char err[512] = "";
   int rc = 0;
   double lo = o->w_lo * RPM, hi = o->w_hi * RPM;
+  tb_store *db = NULL;
+  if (tb_store_open_read(&db, o->db, err, sizeof err) != TB_OK) {
+    fprintf(stderr, "tb-calib analyse: %s\n", err);
+    return EXIT_USAGE;
+  }
   for (int k = 0; k < 2 && rc == 0; k++) {
-    if (db_read_series(o->db, o->runs[k], o->side, o->rate_hz, o->torque_sign, &ds[k], err,
-                       sizeof err) != TB_OK) {
+    /* Station time at the calibration's control rate (tb_store: t = seq / rate). */
+    if (tb_store_read_series(db, o->runs[k], o->side, o->rate_hz, &ds[k], err, sizeof err) !=
+            TB_OK ||
+        ds[k].n == 0) {
+      if (ds[k].n == 0 && !err[0])
+        snprintf(err, sizeof err, "%s: run '%s' has no samples of the %s side", o->db, o->runs[k],
+                 o->side ? "right" : "left");
       fprintf(stderr, "tb-calib analyse: %s\n", err);
       rc = EXIT_USAGE;
       break;
     }
+    for (size_t i = 0; i < ds[k].n; i++) /* the torque into the calibrated inertia */
+      ds[k].torque_meas_nm[i] *= o->torque_sign;
     double *scratch = malloc(ds[k].n * sizeof *scratch);
     struct tb_cal_series s = {.n = ds[k].n,
                               .t_s = ds[k].t_s,
-                              .speed_rad_s = ds[k].speed_rad_s,
-                              .torque_nm = ds[k].torque_nm};
+                              .speed_rad_s = ds[k].speed_meas_rad_s,
+                              .torque_nm = ds[k].torque_meas_nm};
     int ret = scratch ? tb_cal_phase_fit(&s, lo, hi, false, scratch, &ph[k]) : TB_ENOMEM;
     free(scratch);
     if (ret != TB_OK) {
@@ -806,8 +817,9 @@ static int cmd_analyse(const struct opts *o)
                                  : ": FAIL");
     rc = pass ? 0 : EXIT_FAIL;
   }
-  db_series_free(&ds[0]);
-  db_series_free(&ds[1]);
+  tb_store_series_free(&ds[0]);
+  tb_store_series_free(&ds[1]);
+  tb_store_close(&db);
   return rc;
 }
 

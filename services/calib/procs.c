@@ -8,40 +8,40 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "rig.h"
+#include "tb/calib_rig.h"
 
 enum { LEFT = 0, RIGHT = 1 };
 
 /* Run until cond(speed) holds or the time limit passes. */
-static int run_until(struct rig *r, int side, double speed_rad_s, bool above, double max_s,
+static int run_until(struct tb_cal_rig *r, int side, double speed_rad_s, bool above, double max_s,
                      char *err, size_t err_len)
 {
   size_t steps = (size_t)(max_s / r->dt_s);
   for (size_t k = 0; k < steps; k++) {
-    double w = rig_speed(r, side);
+    double w = tb_cal_rig_speed(r, side);
     if (above ? w >= speed_rad_s : w <= speed_rad_s)
       return TB_OK;
-    int ret = rig_step(r, err, err_len);
+    int ret = tb_cal_rig_step(r, err, err_len);
     if (ret != TB_OK)
       return ret;
   }
   snprintf(err, err_len,
            "speed %.3f rad/s did not get %s %.3f rad/s within %g s (torque too "
            "small for the window?)",
-           rig_speed(r, side), above ? "above" : "below", speed_rad_s, max_s);
+           tb_cal_rig_speed(r, side), above ? "above" : "below", speed_rad_s, max_s);
   return TB_ETIMEDOUT;
 }
 
 /* The next stage: brake at -T1 back below the window, then drive torque_nm up through it;
  * [*i0, *i1) is the rise. */
-static int next_stage(struct rig *r, int side, const struct proc_cfg *c, double margin,
+static int next_stage(struct tb_cal_rig *r, int side, const struct proc_cfg *c, double margin,
                       double torque_nm, size_t *i0, size_t *i1, char *err, size_t err_len)
 {
-  rig_set_torque(r, LEFT, -fabs(c->torque1_nm));
+  tb_cal_rig_set_torque(r, LEFT, -fabs(c->torque1_nm));
   int ret = run_until(r, side, c->w_lo_rad_s - margin, false, c->max_time_s, err, err_len);
   if (ret != TB_OK)
     return ret;
-  rig_set_torque(r, LEFT, torque_nm);
+  tb_cal_rig_set_torque(r, LEFT, torque_nm);
   *i0 = r->rec[side].n;
   ret = run_until(r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len);
   *i1 = r->rec[side].n;
@@ -49,8 +49,8 @@ static int next_stage(struct rig *r, int side, const struct proc_cfg *c, double 
 }
 
 /* The phase [i0, i1) of side's record, with the torque into the calibrated inertia. */
-static int fit(const struct rig_rec *rc, const double *torque_into, size_t i0, size_t i1, double lo,
-               double hi, bool decel, double *scratch, struct tb_cal_phase *out)
+static int fit(const struct tb_cal_rig_rec *rc, const double *torque_into, size_t i0, size_t i1,
+               double lo, double hi, bool decel, double *scratch, struct tb_cal_phase *out)
 {
   struct tb_cal_series s = {.n = i1 - i0,
                             .t_s = rc->t_s + i0,
@@ -80,9 +80,9 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   double span = c->w_hi_rad_s - c->w_lo_rad_s;
   double margin = fmax(1.0, 0.3 * span);
   size_t cap = (size_t)(4.0 * c->max_time_s * c->rate_hz) + 16;
-  struct rig r;
-  struct rig_overrides ov = {c->plate_kgm2, c->gear_ratio};
-  int ret = rig_open(&r, c->bench, c->rate_hz, c->station, &ov, cap, err, err_len);
+  struct tb_cal_rig r;
+  struct tb_cal_rig_overrides ov = {c->plate_kgm2, c->gear_ratio};
+  int ret = tb_cal_rig_open(&r, c->bench, c->rate_hz, c->station, &ov, cap, err, err_len);
   if (ret != TB_OK)
     return ret;
   res->true_kgm2 = tb_plant_load_inertia_kgm2(&r.pcfg);
@@ -116,13 +116,13 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
     ret = TB_EINVAL;
     goto out_rig;
   }
-  if ((ret = rig_start(&r, LEFT, TB_STC_TORQUE, c->torque1_nm, 0.0, err, err_len)) != TB_OK)
+  if ((ret = tb_cal_rig_start(&r, LEFT, TB_STC_TORQUE, c->torque1_nm, 0.0, err, err_len)) != TB_OK)
     goto out_rig;
   if (c->kind == PROC_ELECTRICAL &&
-      (ret = rig_start(&r, RIGHT, TB_STC_INERTIA, 0.0, c->inertia_setpoint_kgm2, err, err_len)) !=
-          TB_OK)
+      (ret = tb_cal_rig_start(&r, RIGHT, TB_STC_INERTIA, 0.0, c->inertia_setpoint_kgm2, err,
+                              err_len)) != TB_OK)
     goto out_rig;
-  const struct rig_rec *rc = &r.rec[side];
+  const struct tb_cal_rig_rec *rc = &r.rec[side];
   size_t a0 = rc->n;
   if ((ret = run_until(&r, side, c->w_hi_rad_s + margin, true, c->max_time_s, err, err_len)))
     goto out_rig;
@@ -133,7 +133,7 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
     goto out_rig;
   size_t c0 = rc->n, c1 = c0;
   if (c->coast) {
-    rig_set_torque(&r, LEFT, 0.0);
+    tb_cal_rig_set_torque(&r, LEFT, 0.0);
     if ((ret =
              run_until(&r, side, c->w_lo_rad_s - 0.2 * margin, false, c->max_time_s, err, err_len)))
       goto out_rig;
@@ -175,7 +175,7 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   free(tq);
   free(scratch);
 out_rig:
-  rig_close(&r);
+  tb_cal_rig_close(&r);
   return ret;
 }
 
@@ -193,8 +193,8 @@ int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, 
   memset(res, 0, sizeof *res);
   const double settle_s = 3.0, after_s = 1.5;
   size_t cap = (size_t)((settle_s + after_s + c->spectrum_duration_s + 2.0) * c->rate_hz) + 16;
-  struct rig r;
-  int ret = rig_open(&r, c->bench, c->rate_hz, c->station, NULL, cap, err, err_len);
+  struct tb_cal_rig r;
+  int ret = tb_cal_rig_open(&r, c->bench, c->rate_hz, c->station, NULL, cap, err, err_len);
   if (ret != TB_OK)
     return ret;
   double *ar = NULL;
@@ -204,26 +204,27 @@ int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, 
     ret = TB_EINVAL;
     goto out_rig;
   }
-  if ((ret = rig_start(&r, LEFT, TB_STC_TORQUE, c->torque1_nm, 0.0, err, err_len)) != TB_OK ||
-      (ret = rig_start(&r, RIGHT, TB_STC_INERTIA, 0.0, c->inertia_setpoint_kgm2, err, err_len)) !=
-          TB_OK)
+  if ((ret = tb_cal_rig_start(&r, LEFT, TB_STC_TORQUE, c->torque1_nm, 0.0, err, err_len)) !=
+          TB_OK ||
+      (ret = tb_cal_rig_start(&r, RIGHT, TB_STC_INERTIA, 0.0, c->inertia_setpoint_kgm2, err,
+                              err_len)) != TB_OK)
     goto out_rig;
-  const struct rig_rec *rc = &r.rec[RIGHT];
+  const struct tb_cal_rig_rec *rc = &r.rec[RIGHT];
   /* Step test: steady acceleration under T1, then T2 (§4.4, Fig. 25). */
   for (size_t k = 0; k < (size_t)(settle_s * c->rate_hz) && ret == TB_OK; k++)
-    ret = rig_step(&r, err, err_len);
+    ret = tb_cal_rig_step(&r, err, err_len);
   size_t s0 = rc->n;
-  rig_set_torque(&r, LEFT, c->torque2_nm);
+  tb_cal_rig_set_torque(&r, LEFT, c->torque2_nm);
   for (size_t k = 0; k < (size_t)(after_s * c->rate_hz) && ret == TB_OK; k++)
-    ret = rig_step(&r, err, err_len);
+    ret = tb_cal_rig_step(&r, err, err_len);
   size_t s1 = rc->n;
   /* Continuous test: the load spectrum. */
   uint64_t x = c->seed ? c->seed : 1;
   size_t hold = (size_t)fmax(1.0, c->spectrum_hold_s * c->rate_hz);
   for (size_t k = 0; k < (size_t)(c->spectrum_duration_s * c->rate_hz) && ret == TB_OK; k++) {
     if (k % hold == 0)
-      rig_set_torque(&r, LEFT, spectrum_level(&x, c->spectrum_lo_nm, c->spectrum_hi_nm));
-    ret = rig_step(&r, err, err_len);
+      tb_cal_rig_set_torque(&r, LEFT, spectrum_level(&x, c->spectrum_lo_nm, c->spectrum_hi_nm));
+    ret = tb_cal_rig_step(&r, err, err_len);
   }
   size_t s2 = rc->n;
   if (ret != TB_OK)
@@ -291,6 +292,6 @@ out_an:
 out_rig_free:
   free(ar);
 out_rig:
-  rig_close(&r);
+  tb_cal_rig_close(&r);
   return ret;
 }

@@ -118,17 +118,18 @@ set -e
 [ $rc = 2 ] && grep -q "bad-station.yaml:2: control.drive_comp_tau_s" "$tmp/bs.err" || fail "bad station file: $rc $(cat "$tmp/bs.err")"
 [ -s "$tmp/hist.png" ] || fail "histogram plot"
 
-# analyse: eq. 47 from two runs in a recorder database (here written by python3 with the
-# samples table's columns: J = 2227.84 kg m^2, a steady 300 N m resistance, exact ramps
-# quantised to the torque meter's 0.5 N m), J back within 0.05 % (the speed-weighted
-# means on exact ramps; only the window edges' sampling is left).
+# analyse: eq. 47 from two runs in a recorder database (the schema is tb_store's, made by
+# tb-recorder; the samples written by python3: J = 2227.84 kg m^2, a steady 300 N m
+# resistance, exact ramps quantised to the torque meter's 0.5 N m), J back within 0.05 %
+# (the speed-weighted means on exact ramps; only the window edges' sampling is left).
+"$bin/tb-recorder" export --db "$tmp/rec.db" --table runs > /dev/null || fail "recorder schema"
 python3 - "$tmp/rec.db" <<'PY'
 import sqlite3, sys
 db = sqlite3.connect(sys.argv[1])
-db.execute("CREATE TABLE samples(run_id TEXT, side INTEGER, seq INTEGER, speed_meas_rad_s REAL, torque_meas_nm REAL)")
 for run, t in (("cal-r1", 2627.7), ("cal-r2", 3174.5)):
     a = (t - 300.0) / 2227.84
-    db.executemany("INSERT INTO samples VALUES(?,?,?,?,?)",
+    db.executemany("INSERT INTO samples(run_id, side, seq, speed_meas_rad_s, torque_meas_nm)"
+                   " VALUES(?,?,?,?,?)",
                    [(run, 1, k, a * k / 1000.0, round(t * 2) / 2) for k in range(30000)])
 db.commit()
 PY
