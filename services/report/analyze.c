@@ -27,7 +27,7 @@ static double pick(double option, double recorded)
 }
 
 /* A user window that holds no samples is bad input: say what the run covers. */
-static int check_window(const struct rep_series *v, const char *what, struct tb_an_window w,
+static int check_window(const struct tb_store_series *v, const char *what, struct tb_an_window w,
                         char *err, size_t len)
 {
   size_t i0, i1;
@@ -41,12 +41,12 @@ static void sampling(const struct rep_opts *o, const struct rep_run *r, struct r
 {
   res->sampling_pass = true;
   for (int s = 0; s < 2; s++) {
-    const struct rep_series *x = &r->side[s];
+    const struct tb_store_series *x = &r->side[s];
     res->sampling_ok[s] = false;
     if (x->n < 2)
       continue;
     double rate = pick(o->rate_hz, r->rate_hz[s]);
-    if (tb_an_sampling(x->seq, x->t_ns, x->n, isnan(rate) ? 1.0 : rate, &res->sampling[s]) < 0)
+    if (tb_an_sampling(x->seq, x->t_mono_ns, x->n, isnan(rate) ? 1.0 : rate, &res->sampling[s]) < 0)
       continue;
     struct tb_an_sampling *sm = &res->sampling[s];
     if (isnan(rate))
@@ -72,7 +72,7 @@ static void sampling(const struct rep_opts *o, const struct rep_run *r, struct r
 static int load_test(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                      double *scratch, char *err, size_t len)
 {
-  const struct rep_series *v = &r->veh;
+  const struct tb_store_series *v = &r->veh;
   struct tb_an_series sv;
   rep_series_view(v, &sv);
   if (isnan(res->inertia_kgm2))
@@ -91,8 +91,8 @@ static int load_test(const struct rep_opts *o, const struct rep_run *r, struct r
                                    .steady_tol_rel = 0.05};
     struct tb_an_window found[REP_MAX_WINDOWS];
     size_t count = 0;
-    int ret =
-        tb_an_detect_accel(v->t_s, v->speed, v->n, &cfg, scratch, found, REP_MAX_WINDOWS, &count);
+    int ret = tb_an_detect_accel(v->t_s, v->speed_meas_rad_s, v->n, &cfg, scratch, found,
+                                 REP_MAX_WINDOWS, &count);
     if ((ret < 0 && ret != TB_ENOSPC) || count == 0) {
       skip(res, REP_LOAD_TEST, "no steady acceleration of %g s or more found; give --load-window",
            o->min_band_s);
@@ -134,17 +134,17 @@ static int load_test(const struct rep_opts *o, const struct rep_run *r, struct r
  * inclination are both constant and the grade is not 0 (the inclination settles only once
  * the whole track contact is on the new grade), 0.5 s trimmed at each end (the adjustment
  * area after a change of slope, §5.3). */
-static size_t grade_stretches(const struct rep_series *v, struct tb_an_window *out, size_t cap)
+static size_t grade_stretches(const struct tb_store_series *v, struct tb_an_window *out, size_t cap)
 {
   const double trim = 0.5, min_grade = 0.005;
   size_t n = 0, i = 0;
   while (i < v->n && n < cap) {
     size_t j = i + 1;
-    while (j < v->n && fabs(v->grade[j] - v->grade[i]) < 1e-9 &&
-           fabs(v->incl[j] - v->incl[i]) < 1e-9)
+    while (j < v->n && fabs(v->grade_rad[j] - v->grade_rad[i]) < 1e-9 &&
+           fabs(v->inclination_rad[j] - v->inclination_rad[i]) < 1e-9)
       j++;
     double t0 = v->t_s[i] + trim, t1 = v->t_s[j - 1] - trim;
-    if (fabs(v->grade[i]) >= min_grade && t1 - t0 >= 1.0)
+    if (fabs(v->grade_rad[i]) >= min_grade && t1 - t0 >= 1.0)
       out[n++] = (struct tb_an_window){t0, t1};
     i = j;
   }
@@ -154,7 +154,7 @@ static size_t grade_stretches(const struct rep_series *v, struct tb_an_window *o
 static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                       char *err, size_t len)
 {
-  const struct rep_series *v = &r->veh;
+  const struct tb_store_series *v = &r->veh;
   if (isnan(res->inertia_kgm2))
     return tb_svc_fail(err, len, -1,
                        "run '%s' has no recorded vehicle parameters: give --inertia-kgm2",
@@ -167,14 +167,14 @@ static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct 
   }
   for (size_t i = 0; i < o->n_slope_d && n < REP_MAX_WINDOWS; i++) {
     struct tb_an_window w;
-    if (tb_an_window_by_distance(v->t_s, v->dist, v->n, o->slope_d[i][0], o->slope_d[i][1], &w) <
-            0 ||
+    if (tb_an_window_by_distance(v->t_s, v->distance_m, v->n, o->slope_d[i][0], o->slope_d[i][1],
+                                 &w) < 0 ||
         check_window(v, "--slope-distance", w, err, len) < 0)
       return tb_svc_fail(
           err, len, -1,
           "slope-test area %g:%g m (--slope-distance or the scenario): not covered (the "
           "run covers %.1f..%.1f m)",
-          o->slope_d[i][0], o->slope_d[i][1], v->dist[0], v->dist[v->n - 1]);
+          o->slope_d[i][0], o->slope_d[i][1], v->distance_m[0], v->distance_m[v->n - 1]);
     res->slope_w[n++] = w;
   }
   if (n == 0)
@@ -205,7 +205,7 @@ static int slope_test(const struct rep_opts *o, const struct rep_run *r, struct 
 static int bands(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                  double *scratch, char *err, size_t len)
 {
-  const struct rep_series *v = &r->veh;
+  const struct tb_store_series *v = &r->veh;
   if (isnan(res->radius_m) || isnan(res->slip))
     return tb_svc_fail(err, len, -1,
                        "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
@@ -223,8 +223,9 @@ static int bands(const struct rep_opts *o, const struct rep_run *r, struct rep_r
   for (size_t i = 0; i < o->n_band_v && n < REP_MAX_WINDOWS; i++) {
     const struct rep_speed_band *b = &o->band_v[i];
     struct tb_an_window x;
-    if (tb_an_window_by_rise(v->t_s, v->speed, v->n, t_from, b->min_kmh / res->kmh_per_rad_s,
-                             b->max_kmh / res->kmh_per_rad_s, &x) < 0) {
+    if (tb_an_window_by_rise(v->t_s, v->speed_meas_rad_s, v->n, t_from,
+                             b->min_kmh / res->kmh_per_rad_s, b->max_kmh / res->kmh_per_rad_s,
+                             &x) < 0) {
       skip(res, REP_BANDS, "the speed never rises from %g to %g km/h (after %.3f s)", b->min_kmh,
            b->max_kmh, t_from);
       return 0;
@@ -238,7 +239,8 @@ static int bands(const struct rep_opts *o, const struct rep_run *r, struct rep_r
     struct tb_an_detect_cfg cfg = {.fit_window_s = o->fit_window_s,
                                    .min_accel = o->min_accel,
                                    .min_duration_s = o->min_band_s};
-    int ret = tb_an_detect_accel(v->t_s, v->speed, v->n, &cfg, scratch, w, REP_MAX_WINDOWS, &n);
+    int ret = tb_an_detect_accel(v->t_s, v->speed_meas_rad_s, v->n, &cfg, scratch, w,
+                                 REP_MAX_WINDOWS, &n);
     if (ret < 0 && ret != TB_ENOSPC)
       n = 0;
     if (n > REP_MAX_WINDOWS)
@@ -272,7 +274,7 @@ static int bands(const struct rep_opts *o, const struct rep_run *r, struct rep_r
 static int gear_shift(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                       char *err, size_t len)
 {
-  const struct rep_series *v = &r->veh;
+  const struct tb_store_series *v = &r->veh;
   if (isnan(res->radius_m) || isnan(res->slip))
     return tb_svc_fail(err, len, -1,
                        "run '%s' has no recorded sprocket radius / slip: give --radius-m, --slip",
@@ -291,8 +293,8 @@ static int gear_shift(const struct rep_opts *o, const struct rep_run *r, struct 
   if (n == 0) {
     double t[REP_MAX_WINDOWS];
     size_t found = 0;
-    int ret = tb_an_detect_shifts(v->t_s, v->taccel, v->n, o->min_accel, o->min_accel, 1.0, t,
-                                  REP_MAX_WINDOWS, &found);
+    int ret = tb_an_detect_shifts(v->t_s, v->target_accel_rad_s2, v->n, o->min_accel, o->min_accel,
+                                  1.0, t, REP_MAX_WINDOWS, &found);
     if (ret < 0 && ret != TB_ENOSPC)
       found = 0;
     if (found > REP_MAX_WINDOWS)
@@ -350,14 +352,14 @@ static int gear_shift(const struct rep_opts *o, const struct rep_run *r, struct 
 static int response(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                     double *alpha, char *err, size_t len)
 {
-  const struct rep_series *v = &r->veh;
-  if (tb_an_derivative(v->t_s, v->speed, v->n, o->resp_fit_window_s, alpha) < 0)
+  const struct tb_store_series *v = &r->veh;
+  if (tb_an_derivative(v->t_s, v->speed_meas_rad_s, v->n, o->resp_fit_window_s, alpha) < 0)
     return tb_svc_fail(err, len, -1, "cannot differentiate the measured speed");
   bool pass = true;
   /* step test (§4.4, Figure 25) */
   double t_step = o->step_time_s, size = NAN;
   if (isnan(t_step)) {
-    if (tb_an_find_step(v->t_s, v->target, v->n, &t_step, &size) < 0 ||
+    if (tb_an_find_step(v->t_s, v->target_speed_rad_s, v->n, &t_step, &size) < 0 ||
         fabs(size) < o->step_min_rad_s)
       t_step = NAN;
   } else if (t_step > v->t_s[v->n - 1]) {
@@ -395,8 +397,10 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
   /* RMS of α_r − α_t over the run: noise of the differentiator plus the bench's real
    * acceleration error; when it is large against 1 % of α_t the 1 % rule measures noise */
   {
-    struct tb_an_series e = {
-        .n = v->n, .t_s = v->t_s, .speed_rad_s = alpha, .target_speed_rad_s = v->taccel};
+    struct tb_an_series e = {.n = v->n,
+                             .t_s = v->t_s,
+                             .speed_rad_s = alpha,
+                             .target_speed_rad_s = v->target_accel_rad_s2};
     struct tb_an_tracking tr;
     res->accel_err_rms = tb_an_tracking(&e, 0, v->n, &tr) == TB_OK ? tr.rms_rad_s : NAN;
   }
@@ -407,8 +411,8 @@ static int response(const struct rep_opts *o, const struct rep_run *r, struct re
                                .min_accel = o->min_accel,
                                .max_time_s = o->resp_max_s,
                                .hist_bin_s = o->hist_bin_s};
-  if (tb_an_response_continuous(v->t_s, alpha, v->taccel, v->n, &cfg, NULL, 0, res->hist,
-                                REP_HIST_BINS, &res->cont) < 0)
+  if (tb_an_response_continuous(v->t_s, alpha, v->target_accel_rad_s2, v->n, &cfg, NULL, 0,
+                                res->hist, REP_HIST_BINS, &res->cont) < 0)
     return tb_svc_fail(err, len, -1, "continuous response test: bad settings");
   /* resolved events within the limit; unresolved ones (the target was held but never met)
    * at most max_unresolved of the events that were not superseded */
@@ -431,10 +435,10 @@ int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_re
                 char *err, size_t len)
 {
   memset(res, 0, sizeof *res);
-  res->inertia_kgm2 = pick(o->inertia_kgm2, r->inertia_kgm2);
-  res->radius_m = pick(o->radius_m, r->radius_m);
-  res->slip = pick(o->slip, r->slip);
-  res->left_share = pick(o->left_share, r->left_share);
+  res->inertia_kgm2 = pick(o->inertia_kgm2, r->info.equivalent_inertia_kgm2);
+  res->radius_m = pick(o->radius_m, r->info.sprocket_radius_m);
+  res->slip = pick(o->slip, r->info.slip_ratio);
+  res->left_share = pick(o->left_share, r->info.left_share);
   if (isnan(res->left_share))
     res->left_share = 0.5;
   res->kmh_per_rad_s = res->radius_m * (1.0 - res->slip) * TB_AN_KMH_PER_M_S;

@@ -193,9 +193,9 @@ void rep_print_text(FILE *f, const struct rep_opts *o, const struct rep_run *r,
                     const struct rep_results *res)
 {
   fprintf(f, "Run %s", r->run_id);
-  if (r->scenario[0] || r->vehicle_id[0])
-    fprintf(f, " (scenario %s, vehicle %s)", r->scenario[0] ? r->scenario : "-",
-            r->vehicle_id[0] ? r->vehicle_id : "-");
+  if (r->info.scenario[0] || r->info.vehicle_id[0])
+    fprintf(f, " (scenario %s, vehicle %s)", r->info.scenario[0] ? r->info.scenario : "-",
+            r->info.vehicle_id[0] ? r->info.vehicle_id : "-");
   fprintf(f, ": %zu cycles on both sides; J_e %.2f kg·m², R %.4f m, slip %.3f, left share %.3f\n",
           r->veh.n, res->inertia_kgm2, res->radius_m, res->slip, res->left_share);
   if (res->note[0])
@@ -304,9 +304,9 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
   json_t *root = json_object();
   json_t *run = json_object();
   json_object_set_new(run, "run_id", json_string(r->run_id));
-  json_object_set_new(run, "scenario", json_string(r->scenario));
-  json_object_set_new(run, "vehicle_id", json_string(r->vehicle_id));
-  json_object_set_new(run, "end_command", json_string(r->end_command));
+  json_object_set_new(run, "scenario", json_string(r->info.scenario));
+  json_object_set_new(run, "vehicle_id", json_string(r->info.vehicle_id));
+  json_object_set_new(run, "end_command", json_string(r->info.end_command));
   jint(run, "cycles_both_sides", r->veh.n);
   json_t *samples = json_object();
   jint(samples, "left", r->side[0].n);

@@ -89,7 +89,7 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   for (char *p = id; *p; p++)
     if (*p == '\'' || *p == '\\' || (unsigned char)*p < 0x20)
       *p = '_';
-  const struct rep_series *v = &r->veh;
+  const struct tb_store_series *v = &r->veh;
   const bool kmh = isfinite(res->kmh_per_rad_s);
   const double k = kmh ? res->kmh_per_rad_s : 1.0;
   const char *unit = kmh ? "km/h" : "rad/s";
@@ -104,9 +104,10 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   const double deg = 180.0 / M_PI;
   for (size_t i = 0; i < v->n; i += stride)
     fprintf(f, "%.6f\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\t%.6g\n", v->t_s[i],
-            v->target[i] * k, v->speed[i] * k, (v->target[i] - v->speed[i]) * k, v->torque[i],
-            v->road[i], v->torque_side[0][i], v->torque_side[1][i], v->dist[i], v->grade[i] * deg,
-            v->incl[i] * deg);
+            v->target_speed_rad_s[i] * k, v->speed_meas_rad_s[i] * k,
+            (v->target_speed_rad_s[i] - v->speed_meas_rad_s[i]) * k, v->torque_meas_nm[i],
+            v->road_torque_nm[i], r->veh_torque_side[0][i], r->veh_torque_side[1][i],
+            v->distance_m[i], v->grade_rad[i] * deg, v->inclination_rad[i] * deg);
   if (fclose(f) != 0)
     return tb_svc_fail(err, len, -1, "%s: write failed", data);
 
@@ -123,7 +124,7 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   }
 
   /* over distance, or over time when the run covers none (a flat x range is no plot) */
-  const bool moved = v->dist[v->n - 1] > v->dist[0];
+  const bool moved = v->distance_m[v->n - 1] > v->distance_m[0];
   /* pngcairo where this gnuplot has it (gnuplot-nox may not), else the libgd png */
   char *probe[] = {"gnuplot", "-e", "set terminal pngcairo", NULL};
   const char *term = gnuplot(probe, true) == 0 ? "pngcairo size 1200,700" : "png size 1200,700";
@@ -138,21 +139,23 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
           "data = '%s'\n",
           id, term, data);
   /* each plot: a y range of its own, fixed around the value where the data is flat */
-  struct range r_speed = range_of(v->target, v->speed, NULL, NULL, v->n, k, false);
+  struct range r_speed =
+      range_of(v->target_speed_rad_s, v->speed_meas_rad_s, NULL, NULL, v->n, k, false);
   fprintf(f, "set output '%s/speed.png'\nset title 'Run %s: target and measured speed'\n", dir, id);
   fprintf(f, "set xlabel 'time (s)'\nset ylabel 'speed (%s)'\n", unit);
   yrange(f, r_speed);
   fprintf(f, "plot data using 1:2 with lines title 'target', data using 1:3 with lines title "
              "'measured'\n");
-  struct range r_tq =
-      range_of(v->torque, v->road, v->torque_side[0], v->torque_side[1], v->n, 1.0, false);
+  struct range r_tq = range_of(v->torque_meas_nm, v->road_torque_nm, r->veh_torque_side[0],
+                               r->veh_torque_side[1], v->n, 1.0, false);
   fprintf(f, "set output '%s/torque.png'\nset title 'Run %s: torques at the sprockets'\n", dir, id);
   fprintf(f, "set ylabel 'torque (N m)'\n");
   yrange(f, r_tq);
   fprintf(f, "plot data using 1:5 with lines title 'measured (sum)', data using 1:6 with lines "
              "title 'road resistance (sum)', data using 1:7 with lines title 'measured left', "
              "data using 1:8 with lines title 'measured right'\n");
-  struct range r_err = range_of(v->target, v->speed, NULL, NULL, v->n, k, true);
+  struct range r_err =
+      range_of(v->target_speed_rad_s, v->speed_meas_rad_s, NULL, NULL, v->n, k, true);
   fprintf(f,
           "set output '%s/tracking_error.png'\n"
           "set title 'Run %s: speed tracking error (target - measured)'\n",
@@ -160,7 +163,7 @@ int rep_plot(const char *dir, const struct rep_run *r, const struct rep_results 
   fprintf(f, "set ylabel 'error (%s)'\n", unit);
   yrange(f, r_err);
   fprintf(f, "plot data using 1:4 with lines title 'error'\n");
-  struct range r_ang = range_of(v->grade, v->incl, NULL, NULL, v->n, deg, false);
+  struct range r_ang = range_of(v->grade_rad, v->inclination_rad, NULL, NULL, v->n, deg, false);
   fprintf(f,
           "set output '%s/grade.png'\n"
           "set title 'Run %s: grade and body inclination over %s'\n"

@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "tb/analysis.h"
+#include "tb/store.h"
 
 #define REP_MAX_WINDOWS 64
 #define REP_HIST_BINS   20
@@ -73,23 +74,18 @@ struct rep_opts {
       step_window_s, resp_fit_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;
 };
 
-/** One station's samples, or the vehicle's (speeds averaged, torques summed, by seq). */
-struct rep_series {
-  size_t n;
-  uint64_t *seq;
-  int64_t *t_ns;
-  double *t_s, *speed, *target, *taccel, *torque, *road, *dist, *grade, *incl;
-  double *torque_side[2]; /* vehicle only: each side's measured torque, for plots */
-};
-
+/** One recorded run: its runs row, both sides' samples on station time (tb_store_series,
+ * t_s = seq / control rate) and the vehicle's. */
 struct rep_run {
-  char run_id[64], scenario[96], vehicle_id[64], end_command[32];
-  double inertia_kgm2, radius_m, slip, left_share; /* NAN when unknown */
-  bool lockstep[2];     /* every sample has wake-up latency 0: the station ran lock-step */
-  double rate_hz[2];    /* from status, NAN when none */
-  uint64_t gap_rows[2]; /* rows of the gaps table */
-  struct rep_series side[2];
-  struct rep_series veh; /* both sides joined on seq; a copy of one side if only one */
+  char run_id[64];
+  struct tb_store_run info; /* scenario, vehicle, end command, parameters (NAN when none) */
+  bool lockstep[2];         /* every sample has wake-up latency 0: the station ran lock-step */
+  double rate_hz[2];        /* from status, NAN when none */
+  uint64_t gap_rows[2];     /* rows of the gaps table */
+  struct tb_store_series side[2];
+  struct tb_store_series veh; /* both sides joined on seq (speeds averaged, torques summed);
+                                 a copy of one side if only one */
+  double *veh_torque_side[2]; /* each side's measured torque at veh's cycles, for plots */
   int n_sides;
 };
 
@@ -150,7 +146,7 @@ int rep_scenario_apply(struct rep_opts *o, const char *run_id);
 /* rundata.c: returns 0, or -1 with the reason in err */
 int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, char *err, size_t len);
 void rep_run_free(struct rep_run *r);
-void rep_series_view(const struct rep_series *s, struct tb_an_series *v);
+void rep_series_view(const struct tb_store_series *s, struct tb_an_series *v);
 /* The runs of a database, oldest first, as text or JSON. 0, or -1 with the reason in err. */
 int rep_list_runs(const char *db_path, bool json, FILE *out, char *err, size_t len);
 
