@@ -1,31 +1,14 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* The sample writer thread: drains the control thread's ring into StationSampleBatch
- * samples (rate/100 per batch, 100 batches/s) and writes every one of them to DDS. */
+ * samples (rate/100 per batch, 100 batches/s) and writes every one of them to DDS. The
+ * sample's wire form and the batch's rules are tb_wire's. */
+#include <assert.h>
 #include <stdio.h>
-#include <string.h>
 #include <time.h>
 
 #include "station.h"
 #include "tb/topics.h"
-
-static void fill(tb_StationSample *d, const struct station_record *r)
-{
-  *d = (tb_StationSample){.seq = r->s.seq,
-                          .t_mono_ns = r->t_mono_ns,
-                          .t_real_ns = r->t_real_ns,
-                          .torque_meas_nm = r->s.torque_meas_nm,
-                          .speed_meas_rad_s = r->s.speed_meas_rad_s,
-                          .target_speed_rad_s = r->s.target_speed_rad_s,
-                          .target_accel_rad_s2 = r->s.target_accel_rad_s2,
-                          .torque_cmd_nm = r->s.torque_cmd_nm,
-                          .dob_estimate_nm = r->s.dob_estimate_nm,
-                          .distance_m = r->s.distance_m,
-                          .grade_rad = r->s.grade_rad,
-                          .inclination_rad = r->s.inclination_rad,
-                          .road_torque_nm = r->s.road_torque_nm,
-                          .cycle_time_ns = r->cycle_time_ns,
-                          .wakeup_latency_ns = r->wakeup_latency_ns};
-}
+#include "tb/wire.h"
 
 static int flush(struct station_writer_args *w, tb_StationSampleBatch *b)
 {
@@ -72,10 +55,8 @@ void *station_writer_thread(void *arg)
   if (per_batch > 128 || st->cfg.clock == CLOCK_LOCKSTEP)
     per_batch = 128; /* lock-step: full batches, flushed at every hold (docs/lockstep.md) */
   static tb_StationSample buf[128];
-  tb_StationSampleBatch b = {.side = st->cfg.side};
-  b.samples._buffer = buf;
-  b.samples._maximum = per_batch;
-  b.samples._release = false;
+  tb_StationSampleBatch b;
+  tb_wire_batch_init(&b, st->cfg.side, buf, per_batch);
   struct station_record r;
   int idle_ms = 0;
   uint32_t stall_ms = st->cfg.test_writer_stall_ms;
@@ -89,12 +70,16 @@ void *station_writer_thread(void *arg)
         stall_ms = 0;
       }
       /* A new run (seq 0 or another run id) starts a new batch. */
-      if (b.samples._length > 0 && (strcmp(b.run_id, r.run_id) != 0 || r.s.seq == 0))
-        if (flush(w, &b) != 0)
-          return NULL;
-      memcpy(b.run_id, r.run_id, sizeof b.run_id);
-      fill(&buf[b.samples._length++], &r);
-      if (b.samples._length == per_batch && flush(w, &b) != 0)
+      if (!tb_wire_batch_continues(&b, r.run_id, r.s.seq) && flush(w, &b) != 0)
+        return NULL;
+      const struct tb_wire_cycle_timing tm = {.t_mono_ns = r.t_mono_ns,
+                                              .t_real_ns = r.t_real_ns,
+                                              .cycle_time_ns = r.cycle_time_ns,
+                                              .wakeup_latency_ns = r.wakeup_latency_ns};
+      int ret = tb_wire_batch_add(&b, r.run_id, &r.s, &tm);
+      assert(ret == TB_OK); /* flushed when full or of another run */
+      (void)ret;
+      if (tb_wire_batch_full(&b) && flush(w, &b) != 0)
         return NULL;
     }
     /* A lock-step hold: every sample before it goes out now, and the main thread is woken

@@ -1,8 +1,10 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* Field-by-field conversion of vehicle parameters and slope profiles to and from DDS. */
+/* Field-by-field conversion of vehicle parameters, slope profiles, station samples and
+ * status to and from DDS. */
 #include "tb/wire.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -138,4 +140,163 @@ int tb_wire_id_check(const char *id, char *msg, size_t len)
   if (bad && msg && len)
     snprintf(msg, len, "id '%s' %s", id ? id : "", bad);
   return bad ? TB_ERANGE : TB_OK;
+}
+
+void tb_wire_sample_to_dds(const struct tb_stc_sample *s, const struct tb_wire_cycle_timing *tm,
+                           tb_StationSample *out)
+{
+  *out = (tb_StationSample){.seq = s->seq,
+                            .t_mono_ns = tm->t_mono_ns,
+                            .t_real_ns = tm->t_real_ns,
+                            .torque_meas_nm = s->torque_meas_nm,
+                            .speed_meas_rad_s = s->speed_meas_rad_s,
+                            .target_speed_rad_s = s->target_speed_rad_s,
+                            .target_accel_rad_s2 = s->target_accel_rad_s2,
+                            .torque_cmd_nm = s->torque_cmd_nm,
+                            .dob_estimate_nm = s->dob_estimate_nm,
+                            .distance_m = s->distance_m,
+                            .grade_rad = s->grade_rad,
+                            .inclination_rad = s->inclination_rad,
+                            .road_torque_nm = s->road_torque_nm,
+                            .cycle_time_ns = tm->cycle_time_ns,
+                            .wakeup_latency_ns = tm->wakeup_latency_ns};
+}
+
+void tb_wire_sample_from_dds(const tb_StationSample *in, struct tb_stc_sample *s,
+                             struct tb_wire_cycle_timing *tm)
+{
+  *s = (struct tb_stc_sample){.seq = in->seq,
+                              .torque_meas_nm = in->torque_meas_nm,
+                              .speed_meas_rad_s = in->speed_meas_rad_s,
+                              .target_speed_rad_s = in->target_speed_rad_s,
+                              .target_accel_rad_s2 = in->target_accel_rad_s2,
+                              .torque_cmd_nm = in->torque_cmd_nm,
+                              .dob_estimate_nm = in->dob_estimate_nm,
+                              .distance_m = in->distance_m,
+                              .grade_rad = in->grade_rad,
+                              .inclination_rad = in->inclination_rad,
+                              .road_torque_nm = in->road_torque_nm};
+  if (tm)
+    *tm = (struct tb_wire_cycle_timing){.t_mono_ns = in->t_mono_ns,
+                                        .t_real_ns = in->t_real_ns,
+                                        .cycle_time_ns = in->cycle_time_ns,
+                                        .wakeup_latency_ns = in->wakeup_latency_ns};
+}
+
+/* The IDL bound of StationSampleBatch.samples. */
+#define BATCH_MAX 128u
+
+void tb_wire_batch_init(tb_StationSampleBatch *b, tb_Side side, tb_StationSample *buf, uint32_t cap)
+{
+  memset(b, 0, sizeof *b);
+  b->side = side;
+  b->samples._buffer = buf;
+  b->samples._maximum = cap < BATCH_MAX ? cap : BATCH_MAX;
+  b->samples._length = 0;
+  b->samples._release = false;
+}
+
+bool tb_wire_batch_continues(const tb_StationSampleBatch *b, const char *run_id, uint64_t seq)
+{
+  return b->samples._length == 0 || (strcmp(b->run_id, run_id) == 0 && seq != 0);
+}
+
+bool tb_wire_batch_full(const tb_StationSampleBatch *b)
+{
+  return b->samples._length >= b->samples._maximum;
+}
+
+int tb_wire_batch_add(tb_StationSampleBatch *b, const char *run_id, const struct tb_stc_sample *s,
+                      const struct tb_wire_cycle_timing *tm)
+{
+  if (tb_wire_batch_full(b))
+    return TB_ENOSPC;
+  if (!tb_wire_batch_continues(b, run_id, s->seq))
+    return TB_ESTATE;
+  if (b->samples._length == 0)
+    copy_id(b->run_id, sizeof b->run_id, run_id);
+  tb_wire_sample_to_dds(s, tm, &b->samples._buffer[b->samples._length++]);
+  return TB_OK;
+}
+
+/* Text cut to cap - 1 bytes (the IDL bound), always terminated. */
+static void copy_cut(char *dst, size_t cap, const char *src)
+{
+  size_t n = strnlen(src, cap - 1);
+  memcpy(dst, src, n);
+  dst[n] = '\0';
+}
+
+static int32_t clamp_i32(int64_t v)
+{
+  return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+}
+
+int tb_wire_status_to_dds(const struct tb_wire_status *in, tb_Alarm *alarms, uint32_t cap,
+                          tb_StationStatus *out)
+{
+  if (!in || !out || (cap > 0 && !alarms))
+    return TB_EINVAL;
+  const struct tb_can_stats *can = &in->can;
+  *out = (tb_StationStatus){.side = in->side,
+                            .state = (tb_StationState)in->state,
+                            .mode = (tb_StationMode)in->mode,
+                            .command_seq = in->command_seq,
+                            .control_rate_hz = in->control_rate_hz,
+                            .cycles = in->cycles,
+                            .overruns = in->overruns,
+                            .wakeup_latency_p99_ns = clamp_i32(in->latency_p99_ns),
+                            .wakeup_latency_max_ns = clamp_i32(in->latency_max_ns),
+                            .cycle_time_max_ns = in->cycle_time_max_ns,
+                            .samples_published = in->samples_published,
+                            .ring_overflows = in->ring_overflows,
+                            .can_rx_frames = can->rx_frames,
+                            .can_tx_frames = can->tx_frames,
+                            .can_errors = can->error_frames,
+                            .can_drops = can->tx_dropped + can->rx_overflow_drops + can->rx_lost,
+                            .can_bus_load = can->bus_load,
+                            .can_bus_off = can->bus_off,
+                            .lockstep_paced = in->lockstep_paced,
+                            .lockstep_held = in->lockstep_held,
+                            .lockstep_cycle = in->lockstep_cycle,
+                            .run_samples = in->run_samples};
+  copy_id(out->run_id, sizeof out->run_id, in->run_id);
+  copy_cut(out->message, sizeof out->message, in->message);
+  if (cap > TB_WIRE_STATUS_ALARMS_MAX)
+    cap = TB_WIRE_STATUS_ALARMS_MAX;
+  uint32_t n = 0;
+  bool lost = false;
+  /* A refused set point (the station stays READY), or refused parameters (it stays IDLE). */
+  int64_t reject_ns = !in->message[0]           ? 0
+                      : in->setpoint_rejected   ? in->now_real_ns
+                      : in->state == TB_ST_IDLE ? in->reject_t_real_ns
+                                                : 0;
+  if (reject_ns) {
+    if (n < cap) {
+      alarms[n] = (tb_Alarm){
+          .code = tb_ALARM_PARAM_REJECTED, .severity = tb_SEV_WARN, .t_real_ns = reject_ns};
+      copy_cut(alarms[n].text, sizeof alarms[n].text, in->message);
+      n++;
+    } else {
+      lost = true;
+    }
+  }
+  for (int a = 1; a < TB_ALARM_COUNT; a++) {
+    if (in->alarm_action[a] <= TB_SAFETY_NONE)
+      continue;
+    if (n == cap) {
+      lost = true;
+      break;
+    }
+    alarms[n] = (tb_Alarm){.code = (tb_AlarmCode)a,
+                           .severity = (tb_Severity)in->alarm_action[a],
+                           .t_real_ns = in->alarm_t_real_ns[a]};
+    snprintf(alarms[n].text, sizeof alarms[n].text, "%s",
+             tb_safety_alarm_name((enum tb_safety_alarm)a));
+    n++;
+  }
+  out->alarms._buffer = alarms;
+  out->alarms._length = out->alarms._maximum = n;
+  out->alarms._release = false;
+  return lost ? TB_ENOSPC : TB_OK;
 }
