@@ -383,6 +383,31 @@ static char *vehicle_json(sqlite3 *db, const tb_VehicleParams *v)
   return json;
 }
 
+/* A parameter set or profile as received (its table's row: time, id, JSON), then the runs
+ * that name it and have none yet get it (fill). Frees json. */
+static int add_as_received(tb_store *s, enum stmt_id add, enum stmt_id fill, int64_t rx_realtime_ns,
+                           const char *id, char *json)
+{
+  sqlite3_stmt *st = stmt(s, add);
+  int ret = TB_EIO;
+  if (st) {
+    sqlite3_bind_int64(st, 1, rx_realtime_ns);
+    bind_text(st, 2, id);
+    bind_text(st, 3, json);
+    ret = run(st);
+  }
+  if (ret == TB_OK) {
+    st = stmt(s, fill);
+    if (st) {
+      bind_text(st, 1, id);
+      bind_text(st, 2, json);
+    }
+    ret = run(st); /* TB_EIO for a statement that did not prepare */
+  }
+  free(json);
+  return ret;
+}
+
 int tb_store_add_vehicle(tb_store *s, const tb_VehicleParams *v, int64_t rx_realtime_ns)
 {
   if (!s || !v)
@@ -391,19 +416,7 @@ int tb_store_add_vehicle(tb_store *s, const tb_VehicleParams *v, int64_t rx_real
   char *json = vehicle_json(s->db, v);
   if (!json)
     return TB_EIO;
-  sqlite3_stmt *st = stmt(s, ST_VEHICLE);
-  sqlite3_bind_int64(st, 1, rx_realtime_ns);
-  bind_text(st, 2, v->vehicle_id);
-  bind_text(st, 3, json);
-  int ret = run(st);
-  if (ret == TB_OK) {
-    st = stmt(s, ST_RUN_FILL_PARAMS);
-    bind_text(st, 1, v->vehicle_id);
-    bind_text(st, 2, json);
-    ret = run(st);
-  }
-  free(json);
-  return ret;
+  return add_as_received(s, ST_VEHICLE, ST_RUN_FILL_PARAMS, rx_realtime_ns, v->vehicle_id, json);
 }
 
 int tb_store_add_profile(tb_store *s, const tb_SlopeProfile *p, int64_t rx_realtime_ns)
@@ -422,19 +435,7 @@ int tb_store_add_profile(tb_store *s, const tb_SlopeProfile *p, int64_t rx_realt
     len += (size_t)snprintf(json + len, cap - len, "%s[%.17g,%.17g]", i ? "," : "",
                             p->segments._buffer[i].length_m, p->segments._buffer[i].grade_rad);
   snprintf(json + len, cap - len, "]");
-  sqlite3_stmt *st = stmt(s, ST_PROFILE);
-  sqlite3_bind_int64(st, 1, rx_realtime_ns);
-  bind_text(st, 2, p->profile_id);
-  bind_text(st, 3, json);
-  int ret = run(st);
-  if (ret == TB_OK) {
-    st = stmt(s, ST_RUN_FILL_PROFILE);
-    bind_text(st, 1, p->profile_id);
-    bind_text(st, 2, json);
-    ret = run(st);
-  }
-  free(json);
-  return ret;
+  return add_as_received(s, ST_PROFILE, ST_RUN_FILL_PROFILE, rx_realtime_ns, p->profile_id, json);
 }
 
 static const char *command_name(tb_RunCommand c)
