@@ -44,7 +44,8 @@ struct master {
   const struct tb_scn *scn;
   struct tb_scn_seq *seq;
   dds_entity_t participant, guard, waitset;
-  dds_entity_t w_vehicle, w_profile, w_control, w_grant;
+  dds_entity_t w_vehicle, w_profile, w_control, w_grant, w_claim, r_claim;
+  tb_MasterClaim claim; /* this master's */
   dds_entity_t r_status, r_samples, r_control;
   uint32_t max_seq_seen;
   int seen[2];
@@ -278,13 +279,20 @@ static int setup_dds(struct master *m)
   m->w_profile = make_writer(pub, m->participant, TB_TOPIC_SLOPE_PROFILE);
   m->w_control = make_writer(pub, m->participant, TB_TOPIC_RUN_CONTROL);
   m->w_grant = make_writer(pub, m->participant, TB_TOPIC_LOCKSTEP_GRANT);
-  if (m->w_vehicle < 0 || m->w_profile < 0 || m->w_control < 0 || m->w_grant < 0)
+  m->w_claim = make_writer(pub, m->participant, TB_TOPIC_MASTER_CLAIM);
+  if (m->w_vehicle < 0 || m->w_profile < 0 || m->w_control < 0 || m->w_grant < 0 || m->w_claim < 0)
     goto fail;
   m->r_status = make_reader(m, sub, TB_TOPIC_STATION_STATUS, 0,
                             DDS_REQUESTED_DEADLINE_MISSED_STATUS | DDS_LIVELINESS_CHANGED_STATUS);
   m->r_samples = make_reader(m, sub, TB_TOPIC_STATION_SAMPLES, 1, 0);
   m->r_control = make_reader(m, sub, TB_TOPIC_RUN_CONTROL, 0, 0);
-  if (m->r_status < 0 || m->r_samples < 0 || m->r_control < 0)
+  /* read, not taken, and not on the waitset (a read condition on kept samples stays
+   * triggered): looked at when deciding whether this master may run */
+  dds_qos_t *cq = tb_topic_qos(TB_TOPIC_MASTER_CLAIM);
+  m->r_claim =
+      dds_create_reader(sub, tb_topic_create(m->participant, TB_TOPIC_MASTER_CLAIM), cq, NULL);
+  dds_delete_qos(cq);
+  if (m->r_status < 0 || m->r_samples < 0 || m->r_control < 0 || m->r_claim < 0)
     goto fail;
   return TB_OK;
 fail:
@@ -482,6 +490,45 @@ static int publish(struct master *m, const struct tb_scn_command *c)
   return TB_OK;
 }
 
+static int publish_claim(struct master *m, const struct tb_scn *scn)
+{
+  char host[40] = "";
+  (void)gethostname(host, sizeof host - 1);
+  snprintf(m->claim.holder, sizeof m->claim.holder, "%.40s:%ld", host, (long)getpid());
+  snprintf(m->claim.scenario, sizeof m->claim.scenario, "%s", scn->name);
+  m->claim.claimed_realtime_ns = tb_real_ns();
+  dds_return_t r = dds_write(m->w_claim, &m->claim);
+  if (r < 0) {
+    fprintf(stderr, "tb-master: publishing the claim on the bench failed: %s\n", dds_strretcode(r));
+    return TB_EIO;
+  }
+  return TB_OK;
+}
+
+/* Another live master whose claim is older (or as old and named first) holds the bench. */
+static int bench_held(struct master *m, char *holder, size_t len)
+{
+  void *samples[TAKE_MAX] = {NULL};
+  dds_sample_info_t infos[TAKE_MAX];
+  int n = dds_read(m->r_claim, samples, infos, TAKE_MAX, TAKE_MAX), held = 0;
+  for (int i = 0; i < n && !held; i++) {
+    const tb_MasterClaim *c = samples[i];
+    if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE ||
+        strcmp(c->holder, m->claim.holder) == 0)
+      continue;
+    if (c->claimed_realtime_ns < m->claim.claimed_realtime_ns ||
+        (c->claimed_realtime_ns == m->claim.claimed_realtime_ns &&
+         strcmp(c->holder, m->claim.holder) < 0)) {
+      snprintf(holder, len, "tb-master %s (scenario %s, since %.3f s ago)", c->holder, c->scenario,
+               (double)(m->claim.claimed_realtime_ns - c->claimed_realtime_ns) * 1e-9);
+      held = 1;
+    }
+  }
+  if (n > 0)
+    dds_return_loan(m->r_claim, samples, n);
+  return held;
+}
+
 static int publish_grant(struct master *m, uint64_t until_cycle)
 {
   tb_LockstepGrant g = {.until_cycle = until_cycle, .command_seq = m->seq ? m->seq->seq : 0};
@@ -531,14 +578,26 @@ static int run_master(const struct options *opt, const struct tb_scn *scn, struc
     fprintf(stderr, "tb-master: scenario %s, %zu steps, domain %d partition %s, runs %s-rN\n",
             scn->name, scn->n_steps, (int)opt->domain, opt->partition, base);
 
+  /* The claim on the bench first: one master at a time (docs/run-protocol.md). */
+  if (publish_claim(&m, scn) != TB_OK)
+    goto out_thread;
   /* Discovery: both stations' status (durable) and any run control in force, so that the
-   * first command_seq is above everything the stations have taken. */
-  int64_t t_end = tb_mono_ns() + (int64_t)(opt->discover_s * 1e9);
-  while (tb_svc_sig_signo(sig) == 0 && tb_mono_ns() < t_end && !(m.seen[0] && m.seen[1])) {
+   * first command_seq is above everything the stations have taken; and at least 0.5 s (within
+   * --discover-s) for the claims of masters started at the same moment. */
+  int64_t t0 = tb_mono_ns(), t_end = t0 + (int64_t)(opt->discover_s * 1e9);
+  int64_t t_claims = t0 + (opt->discover_s < 0.5 ? (int64_t)(opt->discover_s * 1e9) : 500000000);
+  while (tb_svc_sig_signo(sig) == 0 && tb_mono_ns() < t_end &&
+         !(m.seen[0] && m.seen[1] && tb_mono_ns() >= t_claims)) {
     dds_attach_t trig[8];
     (void)dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(50));
     if (drain_all(&m) != TB_OK)
       break;
+  }
+  char holder[256];
+  if (bench_held(&m, holder, sizeof holder)) {
+    fprintf(stderr, "tb-master: the bench is held by %s; nothing sent\n", holder);
+    exit_code = 1;
+    goto out_thread;
   }
   if (tb_scn_seq_init(&seq, scn, base, m.max_seq_seen, tb_mono_ns()) != TB_OK) {
     fprintf(stderr, "tb-master: --run-id: '%s' is not a valid id of 1..%d characters\n", base,

@@ -34,7 +34,7 @@ struct options {
 struct ctl {
   const struct options *opt;
   dds_entity_t pp, sub, pub;
-  dds_entity_t r_status, r_control, r_samples, r_vehicle, r_profile, r_recorder;
+  dds_entity_t r_status, r_control, r_samples, r_vehicle, r_profile, r_recorder, r_claim;
   dds_entity_t w_control, w_estop;
   int have[2];
   int alive[2];
@@ -48,6 +48,8 @@ struct ctl {
   tb_StationSample last_sample[2];
   char sample_run[2][33];
   int have_recorder, recorder_alive;
+  int have_claim;       /* a live master holds the bench */
+  tb_MasterClaim claim; /* the oldest live claim */
   tb_RecorderStatus recorder;
 };
 
@@ -117,9 +119,10 @@ static int connect_bench(struct ctl *c, int with_samples, int with_writer)
   c->r_vehicle = make_reader(c, TB_TOPIC_VEHICLE_PARAMS);
   c->r_profile = make_reader(c, TB_TOPIC_SLOPE_PROFILE);
   c->r_recorder = make_reader(c, TB_TOPIC_RECORDER_STATUS);
+  c->r_claim = make_reader(c, TB_TOPIC_MASTER_CLAIM);
   c->r_samples = with_samples ? make_reader(c, TB_TOPIC_STATION_SAMPLES) : 0;
   if (c->sub < 0 || c->r_status < 0 || c->r_control < 0 || c->r_vehicle < 0 || c->r_profile < 0 ||
-      c->r_samples < 0 || c->r_recorder < 0)
+      c->r_samples < 0 || c->r_recorder < 0 || c->r_claim < 0)
     goto fail;
   if (with_writer) {
     c->pub = tb_topic_publisher(c->pp, c->opt->partition);
@@ -179,6 +182,19 @@ static void poll_bench(struct ctl *c)
   }
   if (n > 0)
     dds_return_loan(c->r_recorder, buf, n);
+  /* Who holds the bench: the oldest live master's claim. */
+  c->have_claim = 0;
+  n = dds_read(c->r_claim, buf, info, TAKE_MAX, TAKE_MAX);
+  for (int i = 0; i < n; i++) {
+    const tb_MasterClaim *m = buf[i];
+    if (info[i].valid_data && info[i].instance_state == DDS_IST_ALIVE &&
+        (!c->have_claim || m->claimed_realtime_ns < c->claim.claimed_realtime_ns)) {
+      c->claim = *m;
+      c->have_claim = 1;
+    }
+  }
+  if (n > 0)
+    dds_return_loan(c->r_claim, buf, n);
   n = dds_read(c->r_control, buf, info, TAKE_MAX, TAKE_MAX);
   for (int i = 0; i < n; i++)
     if (info[i].valid_data) {
@@ -390,7 +406,17 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
            ec->type_name[t], ec->type_info[t] ? "true" : "false");
   /* The recorder's lag: how old the newest sample it has stored is, per side (tb-recorder
    * publishes tb_recorder_status at 1 Hz). */
-  printf("}}, \"recorder\": {\"sample_readers\": %d", ec->readers[TB_TOPIC_STATION_SAMPLES]);
+  printf("}}, \"master\": ");
+  if (c->have_claim) {
+    printf("{\"holder\": ");
+    json_str(c->claim.holder);
+    printf(", \"scenario\": ");
+    json_str(c->claim.scenario);
+    printf("}");
+  } else {
+    printf("null");
+  }
+  printf(", \"recorder\": {\"sample_readers\": %d", ec->readers[TB_TOPIC_STATION_SAMPLES]);
   if (c->have_recorder) {
     const tb_RecorderStatus *r = &c->recorder;
     printf(", \"alive\": %s, \"run_id\": ", c->recorder_alive ? "true" : "false");
@@ -443,6 +469,10 @@ static void status_text(const struct ctl *c, const struct endpoint_count *ec)
   printf("\nrun control writers (master/tbctl): %d; sample readers (recorder, master, "
          "monitor): %d\n",
          ec->writers[TB_TOPIC_RUN_CONTROL], ec->readers[TB_TOPIC_STATION_SAMPLES]);
+  if (c->have_claim)
+    printf("bench held by tb-master %s (scenario %s)\n", c->claim.holder, c->claim.scenario);
+  else
+    printf("bench held by: no master\n");
   if (c->have_recorder) {
     const tb_RecorderStatus *r = &c->recorder;
     printf("recorder %s%s: run '%s' into %s, stored %llu / %llu samples, %llu gaps, lag "

@@ -15,3 +15,9 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master)
             ${PROJECT_SOURCE_DIR})
   set_tests_properties(master_on_benchsim PROPERTIES LABELS integration TIMEOUT 180)
 endif()
+
+# One master at a time: a second master refuses, naming the holder.
+add_test(NAME master_one_at_a_time
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_two_masters.sh ${CMAKE_BINARY_DIR}/bin
+          ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/tests/standin_station)
+set_tests_properties(master_one_at_a_time PROPERTIES LABELS integration TIMEOUT 120)

@@ -19,6 +19,7 @@ static const struct topic_row topics[TB_TOPIC_COUNT] = {
     [TB_TOPIC_RECORDER_STATUS] = {"tb_recorder_status", &tb_RecorderStatus_desc},
     [TB_TOPIC_LOCKSTEP_GRANT] = {"tb_lockstep_grant", &tb_LockstepGrant_desc},
     [TB_TOPIC_ESTOP] = {"tb_estop", &tb_EStop_desc},
+    [TB_TOPIC_MASTER_CLAIM] = {"tb_master_claim", &tb_MasterClaim_desc},
 };
 
 const char *tb_topic_name(enum tb_topic topic)
@@ -90,6 +91,12 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
      * e-stop is not stopped by it (it starts idle anyway). */
     dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
     dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+    break;
+  case TB_TOPIC_MASTER_CLAIM:
+    /* Every live master's claim for newcomers; gone with its writer's liveliness. */
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, TB_LIVELINESS_LEASE_NS);
     break;
   case TB_TOPIC_COUNT: break;
   }
