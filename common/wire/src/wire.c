@@ -57,25 +57,28 @@ int tb_wire_vehicle_from_dds(const tb_VehicleParams *in, struct tb_veh_params *p
                (int)in->road_load_model);
     return TB_ERANGE;
   }
-  struct tb_veh_params q = {
-      .mass_kg = in->mass_kg,
-      .sprocket_radius_m = in->sprocket_radius_m,
-      .equivalent_inertia_kgm2 = in->equivalent_inertia_kgm2,
-      .slip_ratio = in->slip_ratio,
-      .road_load_model = in->road_load_model == tb_ROAD_LOAD_COASTDOWN ? TB_VEH_ROAD_COASTDOWN
-                                                                       : TB_VEH_ROAD_PHYSICAL,
-      .rolling_resistance_coeff = in->rolling_resistance_coeff,
-      .drag_coefficient = in->drag_coefficient,
-      .frontal_area_m2 = in->frontal_area_m2,
-      .air_density_kg_m3 = in->air_density_kg_m3,
-      .coastdown_a_n = in->coastdown_a_n,
-      .coastdown_b_n_per_m_s = in->coastdown_b_n_per_m_s,
-      .coastdown_c_n_per_m2_s2 = in->coastdown_c_n_per_m2_s2,
-      .gravity_m_s2 = in->gravity_m_s2,
-      .contact_length_m = in->contact_length_m,
-      .centroid_height_m = in->centroid_height_m,
-      .centroid_offset_m = in->centroid_offset_m,
-  };
+  /* Field by field on a zeroed struct: the padding is zero too, so that copies compare
+   * equal byte for byte (test_wire). */
+  struct tb_veh_params q;
+  memset(&q, 0, sizeof q);
+  q.mass_kg = in->mass_kg;
+  q.sprocket_radius_m = in->sprocket_radius_m;
+  q.equivalent_inertia_kgm2 = in->equivalent_inertia_kgm2;
+  q.slip_ratio = in->slip_ratio;
+  q.road_load_model =
+      in->road_load_model == tb_ROAD_LOAD_COASTDOWN ? TB_VEH_ROAD_COASTDOWN : TB_VEH_ROAD_PHYSICAL;
+  q.rolling_resistance_coeff = in->rolling_resistance_coeff;
+  q.drag_coefficient = in->drag_coefficient;
+  q.frontal_area_m2 = in->frontal_area_m2;
+  q.air_density_kg_m3 = in->air_density_kg_m3;
+  q.coastdown_a_n = in->coastdown_a_n;
+  q.coastdown_b_n_per_m_s = in->coastdown_b_n_per_m_s;
+  q.coastdown_c_n_per_m2_s2 = in->coastdown_c_n_per_m2_s2;
+  q.gravity_m_s2 = in->gravity_m_s2;
+  q.contact_length_m = in->contact_length_m;
+  q.centroid_height_m = in->centroid_height_m;
+  q.centroid_offset_m = in->centroid_offset_m;
+
   char why[200] = "";
   int ret = tb_veh_params_validate(&q, why, sizeof why);
   if (ret != TB_OK) {
@@ -83,7 +86,7 @@ int tb_wire_vehicle_from_dds(const tb_VehicleParams *in, struct tb_veh_params *p
       snprintf(msg, len, "vehicle_params.%s", why);
     return ret;
   }
-  *p = q;
+  memcpy(p, &q, sizeof q); /* padding included */
   *left_share = in->left_share;
   return TB_OK;
 }

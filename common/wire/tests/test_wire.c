@@ -28,6 +28,7 @@ static void test_vehicle_round_trip(void **state)
   assert_string_equal(dds.vehicle_id, "tracked-30t");
   assert_string_equal(dds.calibration_id, "cal-1");
   struct tb_veh_params back;
+  memset(&back, 0, sizeof back); /* padding too: the comparison below is byte for byte */
   double share = 0.0;
   assert_int_equal(tb_wire_vehicle_from_dds(&dds, &back, &share, err, sizeof err), TB_OK);
   /* Every field is copied exactly: the structs compare equal byte for byte. */
