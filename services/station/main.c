@@ -390,6 +390,11 @@ static int dds_setup(struct station *st, struct dds_side *d)
   for (int i = 0; i < 3; i++) {
     dds_qos_t *qos = tb_topic_qos(in_topics[i]);
     dds_entity_t t = tb_topic_create(d->pp, in_topics[i]);
+    /* Every run-control sample is kept until taken: two commands in quick succession (an
+     * e-stop and the master's stop after it) must not overwrite each other in this reader,
+     * whatever the writer keeps for late joiners (its last one). */
+    if (in_topics[i] == TB_TOPIC_RUN_CONTROL)
+      dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
     *in_readers[i] = dds_create_reader(sub, t, qos, NULL);
     dds_delete_qos(qos);
     if (*in_readers[i] < 0)

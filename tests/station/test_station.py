@@ -511,7 +511,8 @@ def case_estop_race(b):
     subprocess.run([os.path.join(b.bin, "tbctl")] + b.dds() + ["reset"], capture_output=True,
                    env=b.env, timeout=60)
     m = b.master("tests/station/late.yaml", "es2")
-    st = b.wait_state(["left", "right"], ["ready", "running"], 60)
+    # (the short run may already be over: configured again after its stop)
+    st = b.wait_state(["left", "right"], ["ready", "running", "configured"], 60)
     b.check(st is not None, "reset and configured again")
     seq = max((b.side_status(k, st) or {}).get("command_seq", 0) for k in SIDES) + 10
     m.kill()

@@ -87,8 +87,10 @@ static void apply(struct tb_stc_cycle *c, const struct tb_stc_command *cmd,
   }
   /* A stop for a station that is not running has nothing to do: it keeps its message (the
    * master stops both sides after one rejected the parameters; the reason must stay). */
-  bool nothing_to_stop = (cmd->kind == TB_STC_CMD_STOP && core->sm.state == TB_ST_IDLE) ||
-                         (cmd->kind == TB_STC_CMD_ESTOP && core->sm.state == TB_ST_ESTOP);
+  enum tb_st_state now_state = core->sm.state;
+  bool stopped = now_state == TB_ST_IDLE || now_state == TB_ST_ESTOP || now_state == TB_ST_FAULT;
+  bool nothing_to_stop = (cmd->kind == TB_STC_CMD_STOP && stopped) ||
+                         (cmd->kind == TB_STC_CMD_ESTOP && now_state == TB_ST_ESTOP);
   bool named = ret == TB_ERANGE && core->setpoint_rejected; /* msg names field and range */
   if (ret != TB_OK && cmd->kind != TB_STC_CMD_REJECT && !nothing_to_stop && !named)
     snprintf(core->msg, sizeof core->msg, "command refused in state %s: %s",
