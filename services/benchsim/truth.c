@@ -50,17 +50,22 @@ static void follow_grant(struct tb_bsim_truth *tp)
     atomic_store(&tp->grant_seq, g.command_seq);
     atomic_store(&tp->grant_until, g.until_cycle);
     atomic_store(&tp->grant_seen, true);
+    atomic_store(&tp->grant_alive, true); /* a grant is its writer's proof of life */
     wake(tp);
   }
-  /* The master gone (its liveliness lost): the stations run their stop freely, and so does
-   * this simulator. */
+  /* The master gone (its liveliness lost, after it was alive): the stations run their stop
+   * freely, and so does this simulator. Only a loss counts: before the liveliness status has
+   * caught up with a grant's writer its alive count is still 0, and taking that for a loss
+   * opened the gate at the run's start under load (the driver started a step late). */
   dds_liveliness_changed_status_t lc;
-  if (dds_get_liveliness_changed_status(tp->grant_reader, &lc) == DDS_RETCODE_OK) {
-    bool alive = lc.alive_count > 0;
-    if (alive != atomic_load(&tp->grant_alive)) {
-      atomic_store(&tp->grant_alive, alive);
-      wake(tp);
-    }
+  if (dds_get_liveliness_changed_status(tp->grant_reader, &lc) == DDS_RETCODE_OK &&
+      lc.alive_count == 0 && (lc.alive_count_change < 0 || lc.not_alive_count > 0) &&
+      atomic_load(&tp->grant_alive)) {
+    atomic_store(&tp->grant_alive, false);
+    wake(tp);
+  } else if (lc.alive_count > 0 && !atomic_load(&tp->grant_alive) && atomic_load(&tp->grant_seen)) {
+    atomic_store(&tp->grant_alive, true); /* a new master */
+    wake(tp);
   }
 }
 

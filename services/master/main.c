@@ -642,6 +642,13 @@ static int run_master(const struct options *opt, const struct tb_scn *scn, struc
     int64_t wall = tb_mono_ns();
     /* A paced station while pacing is not in force (the other is missing or on the wall
      * clock, or pacing was given up) runs freely; pacing once in force grants ahead. */
+    tb_scn_pace_poll(&m.pace, wall);
+    if (tb_scn_pace_waiting(&m.pace) && !signalled) {
+      /* both paced, not yet both holding (still booting): wait for them, decide nothing */
+      dds_attach_t trig[8];
+      (void)dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(5));
+      continue;
+    }
     if (!m.pace.active && !m.freed && (m.pace.side[0].paced || m.pace.side[1].paced)) {
       m.freed = publish_grant(&m, UINT64_MAX) == TB_OK;
     } else if (m.pace.active && m.pace.need_grant) {

@@ -6,6 +6,18 @@
 #include <stdio.h>
 #include <string.h>
 
+/* The switch from the wall clock: station time goes on from the wall clock's reading. */
+static void activate(struct tb_scn_pace *p, int64_t wall_ns, int ahead)
+{
+  uint64_t c = p->side[0].cycle > p->side[1].cycle ? p->side[0].cycle : p->side[1].cycle;
+  p->offset_ns = wall_ns - (int64_t)c * p->period_ns;
+  p->active = 1;
+  p->last_cycle = c;
+  p->granted = ahead ? c + p->grant_cycles : c;
+  p->need_grant = ahead || p->side[0].cycle != p->side[1].cycle;
+  p->last_sync_wall = wall_ns;
+}
+
 int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double grant_s)
 {
   if (!p || !(rate_hz >= 1 && rate_hz <= 100000) || !(grant_s > 0 && grant_s <= 3600))
@@ -27,15 +39,30 @@ void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pac
   p->side[side].seen = 1;
   if (p->active || p->ended || !p->side[0].paced || !p->side[1].paced)
     return;
-  /* The switch from the wall clock: station time goes on from the wall clock's reading. */
-  uint64_t c = p->side[0].cycle > p->side[1].cycle ? p->side[0].cycle : p->side[1].cycle;
-  p->offset_ns = wall_ns - (int64_t)c * p->period_ns;
-  p->active = 1;
-  p->last_cycle = c;
-  int together = p->side[0].held && p->side[1].held && p->side[0].cycle == p->side[1].cycle;
-  p->granted = together ? c : c + p->grant_cycles;
-  p->need_grant = !together;
-  p->last_sync_wall = wall_ns;
+  if (!p->both_paced) {
+    p->both_paced = 1;
+    p->paced_since_ns = wall_ns;
+  }
+  /* Pacing begins once both hold, whichever status came first (both hold at their first SYNC
+   * cycle until a master grants: the start is the same on any machine). Held at different
+   * cycles (two rigs), the earlier is granted up to the later. */
+  if (p->side[0].held && p->side[1].held)
+    activate(p, wall_ns, 0);
+}
+
+void tb_scn_pace_poll(struct tb_scn_pace *p, int64_t wall_ns)
+{
+  /* Both paced but not both holding for so long: they run freely (an earlier master left
+   * them so); grant a grant's length ahead of the later one, where both will hold. */
+  if (p && !p->active && !p->ended && p->side[0].paced && p->side[1].paced && p->both_paced &&
+      wall_ns - p->paced_since_ns > TB_SCN_PACE_HOLD_WAIT_NS)
+    activate(p, wall_ns, 1);
+}
+
+int tb_scn_pace_waiting(const struct tb_scn_pace *p)
+{
+  return p && !p->active && !p->ended && p->side[0].seen && p->side[1].seen && p->side[0].paced &&
+         p->side[1].paced;
 }
 
 void tb_scn_pace_run(struct tb_scn_pace *p, const char *run_id)

@@ -42,8 +42,17 @@ static void test_switch_keeps_the_clock_continuous(void **state)
   struct tb_scn_pace_side s = held_at(40, "", 0);
   tb_scn_pace_status(&p, 0, &s, 7000000000LL);
   assert_false(p.active);
+  /* the other side's status from before its hold came first: not yet (issue: under load the
+   * master began a grant ahead, and the run started 100 cycles later than when idle) */
+  struct tb_scn_pace_side booting = {.paced = 1, .cycle = 0};
+  tb_scn_pace_status(&p, 1, &booting, 7000000000LL);
+  assert_false(p.active);
+  assert_true(tb_scn_pace_waiting(&p));
+  tb_scn_pace_poll(&p, 7000000000LL + TB_SCN_PACE_HOLD_WAIT_NS / 2);
+  assert_false(p.active);
   tb_scn_pace_status(&p, 1, &s, 7000000000LL);
   assert_true(p.active);
+  assert_false(p.need_grant); /* together at 40: a sync point at once */
   assert_int_equal(tb_scn_pace_now(&p, 40, 0), 7000000000LL);
   assert_int_equal(tb_scn_pace_now(&p, 140, 0), 7100000000LL); /* +100 cycles = 100 ms */
   uint64_t c = 0;
@@ -114,6 +123,8 @@ static void test_activation_apart_asks_for_a_grant(void **state)
   struct tb_scn_pace_side a = {.paced = 1, .cycle = 5000}, b = {.paced = 1, .cycle = 4990};
   tb_scn_pace_status(&p, 0, &a, 0);
   tb_scn_pace_status(&p, 1, &b, 0);
+  assert_false(p.active); /* not holding: maybe booting; waits */
+  tb_scn_pace_poll(&p, TB_SCN_PACE_HOLD_WAIT_NS + 1);
   assert_true(p.active);
   assert_true(p.need_grant);
   assert_int_equal(p.granted, 5100);

@@ -31,6 +31,8 @@ struct tb_scn_pace {
   int64_t last_sync_wall; /**< wall time of the last sync point (stall detection) */
   uint64_t last_cycle;    /**< station time of the last sync point, cycles */
   int need_grant;         /**< pacing began with the stations apart: publish `granted` now */
+  int both_paced;         /**< both sides have been seen paced */
+  int64_t paced_since_ns; /**< wall time of that */
   struct tb_scn_pace_side side[2];
   struct {
     char run_id[TB_SCN_ID_MAX + 1];
@@ -47,11 +49,15 @@ struct tb_scn_pace {
  */
 TB_MUST_CHECK int tb_scn_pace_init(struct tb_scn_pace *p, double rate_hz, double grant_s);
 
+/** How long both sides may be paced without both holding before the pacer takes them for
+ * free-running stations (tb_scn_pace_poll). */
+#define TB_SCN_PACE_HOLD_WAIT_NS 3000000000LL
+
 /**
  * A station's status. Activates pacing (sequencer clock continuous across the switch) once
- * both sides are paced, unless pacing has ended. Held at one cycle, the stations are at a sync
- * point at once; otherwise (they ran unpaced before) need_grant asks for a first grant a
- * grant's length ahead, where both will hold. wall_ns: the caller's monotonic clock.
+ * both sides are paced and both hold, unless pacing has ended; the order in which their
+ * statuses come does not matter. Held at one cycle, they are at a sync point at once; held
+ * apart, need_grant asks for a grant up to the later one. wall_ns: the caller's clock.
  */
 void tb_scn_pace_status(struct tb_scn_pace *p, int side, const struct tb_scn_pace_side *s,
                         int64_t wall_ns);
@@ -62,6 +68,14 @@ void tb_scn_pace_run(struct tb_scn_pace *p, const char *run_id);
 
 /** A sample received (any run: the newest run's count matters). Cycle-safe. */
 void tb_scn_pace_sample(struct tb_scn_pace *p, int side, const char *run_id, uint64_t seq);
+
+/** Both paced, not both holding for TB_SCN_PACE_HOLD_WAIT_NS: free-running stations; pacing
+ * begins with a grant a grant's length ahead (need_grant). Call every loop. */
+void tb_scn_pace_poll(struct tb_scn_pace *p, int64_t wall_ns);
+
+/** Both sides seen and paced, pacing about to begin: the master must neither decide nor free
+ * a station meanwhile. */
+int tb_scn_pace_waiting(const struct tb_scn_pace *p);
 
 /**
  * Is this a sync point? Both sides held at or past the newest grant, and every sample they
