@@ -137,6 +137,25 @@ def within(label, value, fig, key="overruns", factor=FACTOR, plus=PLUS):
     return ok, text if ok else text + "; baseline: " + describe(fig)
 
 
+# Other work may use at most this fraction of the cores while the bare loop runs alone.
+MAX_BUSY_CORES = float(os.environ.get("TB_RT_MAX_BUSY_CORES", "0.5"))
+
+
+def cpu_busy():
+    """/proc/stat's first line: (busy, total) jiffies of all cores."""
+    with open("/proc/stat") as f:
+        v = [int(x) for x in f.readline().split()[1:]]
+    idle = v[3] + (v[4] if len(v) > 4 else 0)
+    return sum(v) - idle, sum(v)
+
+
+def cpu_busy_since(c0):
+    """Cores busy since c0 (0 .. cpu_count)."""
+    b1, t1 = cpu_busy()
+    dt = max(1, t1 - c0[1])
+    return (b1 - c0[0]) / dt * (os.cpu_count() or 1)
+
+
 def run_baseline(exe, rate_hz, priority, seconds):
     """rt_baseline for a time, alone; its figures."""
     r = subprocess.run([exe, "--rate-hz", "%g" % rate_hz, "--priority", str(priority),
@@ -199,11 +218,25 @@ class Qualifier:
 
     def precheck(self, cleanup=None):
         """PRECHECK_S of the bare loop alone: skip at once where the machine does not hold
-        the rate (the test would take its full time to say nothing)."""
+        the rate (the test would take its full time to say nothing), or where other work
+        kept the cores busy meanwhile: one bare loop then still wakes on time (busy cores do
+        not sleep), but a test of several processes at normal priority competes with that
+        work and cannot hold the rate (seen: benchsim_realtime beside two busy loops)."""
+        c0 = cpu_busy()
         fig = run_baseline(self.exe, self.rate_hz, self.priority, PRECHECK_S)
-        print("baseline before the test: " + describe(fig), flush=True)
+        busy = cpu_busy_since(c0)
+        print("baseline before the test: " + describe(fig) +
+              "; cores busy with other work %.2f of %d" % (busy, os.cpu_count() or 1), flush=True)
         if not_held(fig, self.thr):
             self.skip(fig, "alone for %g s before the test" % PRECHECK_S, cleanup)
+        if busy > MAX_BUSY_CORES * (os.cpu_count() or 1):
+            if cleanup:
+                cleanup()
+            print("SKIP %s: the machine is busy: %.2f of %d cores in use by other work while "
+                  "the bare loop ran %g s alone (limit %g of them); bare loop: %s"
+                  % (self.test, busy, os.cpu_count() or 1, PRECHECK_S, MAX_BUSY_CORES,
+                     describe(fig)), flush=True)
+            sys.exit(SKIP)
 
     def start(self):
         self.beside.start()
