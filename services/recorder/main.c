@@ -251,8 +251,8 @@ static int create_readers(struct recorder *r)
   if (r->status_writer < 0)
     return TB_EIO;
   for (int t = 0; t < TB_TOPIC_COUNT; t++) {
-    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS || t == TB_TOPIC_LOCKSTEP_GRANT ||
-        t == TB_TOPIC_ESTOP || t == TB_TOPIC_MASTER_CLAIM)
+    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS ||
+        t == TB_TOPIC_LOCKSTEP_GRANT || t == TB_TOPIC_ESTOP || t == TB_TOPIC_MASTER_CLAIM)
       continue; /* the simulator's true state is not bench data; its own status is written */
     dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
     dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
@@ -353,6 +353,15 @@ static int record(const struct options *opt, struct tb_svc_sig *sig)
     }
     if (opt->duration_s > 0 && (double)(now - t0) * 1e-9 >= opt->duration_s)
       break;
+  }
+  /* Stopped by a signal: what DDS has received (and acknowledged to the writers) but this
+   * loop has not taken yet is stored too; it was lost before. */
+  for (int t = 0; t < TB_TOPIC_COUNT && ret == TB_OK && exit_code == 0; t++)
+    if (r.readers[t] > 0)
+      ret = drain(&r, (enum tb_topic)t, &in_txn);
+  if (ret != TB_OK) {
+    fprintf(stderr, "tb-recorder: storing failed: %s\n", tb_strerror(ret));
+    exit_code = 1;
   }
   if (in_txn && tb_store_commit(r.store) != TB_OK) {
     fprintf(stderr, "tb-recorder: final commit failed\n");
