@@ -62,20 +62,6 @@ int tb_cal_rig_open(struct tb_cal_rig *r, const char *bench_path, double rate_hz
   ret = tb_plant_create(&r->plant, &r->pcfg, &faults, err, err_len);
   if (ret != TB_OK)
     goto fail_plant;
-  /* A flat road for the configure step; the calibration modes do not use the model. */
-  struct tb_veh_params vp;
-  tb_veh_params_default(&vp);
-  vp.mass_kg = 30000.0; /* the paper's 30 t vehicle (§5.1); never simulated here */
-  vp.sprocket_radius_m = 0.2857;
-  vp.equivalent_inertia_kgm2 = 2723.6;
-  vp.rolling_resistance_coeff = 0.05;
-  vp.contact_length_m = 4.0;
-  vp.centroid_height_m = 1.0;
-  struct tb_veh_profile prof;
-  struct tb_veh_segment flat = {.length_m = 1e6, .grade_rad = 0.0};
-  ret = tb_veh_profile_init(&prof, &flat, 1, NULL, 0);
-  if (ret != TB_OK)
-    goto fail_plant;
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     ret = rec_alloc(&r->rec[s], cap);
     if (ret != TB_OK) {
@@ -92,7 +78,8 @@ int tb_cal_rig_open(struct tb_cal_rig *r, const char *bench_path, double rate_hz
     char why[200] = "";
     ret = tb_stc_init(&r->core[s], &sc, why, sizeof why);
     if (ret == TB_OK)
-      ret = tb_stc_vehicle_prepare(&r->veh[s], &sc, &vp, &prof, 0.5, why, sizeof why);
+      /* a flat road for the configure step; the calibration modes do not use the model */
+      ret = tb_stc_vehicle_prepare_flat(&r->veh[s], &sc, why, sizeof why);
     if (ret == TB_OK)
       ret = tb_stc_cmd_configure(&r->core[s], &r->veh[s]);
     if (ret != TB_OK) {

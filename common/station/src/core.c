@@ -128,6 +128,25 @@ int tb_stc_vehicle_prepare(struct tb_stc_vehicle *v, const struct tb_stc_cfg *cf
   return ret;
 }
 
+int tb_stc_vehicle_prepare_flat(struct tb_stc_vehicle *v, const struct tb_stc_cfg *cfg, char *msg,
+                                size_t len)
+{
+  struct tb_veh_params vp;
+  tb_veh_params_default(&vp);
+  vp.mass_kg = 30000.0; /* the paper's 30 t vehicle (§5.1); its motion is never simulated */
+  vp.sprocket_radius_m = 0.2857;
+  vp.equivalent_inertia_kgm2 = 2723.6;
+  vp.rolling_resistance_coeff = 0.05;
+  vp.contact_length_m = 4.0;
+  vp.centroid_height_m = 1.0;
+  struct tb_veh_profile prof;
+  struct tb_veh_segment flat = {.length_m = 1e6, .grade_rad = 0.0};
+  int ret = tb_veh_profile_init(&prof, &flat, 1, NULL, 0);
+  if (ret != TB_OK)
+    return ret;
+  return tb_stc_vehicle_prepare(v, cfg, &vp, &prof, 0.5, msg, len);
+}
+
 void tb_stc_vehicle_release(struct tb_stc_vehicle *v)
 {
   if (v && v->ready) {

@@ -103,18 +103,7 @@ static void open_fixture(struct fixture *f, const char *faults)
   assert_int_equal(tb_stc_cycle_init(&f->cyc, &f->core, &f->co, 1.0 / RATE_HZ), TB_OK);
 
   /* A flat road for the configure step (the torque mode does not use the model). */
-  struct tb_veh_params vp;
-  tb_veh_params_default(&vp);
-  vp.mass_kg = 30000.0;
-  vp.sprocket_radius_m = 0.2857;
-  vp.equivalent_inertia_kgm2 = 2723.6;
-  vp.rolling_resistance_coeff = 0.05;
-  vp.contact_length_m = 4.0;
-  vp.centroid_height_m = 1.0;
-  struct tb_veh_profile prof;
-  struct tb_veh_segment flat = {.length_m = 1e6, .grade_rad = 0.0};
-  assert_int_equal(tb_veh_profile_init(&prof, &flat, 1, NULL, 0), TB_OK);
-  assert_int_equal(tb_stc_vehicle_prepare(&f->veh, &sc, &vp, &prof, 0.5, err, sizeof err), TB_OK);
+  assert_int_equal(tb_stc_vehicle_prepare_flat(&f->veh, &sc, err, sizeof err), TB_OK);
   f->in = (struct tb_stc_cycle_in){.master_alive = true};
 }
 

@@ -151,6 +151,14 @@ TB_MUST_CHECK int tb_stc_vehicle_prepare(struct tb_stc_vehicle *v, const struct 
                                          const struct tb_veh_params *p,
                                          const struct tb_veh_profile *profile, double share,
                                          char *msg, size_t len);
+
+/**
+ * Prepare the vehicle a configure step needs where the run's mode does not use the model
+ * (torque, inertia: calibration rigs, tests): the paper's 30 t vehicle on a flat road, share
+ * 0.5. As tb_stc_vehicle_prepare otherwise (allocates; outside the cycle).
+ */
+TB_MUST_CHECK int tb_stc_vehicle_prepare_flat(struct tb_stc_vehicle *v,
+                                              const struct tb_stc_cfg *cfg, char *msg, size_t len);
 void tb_stc_vehicle_release(struct tb_stc_vehicle *v);
 
 /* Commands (between cycles, from the control thread). TB_ESTATE when the state machine
