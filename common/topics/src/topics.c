@@ -43,7 +43,12 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
   dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos, 1, &xcdr1);
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_destination_order(qos, DDS_DESTINATIONORDER_BY_SOURCE_TIMESTAMP);
+  /* Reception order: a reader that asks for it matches every writer, including those of
+   * vendors without by-source-timestamp (Fast DDS 2.9 offers reception order only). Each
+   * instance of every topic has one writer, whose samples arrive in its order anyway; run
+   * control (master and tbctl) is told apart by command_seq, the last one received wins
+   * (docs/topics.md, "Destination order"). */
+  dds_qset_destination_order(qos, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
   switch (topic) {
   case TB_TOPIC_VEHICLE_PARAMS:
   case TB_TOPIC_SLOPE_PROFILE:

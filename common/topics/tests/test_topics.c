@@ -162,6 +162,105 @@ static void test_sample_batch_round_trip(void **state)
   dds_delete(r);
 }
 
+/* The QoS of another vendor's writer: the topic's own, but destination order by reception
+ * (Fast DDS 2.9 has no other). */
+static dds_qos_t *foreign_writer_qos(enum tb_topic t)
+{
+  dds_qos_t *q = tb_topic_qos(t);
+  assert_non_null(q);
+  dds_qset_destination_order(q, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
+  return q;
+}
+
+/* Wait until the writer has matched `want` readers; returns the count at the end. */
+static int32_t wait_matched(dds_entity_t w, int32_t want)
+{
+  dds_publication_matched_status_t st = {0};
+  for (int i = 0; i < 200; i++) {
+    assert_int_equal(dds_get_publication_matched_status(w, &st), DDS_RETCODE_OK);
+    if ((int32_t)st.current_count >= want)
+      break;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return (int32_t)st.current_count;
+}
+
+/* Issue 17: a writer that offers reception order only (as Fast DDS 2.9) matches the
+ * bench's reader of every topic, and nothing is reported incompatible. The control: a
+ * reader that asks for source-timestamp order (what every bench reader asked for before)
+ * does not match the same writer, so the check can fail. */
+static void test_foreign_writer_matches_every_reader(void **state)
+{
+  (void)state;
+  for (int t = 0; t < TB_TOPIC_COUNT; t++) {
+    dds_entity_t topic = tb_topic_create(participant, (enum tb_topic)t);
+    dds_entity_t pub = tb_topic_publisher(participant, "test-foreign");
+    dds_entity_t sub = tb_topic_subscriber(participant, "test-foreign");
+    assert_true(topic > 0 && pub > 0 && sub > 0);
+    dds_qos_t *rq = tb_topic_qos((enum tb_topic)t);
+    dds_qos_t *wq = foreign_writer_qos((enum tb_topic)t);
+    dds_entity_t w = dds_create_writer(pub, topic, wq, NULL);
+    dds_entity_t r = dds_create_reader(sub, topic, rq, NULL);
+    assert_true(w > 0 && r > 0);
+    if (wait_matched(w, 1) != 1)
+      fail_msg("%s: a reception-order writer matched no bench reader", tb_topic_name(t));
+    dds_requested_incompatible_qos_status_t inc = {0};
+    assert_int_equal(dds_get_requested_incompatible_qos_status(r, &inc), DDS_RETCODE_OK);
+    assert_int_equal(inc.total_count, 0);
+
+    /* Control: a reader asking for source-timestamp order stays unmatched, and says why. */
+    dds_qset_destination_order(rq, DDS_DESTINATIONORDER_BY_SOURCE_TIMESTAMP);
+    dds_entity_t strict = dds_create_reader(sub, topic, rq, NULL);
+    assert_true(strict > 0);
+    for (int i = 0; i < 200; i++) {
+      assert_int_equal(dds_get_requested_incompatible_qos_status(strict, &inc), DDS_RETCODE_OK);
+      if (inc.total_count > 0)
+        break;
+      dds_sleepfor(DDS_MSECS(10));
+    }
+    assert_int_equal(inc.total_count, 1);
+    assert_int_equal(inc.last_policy_id, DDS_DESTINATIONORDER_QOS_POLICY_ID);
+    assert_int_equal(wait_matched(w, 1), 1);
+    dds_delete_qos(rq);
+    dds_delete_qos(wq);
+    dds_delete(pub);
+    dds_delete(sub);
+  }
+}
+
+/* Run control from another vendor's writer is received by a bench reader: the latest
+ * command (by command_seq) is what the reader holds, as with the bench's own writers. */
+static void test_foreign_run_control_received(void **state)
+{
+  (void)state;
+  dds_entity_t topic = tb_topic_create(participant, TB_TOPIC_RUN_CONTROL);
+  dds_entity_t pub = tb_topic_publisher(participant, "test-foreign-rc");
+  dds_entity_t sub = tb_topic_subscriber(participant, "test-foreign-rc");
+  dds_qos_t *rq = tb_topic_qos(TB_TOPIC_RUN_CONTROL);
+  dds_qos_t *wq = foreign_writer_qos(TB_TOPIC_RUN_CONTROL);
+  dds_entity_t w = dds_create_writer(pub, topic, wq, NULL);
+  dds_entity_t r = dds_create_reader(sub, topic, rq, NULL);
+  assert_true(w > 0 && r > 0);
+  assert_int_equal(wait_matched(w, 1), 1);
+  tb_RunControl rc = {.command_seq = 7, .command = tb_CMD_START};
+  snprintf(rc.run_id, sizeof rc.run_id, "foreign-1");
+  assert_int_equal(dds_write(w, &rc), DDS_RETCODE_OK);
+  rc.command_seq = 8;
+  rc.command = tb_CMD_STOP;
+  assert_int_equal(dds_write(w, &rc), DDS_RETCODE_OK);
+  dds_sleepfor(DDS_MSECS(200));
+  tb_RunControl got;
+  memset(&got, 0, sizeof got);
+  assert_true(take_one(r, &got));
+  assert_int_equal(got.command_seq, 8);
+  assert_int_equal(got.command, tb_CMD_STOP);
+  assert_string_equal(got.run_id, "foreign-1");
+  dds_delete_qos(rq);
+  dds_delete_qos(wq);
+  dds_delete(pub);
+  dds_delete(sub);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -169,6 +268,8 @@ int main(void)
       cmocka_unit_test(test_every_topic_writes_xcdr1),
       cmocka_unit_test(test_vehicle_params_durable_round_trip),
       cmocka_unit_test(test_sample_batch_round_trip),
+      cmocka_unit_test(test_foreign_writer_matches_every_reader),
+      cmocka_unit_test(test_foreign_run_control_received),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
 }
