@@ -3,7 +3,6 @@
 #include "tb/ode.h"
 
 #include <math.h>
-#include <pthread.h>
 #include <stdlib.h>
 
 #include <arkode/arkode_arkstep.h>
@@ -51,35 +50,14 @@ struct tb_ode {
   double t_s;
   long jac_rhs_evals;         /* DIRK: right-hand sides spent on Jacobians */
   struct tb_ode_stats before; /* CVODE: counters of the runs before its last restart */
+  /* The integrator's own SUNContext: SUNDIALS objects are thread-safe only "provided that
+   * each thread has its own context object" (SUNDIALS user guide, SUNContext). One context
+   * per integrator meets that for any thread model: an integrator may be created in one
+   * thread and stepped in another, and no context is ever used by two threads at once
+   * (tb-station's main thread builds integrators while its control thread steps one). It is
+   * created first and freed last, after every object made with it (SUNDIALS examples). */
+  SUNContext sunctx;
 };
-
-/* One SUNContext per process, shared by every integrator (SUNDIALS asks for one per
- * thread of use; creation and destruction are serialised here, stepping is not). */
-static pthread_mutex_t ctx_lock = PTHREAD_MUTEX_INITIALIZER;
-static SUNContext ctx_shared;
-static unsigned ctx_users;
-
-static int ctx_acquire(SUNContext *out)
-{
-  int ret = TB_OK;
-  pthread_mutex_lock(&ctx_lock);
-  if (ctx_users == 0 && SUNContext_Create(NULL, &ctx_shared) != 0)
-    ret = TB_ENOMEM;
-  else {
-    ctx_users++;
-    *out = ctx_shared;
-  }
-  pthread_mutex_unlock(&ctx_lock);
-  return ret;
-}
-
-static void ctx_release(void)
-{
-  pthread_mutex_lock(&ctx_lock);
-  if (ctx_users > 0 && --ctx_users == 0)
-    SUNContext_Free(&ctx_shared);
-  pthread_mutex_unlock(&ctx_lock);
-}
 
 static int rhs_adapter(realtype t, N_Vector y, N_Vector ydot, void *user_data)
 {
@@ -208,7 +186,6 @@ int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s, const
       return TB_EINVAL;
 
   int ret = TB_ENOMEM;
-  SUNContext sctx;
   tb_ode *ode = calloc(1, sizeof(*ode));
   if (!ode)
     goto err_alloc;
@@ -217,10 +194,9 @@ int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s, const
   ode->user = cfg->user;
   ode->n = cfg->n;
   ode->t_s = t0_s;
-  if ((ret = ctx_acquire(&sctx)) != TB_OK)
+  if (SUNContext_Create(NULL, &ode->sunctx) != 0)
     goto err_ctx;
-
-  ret = TB_ENOMEM;
+  SUNContext sctx = ode->sunctx;
   ode->y = cfg->method == TB_ODE_DIRK ? tb_ode_vector_new(cfg->n, sctx)
                                       : N_VNew_Serial((sunindextype)cfg->n, sctx);
   if (!ode->y)
@@ -239,7 +215,7 @@ err_solver:
   ode_free_solver(ode);
   N_VDestroy(ode->y);
 err_vector:
-  ctx_release();
+  SUNContext_Free(&ode->sunctx);
 err_ctx:
   free(ode);
 err_alloc:
@@ -374,7 +350,7 @@ void tb_ode_destroy(tb_ode **ode)
   tb_ode *o = *ode;
   ode_free_solver(o);
   N_VDestroy(o->y);
+  SUNContext_Free(&o->sunctx);
   free(o);
-  ctx_release();
   *ode = NULL;
 }

@@ -6,6 +6,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 #include <math.h>
+#include <pthread.h>
 
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -365,7 +366,7 @@ static void test_vector_ops(void **state)
   SUNContext_Free(&ctx);
 }
 
-/* Two integrators share the one SUNContext; freeing them in either order is fine. */
+/* Two integrators, each with its own SUNContext; freeing them in either order is fine. */
 static void test_many_integrators(void **state)
 {
   (void)state;
@@ -384,6 +385,65 @@ static void test_many_integrators(void **state)
   tb_ode_destroy(&a);
 }
 
+/* One thread's work for test_threads: integrators created, advanced and destroyed while
+ * other threads do the same (each integrator has its SUNContext, none is shared), plus one
+ * integrator created by the main thread and stepped only here (tb-station's main thread
+ * builds integrators, its control thread steps one). */
+struct ode_worker {
+  double k;
+  tb_ode *handed_over; /* created by the main thread, stepped here */
+  int failures;
+};
+
+static void *ode_worker_run(void *arg)
+{
+  struct ode_worker *w = arg;
+  struct decay d = {.k = w->k};
+  const enum tb_ode_method methods[] = {TB_ODE_BDF, TB_ODE_ADAMS, TB_ODE_DIRK};
+  for (int round = 0; round < 30; round++) {
+    struct tb_ode_cfg cfg = {.n = 1, .rhs = rhs_decay, .user = &d, .method = methods[round % 3],
+                             .rtol = 1e-9, .atol = 1e-12};
+    double y0 = 1.0, y = 0.0;
+    tb_ode *ode = NULL;
+    if (tb_ode_create(&ode, &cfg, 0.0, &y0) != TB_OK) {
+      w->failures++;
+      continue;
+    }
+    /* rtol 1e-9: after 0.5 s the relative error stays below 1e-6. */
+    if (tb_ode_advance(ode, 0.5, &y) != TB_OK || fabs(y - exp(-d.k * 0.5)) > 1e-6 * exp(-d.k * 0.5))
+      w->failures++;
+    tb_ode_destroy(&ode);
+  }
+  double y = 0.0;
+  if (tb_ode_advance(w->handed_over, 1.0, &y) != TB_OK || fabs(y - exp(-2.0)) > 1e-6 * exp(-2.0))
+    w->failures++;
+  return NULL;
+}
+
+/* Integrators in four threads at once, each checked against y = exp(-k t). */
+static void test_threads(void **state)
+{
+  (void)state;
+  enum { N = 4 };
+  struct decay d2 = {.k = 2.0};
+  struct tb_ode_cfg cfg = {
+      .n = 1, .rhs = rhs_decay, .user = &d2, .method = TB_ODE_DIRK, .rtol = 1e-9, .atol = 1e-12};
+  struct ode_worker w[N];
+  pthread_t th[N];
+  double y0 = 1.0;
+  for (int i = 0; i < N; i++) {
+    w[i] = (struct ode_worker){.k = 1.0 + i};
+    assert_int_equal(tb_ode_create(&w[i].handed_over, &cfg, 0.0, &y0), TB_OK);
+  }
+  for (int i = 0; i < N; i++)
+    assert_int_equal(pthread_create(&th[i], NULL, ode_worker_run, &w[i]), 0);
+  for (int i = 0; i < N; i++) {
+    assert_int_equal(pthread_join(th[i], NULL), 0);
+    assert_int_equal(w[i].failures, 0);
+    tb_ode_destroy(&w[i].handed_over);
+  }
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -394,6 +454,7 @@ int main(void)
       cmocka_unit_test(test_reset_restarts_from_new_state),
       cmocka_unit_test(test_errors),
       cmocka_unit_test(test_many_integrators),
+      cmocka_unit_test(test_threads),
       cmocka_unit_test(test_dense_solver),
       cmocka_unit_test(test_vector_ops),
   };

@@ -52,8 +52,9 @@ typedef struct tb_ode tb_ode;
  * Create an integrator at (t0_s, y0). Allocates (SUNDIALS memory); not cycle-safe.
  * With TB_ODE_DIRK the vector operations and the linear algebra are this library's own
  * compiled loops (src/vector.c, src/dense.c), not the packaged SUNDIALS ones.
- * The process shares one SUNContext among all integrators; it is created with the
- * first and freed with the last. Not thread-safe against concurrent create/destroy.
+ * Each integrator owns its SUNContext (created here, freed by tb_ode_destroy), so
+ * integrators may be created, stepped and destroyed in any threads at once; one integrator
+ * is used by one thread at a time.
  * @return TB_OK, TB_EINVAL (bad cfg), TB_ENOMEM or TB_ESOLVER.
  */
 TB_MUST_CHECK int tb_ode_create(tb_ode **out, const struct tb_ode_cfg *cfg, double t0_s,
