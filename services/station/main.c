@@ -249,6 +249,14 @@ static void handle_run_control(struct station *st, struct dds_side *d)
     case tb_CMD_STOP: cmd.kind = CMD_STOP; break;
     case tb_CMD_ESTOP: cmd.kind = CMD_ESTOP; break;
     case tb_CMD_RESET: cmd.kind = CMD_RESET; break;
+    default: {
+      /* a long on the wire (idl/tb.idl): an unknown command reaches here and is refused */
+      char why[96];
+      snprintf(why, sizeof why, "run_control.command: %d is not a known command (0..5)",
+               (int)rc.command);
+      reject(st, d, rc.command_seq, why);
+      continue;
+    }
     }
     d->pending_configure = false;
     if (!st->cfg.quiet)

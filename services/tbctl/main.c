@@ -570,7 +570,7 @@ static int send_command(struct ctl *c, tb_RunCommand cmd, const char *run_id, ui
   snprintf(rc.vehicle_id, sizeof rc.vehicle_id, "%s", c->n_vehicles ? c->vehicle_id : "");
   snprintf(rc.profile_id, sizeof rc.profile_id, "%s", c->n_profiles ? c->profile_id : "");
   for (int k = 0; k < 2; k++) {
-    rc.side[k].mode = cmd == tb_CMD_START ? (tb_StationMode)c->opt->mode : tb_MODE_OFF;
+    rc.side[k].mode = cmd == tb_CMD_START ? (int32_t)c->opt->mode : (int32_t)tb_MODE_OFF;
     rc.side[k].torque_setpoint_nm = c->opt->torque_nm;
     rc.side[k].inertia_setpoint_kgm2 = c->opt->inertia_kgm2;
   }

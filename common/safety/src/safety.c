@@ -238,6 +238,7 @@ const char *tb_safety_alarm_name(enum tb_safety_alarm alarm)
                                                     "cycle overrun",
                                                     "master lost",
                                                     "sample ring overflow",
-                                                    "controlled stop overdue"};
+                                                    "controlled stop overdue",
+                                                    "record lost"};
   return (unsigned)alarm < TB_ALARM_COUNT ? names[alarm] : "unknown";
 }

@@ -318,7 +318,8 @@ static void test_limits_validation_and_idl_codes(void **state)
   assert_int_equal(TB_ALARM_MASTER_LOST, tb_ALARM_MASTER_LOST);
   assert_int_equal(TB_ALARM_RING_OVERFLOW, tb_ALARM_RING_OVERFLOW);
   assert_int_equal(TB_ALARM_STOP_TIMEOUT, tb_ALARM_STOP_TIMEOUT);
-  assert_int_equal(TB_ALARM_COUNT, tb_ALARM_STOP_TIMEOUT + 1);
+  assert_int_equal(TB_ALARM_RECORD_LOST, tb_ALARM_RECORD_LOST);
+  assert_int_equal(TB_ALARM_COUNT, tb_ALARM_RECORD_LOST + 1);
   assert_int_equal(TB_SAFETY_ESTOP, tb_SEV_ESTOP);
   assert_int_equal(TB_SAFETY_CONTROLLED_STOP, tb_SEV_CONTROLLED_STOP);
   assert_string_equal(tb_safety_alarm_name(TB_ALARM_BUS_OFF), "CAN bus-off");

@@ -41,7 +41,8 @@ static const char *const alarm_names[] = {[tb_ALARM_NONE] = "NONE",
                                           [tb_ALARM_CYCLE_OVERRUN] = "CYCLE_OVERRUN",
                                           [tb_ALARM_MASTER_LOST] = "MASTER_LOST",
                                           [tb_ALARM_RING_OVERFLOW] = "RING_OVERFLOW",
-                                          [tb_ALARM_STOP_TIMEOUT] = "STOP_TIMEOUT"};
+                                          [tb_ALARM_STOP_TIMEOUT] = "STOP_TIMEOUT",
+                                          [tb_ALARM_RECORD_LOST] = "RECORD_LOST"};
 
 static const char *const command_names[] = {
     [tb_CMD_IDLE] = "idle", [tb_CMD_CONFIGURE] = "configure", [tb_CMD_START] = "start",
@@ -52,7 +53,7 @@ _Static_assert(N(side_names) == tb_SIDE_RIGHT + 1, "tb::Side");
 _Static_assert(N(state_names) == tb_STATE_ESTOP + 1, "tb::StationState");
 _Static_assert(N(mode_names) == tb_MODE_INERTIA + 1, "tb::StationMode");
 _Static_assert(N(severity_names) == tb_SEV_ESTOP + 1, "tb::Severity");
-_Static_assert(N(alarm_names) == tb_ALARM_STOP_TIMEOUT + 1, "tb::AlarmCode");
+_Static_assert(N(alarm_names) == tb_ALARM_RECORD_LOST + 1, "tb::AlarmCode");
 _Static_assert(N(command_names) == tb_CMD_RESET + 1, "tb::RunCommand");
 
 static const struct {
@@ -124,6 +125,7 @@ _Static_assert(EQ(TB_ALARM_NONE, tb_ALARM_NONE) &&
                    EQ(TB_ALARM_MASTER_LOST, tb_ALARM_MASTER_LOST) &&
                    EQ(TB_ALARM_RING_OVERFLOW, tb_ALARM_RING_OVERFLOW) &&
                    EQ(TB_ALARM_STOP_TIMEOUT, tb_ALARM_STOP_TIMEOUT) &&
+                   EQ(TB_ALARM_RECORD_LOST, tb_ALARM_RECORD_LOST) &&
                    EQ(TB_ALARM_COUNT, N(alarm_names)),
                "enum tb_safety_alarm == tb::AlarmCode");
 _Static_assert(EQ(TB_SAFETY_NONE, tb_SEV_INFO) && EQ(TB_SAFETY_WARN, tb_SEV_WARN) &&

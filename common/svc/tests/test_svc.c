@@ -101,7 +101,7 @@ static void test_names_against_idl(void **state)
   assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_STATE), tb_STATE_ESTOP + 1);
   assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_MODE), tb_MODE_INERTIA + 1);
   assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_SEVERITY), tb_SEV_ESTOP + 1);
-  assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_ALARM), tb_ALARM_STOP_TIMEOUT + 1);
+  assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_ALARM), tb_ALARM_RECORD_LOST + 1);
   assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_COMMAND), tb_CMD_RESET + 1);
   assert_int_equal(tb_svc_name_count(TB_SVC_NAMES_COUNT), 0);
 

@@ -35,6 +35,8 @@ enum tb_safety_alarm {
   TB_ALARM_MASTER_LOST = 10,
   TB_ALARM_RING_OVERFLOW = 11,
   TB_ALARM_STOP_TIMEOUT = 12, /**< a controlled stop did not finish in its time: e-stop */
+  TB_ALARM_RECORD_LOST = 13,  /**< the recorder lost samples of this side (raised by the
+                                   station's main thread, not by tb_safety: docs/station.md) */
   TB_ALARM_COUNT
 };
 
