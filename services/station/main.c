@@ -329,53 +329,39 @@ static void publish_status(struct station *st, struct dds_side *d)
 {
   struct station_snapshot s;
   station_snapshot_read(st, &s);
-  static tb_Alarm alarms[16];
-  tb_StationStatus out = {.side = st->cfg.side,
-                          .state = (tb_StationState)s.state,
-                          .mode = (tb_StationMode)s.mode,
-                          .command_seq = s.command_seq,
-                          .control_rate_hz = st->cfg.rate_hz,
-                          .cycles = s.cycles,
-                          .overruns = s.overruns,
-                          .wakeup_latency_p99_ns = (int32_t)s.latency_p99_ns,
-                          .wakeup_latency_max_ns = (int32_t)s.latency_max_ns,
-                          .cycle_time_max_ns = s.cycle_time_max_ns,
-                          .samples_published = atomic_load(&st->samples_published),
-                          .ring_overflows = s.ring_overflows,
-                          .can_rx_frames = s.can.rx_frames,
-                          .can_tx_frames = s.can.tx_frames,
-                          .can_errors = s.can.error_frames,
-                          .can_drops = s.can.tx_dropped + s.can.rx_overflow_drops + s.can.rx_lost,
-                          .can_bus_load = s.can.bus_load,
-                          .can_bus_off = s.can.bus_off,
-                          .lockstep_paced =
-                              st->cfg.clock == CLOCK_LOCKSTEP && st->cfg.lockstep_paced,
-                          .lockstep_held = s.lockstep_held,
-                          .lockstep_cycle = s.lockstep_cycle,
-                          .run_samples = s.run_samples};
-  memcpy(out.run_id, s.run_id, sizeof out.run_id);
-  snprintf(out.message, sizeof out.message, "%s", s.message);
-  uint32_t n = 0;
-  if (s.setpoint_rejected && s.message[0])
-    alarms[n++] = (tb_Alarm){
-        .code = tb_ALARM_PARAM_REJECTED, .severity = tb_SEV_WARN, .t_real_ns = tb_real_ns()};
-  else if (d->reject_t_ns && s.state == TB_ST_IDLE && s.message[0])
-    alarms[n++] = (tb_Alarm){
-        .code = tb_ALARM_PARAM_REJECTED, .severity = tb_SEV_WARN, .t_real_ns = d->reject_t_ns};
-  for (int a = 1; a < TB_ALARM_COUNT && n < 16; a++)
-    if (s.alarm_action[a] > TB_SAFETY_NONE) {
-      alarms[n] = (tb_Alarm){.code = (tb_AlarmCode)a,
-                             .severity = (tb_Severity)s.alarm_action[a],
-                             .t_real_ns = s.alarm_t_real_ns[a]};
-      snprintf(alarms[n].text, sizeof alarms[n].text, "%s",
-               tb_safety_alarm_name((enum tb_safety_alarm)a));
-      n++;
-    }
-  if (n > 0 && alarms[0].code == tb_ALARM_PARAM_REJECTED)
-    copy_text(alarms[0].text, sizeof alarms[0].text, s.message);
-  out.alarms._buffer = alarms;
-  out.alarms._length = out.alarms._maximum = n;
-  out.alarms._release = false;
+  struct tb_wire_status ws = {
+      .side = st->cfg.side,
+      .state = s.state,
+      .mode = s.mode,
+      .command_seq = s.command_seq,
+      .setpoint_rejected = s.setpoint_rejected,
+      .now_real_ns = tb_real_ns(),
+      .reject_t_real_ns = d->reject_t_ns,
+      .control_rate_hz = st->cfg.rate_hz,
+      .cycles = s.cycles,
+      .overruns = s.overruns,
+      .latency_p99_ns = s.latency_p99_ns,
+      .latency_max_ns = s.latency_max_ns,
+      .cycle_time_max_ns = s.cycle_time_max_ns,
+      .samples_published = atomic_load(&st->samples_published),
+      .ring_overflows = s.ring_overflows,
+      .can = s.can,
+      .lockstep_paced = st->cfg.clock == CLOCK_LOCKSTEP && st->cfg.lockstep_paced,
+      .lockstep_held = s.lockstep_held,
+      .lockstep_cycle = s.lockstep_cycle,
+      .run_samples = s.run_samples};
+  snprintf(ws.run_id, sizeof ws.run_id, "%s", s.run_id);
+  snprintf(ws.message, sizeof ws.message, "%s", s.message);
+  memcpy(ws.alarm_action, s.alarm_action, sizeof ws.alarm_action);
+  memcpy(ws.alarm_t_real_ns, s.alarm_t_real_ns, sizeof ws.alarm_t_real_ns);
+  tb_Alarm alarms[TB_WIRE_STATUS_ALARMS_MAX];
+  tb_StationStatus out;
+  /* TB_ENOSPC: more alarms than the IDL holds; the first ones are sent. */
+  int ret = tb_wire_status_to_dds(&ws, alarms, TB_WIRE_STATUS_ALARMS_MAX, &out);
+  if (ret != TB_OK && ret != TB_ENOSPC) {
+    fprintf(stderr, "tb-station: status: %s\n", tb_strerror(ret));
+    return;
+  }
   dds_return_t rc = dds_write(d->wr_status, &out);
   if (rc != DDS_RETCODE_OK)
     fprintf(stderr, "tb-station: status: %s\n", dds_strretcode(rc));
