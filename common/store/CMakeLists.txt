@@ -2,7 +2,10 @@
 # tb_store: the recorder's SQLite database, the sequence-gap tracker, the ingest of sample
 # batches (runs, resume points, gaps) and the reader of tb-report and tb-calib.
 tb_add_library(tb_store SOURCES src/store.c src/seq_tracker.c src/ingest.c src/reader.c
-  DEPS tb_idl tb_error PRIVATE_DEPS PkgConfig::SQLITE3 m)
+  src/schema.c
+  DEPS tb_idl tb_error PRIVATE_DEPS tb_svc PkgConfig::SQLITE3 m)
 tb_add_test(test_store SOURCES tests/test_store.c DEPS tb_store PkgConfig::SQLITE3)
 # The ingest and the reader against the store's own database in a temporary folder.
 tb_add_test(test_store_ingest SOURCES tests/test_store_ingest.c DEPS tb_store PkgConfig::SQLITE3)
+# Schema version and migration, enum lookups and named views, indexes, export of every table.
+tb_add_test(test_store_schema SOURCES tests/test_store_schema.c DEPS tb_store tb_svc PkgConfig::SQLITE3)

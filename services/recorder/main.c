@@ -59,7 +59,11 @@ static void usage(FILE *out)
           "  --help, -h         this text\n"
           "  --version          the program's name and version\n"
           "\n"
-          "export: writes one table as CSV: samples, status, alarms, gaps, run_control, runs.\n"
+          "export: writes one table of a recorded database (opened read-only, never\n"
+          "created) as CSV: samples, status, alarms, gaps, run_control, runs,\n"
+          "vehicle_params, slope_profiles, calibrations, simulator_truth, and the views\n"
+          "with names and station time samples_named, status_named, alarms_named,\n"
+          "gaps_named, run_control_named (docs/recorder.md). Exit 2 for a missing database.\n"
           "\n"
           "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
           "Exit status: 0 after --duration-s, 1 on errors, 2 on bad usage, 128+signal when\n"
@@ -76,7 +80,7 @@ static int cmd_export(int argc, char **argv)
                                            {"help", no_argument, NULL, 'h'},
                                            TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
-  const char *db = "trackbench.db", *table = NULL, *run = NULL, *out_path = NULL;
+  const char *db = NULL, *table = NULL, *run = NULL, *out_path = NULL;
   int side = -1, c;
   while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
@@ -95,15 +99,23 @@ static int cmd_export(int argc, char **argv)
     default: usage(stderr); return 2;
     }
   }
-  if (!table) {
-    fprintf(stderr, "tb-recorder export: --table is required\n");
+  if (!db || !table) {
+    fprintf(stderr, "tb-recorder export: %s is required (tables: %s)\n", db ? "--table" : "--db",
+            tb_store_export_table_names());
+    return 2;
+  }
+  /* Read-only, never created: a mistyped name is an error, not a new empty database. */
+  if (access(db, F_OK) != 0) {
+    fprintf(stderr, "tb-recorder export: --db %s: %s (give the database a recording wrote)\n",
+            db, strerror(errno));
     return 2;
   }
   char err[512] = "";
   tb_store *store = NULL;
-  if (tb_store_open(&store, db, err, sizeof err) != TB_OK) {
-    fprintf(stderr, "tb-recorder: %s\n", err);
-    return 1;
+  int oret = tb_store_open_read(&store, db, err, sizeof err);
+  if (oret != TB_OK) {
+    fprintf(stderr, "tb-recorder export: %s\n", err);
+    return oret == TB_EPARSE ? 2 : 1;
   }
   FILE *out = out_path ? fopen(out_path, "w") : stdout;
   if (!out) {
@@ -113,13 +125,13 @@ static int cmd_export(int argc, char **argv)
   }
   int ret = tb_store_export_csv(store, table, run, side, out, err, sizeof err);
   if (ret != TB_OK)
-    fprintf(stderr, "tb-recorder: export: %s\n", err[0] ? err : tb_strerror(ret));
+    fprintf(stderr, "tb-recorder export: %s\n", err[0] ? err : tb_strerror(ret));
   if (out != stdout && fclose(out) != 0 && ret == TB_OK) {
     fprintf(stderr, "tb-recorder: %s: %s\n", out_path, strerror(errno));
     ret = TB_EIO;
   }
   tb_store_close(&store);
-  return ret == TB_OK ? 0 : 1;
+  return ret == TB_OK ? 0 : ret == TB_EINVAL || ret == TB_ENOENT ? 2 : 1;
 }
 
 /* ---- signals: tb_svc's thread sigwait()s and triggers the waitset's guard condition --- */

@@ -136,6 +136,10 @@ int tb_store_open(tb_store **out, const char *path, char *err, size_t err_len)
     sqlite3_free(msg);
     goto err_schema;
   }
+  ret = store_schema_migrate(s->db, path, err, err_len);
+  if (ret != TB_OK)
+    goto err_schema;
+  ret = TB_EIO;
   for (int i = 0; i < ST_N; i++) {
     if (sqlite3_prepare_v3(s->db, stmt_sql[i], -1, SQLITE_PREPARE_PERSISTENT, &s->st[i], NULL) !=
         SQLITE_OK) {
@@ -188,6 +192,9 @@ int tb_store_open_read(tb_store **out, const char *path, char *err, size_t err_l
     ret = rc == SQLITE_DONE || rc == SQLITE_NOTADB ? TB_EPARSE : TB_EIO;
     goto err_open;
   }
+  ret = store_schema_check_read(s->db, path, err, err_len);
+  if (ret != TB_OK)
+    goto err_open;
   *out = s;
   return TB_OK;
 
@@ -644,32 +651,82 @@ static void csv_field(FILE *out, sqlite3_stmt *st, int col)
   }
 }
 
+/* The tables and views that export writes: how a run selects its rows, the order, and
+ * whether rows have a side. */
+static const struct export_table {
+  const char *name, *run_filter, *order;
+  bool has_side;
+} export_tables[] = {
+    {"samples", "run_id = ?1", "side, seq", true},
+    {"status", "run_id = ?1", "rx_realtime_ns", true},
+    {"alarms", "run_id = ?1", "t_real_ns", true},
+    {"gaps", "run_id = ?1", "side, from_seq", true},
+    {"run_control", "run_id = ?1", "command_seq", false},
+    {"runs", "run_id = ?1", "started_realtime_ns", false},
+    /* Not keyed by run: a run selects the parameters, profile and calibration it names. */
+    {"vehicle_params", "vehicle_id = (SELECT vehicle_id FROM runs WHERE run_id = ?1)",
+     "rx_realtime_ns", false},
+    {"slope_profiles", "profile_id = (SELECT profile_id FROM runs WHERE run_id = ?1)",
+     "rx_realtime_ns", false},
+    {"calibrations", "calibration_id = (SELECT calibration_id FROM runs WHERE run_id = ?1)",
+     "created_realtime_ns", false},
+    /* The simulator's truth (tests, a simulated bench only): a run selects its time span. */
+    {"simulator_truth",
+     "rx_realtime_ns BETWEEN (SELECT started_realtime_ns FROM runs WHERE run_id = ?1) AND"
+     " coalesce((SELECT ended_realtime_ns FROM runs WHERE run_id = ?1), 9223372036854775807)",
+     "rowid", false},
+    /* The views with names and station time (schema version 1). */
+    {"samples_named", "run_id = ?1", "side, seq", true},
+    {"status_named", "run_id = ?1", "rx_realtime_ns", true},
+    {"alarms_named", "run_id = ?1", "t_real_ns", true},
+    {"gaps_named", "run_id = ?1", "side, from_seq", true},
+    {"run_control_named", "run_id = ?1", "command_seq", false},
+};
+
+const char *tb_store_export_table_names(void)
+{
+  return "samples, status, alarms, gaps, run_control, runs, vehicle_params, slope_profiles,"
+         " calibrations, simulator_truth, samples_named, status_named, alarms_named, gaps_named,"
+         " run_control_named";
+}
+
+static bool table_exists(sqlite3 *db, const char *name)
+{
+  sqlite3_stmt *st = NULL;
+  bool found = false;
+  if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE name = ?1", -1, &st, NULL) ==
+      SQLITE_OK) {
+    sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+    found = sqlite3_step(st) == SQLITE_ROW;
+  }
+  sqlite3_finalize(st);
+  return found;
+}
+
 int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int side, FILE *out,
                         char *err, size_t err_len)
 {
-  static const struct {
-    const char *name, *order;
-    bool has_side;
-  } tables[] = {
-      {"samples", "side, seq", true},        {"status", "rx_realtime_ns", true},
-      {"alarms", "t_real_ns", true},         {"gaps", "side, from_seq", true},
-      {"run_control", "command_seq", false}, {"runs", "started_realtime_ns", false},
-  };
   if (!s || !table || !out)
     return TB_EINVAL;
-  int t = -1;
-  for (int i = 0; i < (int)(sizeof tables / sizeof tables[0]); i++)
-    if (strcmp(tables[i].name, table) == 0)
-      t = i;
-  if (t < 0) {
-    store_set_err(err, err_len,
-                  "unknown table '%s' (allowed: samples, status, alarms, gaps, run_control, runs)",
-                  table);
+  const struct export_table *t = NULL;
+  for (size_t i = 0; i < sizeof export_tables / sizeof export_tables[0]; i++)
+    if (strcmp(export_tables[i].name, table) == 0)
+      t = &export_tables[i];
+  if (!t) {
+    store_set_err(err, err_len, "unknown table '%s' (allowed: %s)", table,
+                  tb_store_export_table_names());
     return TB_EINVAL;
   }
-  char sql[256];
-  snprintf(sql, sizeof sql, "SELECT * FROM %s WHERE (?1 IS NULL OR run_id = ?1)%s ORDER BY %s",
-           tables[t].name, tables[t].has_side ? " AND (?2 < 0 OR side = ?2)" : "", tables[t].order);
+  if (!table_exists(s->db, t->name)) {
+    store_set_err(err, err_len, "this database has no %s (%s)", t->name,
+                  strcmp(t->name, "simulator_truth") == 0
+                      ? "recorded without the bench simulator"
+                      : "written before schema version 1: open it once with tb-recorder");
+    return TB_ENOENT;
+  }
+  char sql[512];
+  snprintf(sql, sizeof sql, "SELECT * FROM %s WHERE (?1 IS NULL OR %s)%s ORDER BY %s", t->name,
+           t->run_filter, t->has_side ? " AND (?2 < 0 OR side = ?2)" : "", t->order);
   sqlite3_stmt *st = NULL;
   if (sqlite3_prepare_v2(s->db, sql, -1, &st, NULL) != SQLITE_OK) {
     store_set_err(err, err_len, "%s", sqlite3_errmsg(s->db));
@@ -677,7 +734,7 @@ int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int 
   }
   if (run_id)
     bind_text(st, 1, run_id);
-  if (tables[t].has_side)
+  if (t->has_side)
     sqlite3_bind_int(st, 2, side);
   int ncol = sqlite3_column_count(st);
   for (int c = 0; c < ncol; c++)

@@ -50,4 +50,14 @@ int store_insert_sample(tb_store *s, const char *run_id, tb_Side side, const tb_
  * splits in two or goes. TB_OK or TB_EIO. */
 int store_gap_fill(tb_store *s, const char *run_id, tb_Side side, uint64_t seq);
 
+/* The schema version of an open database (PRAGMA user_version). TB_OK or TB_EIO. */
+int store_schema_version(sqlite3 *db, int *version);
+
+/* Brings a database opened for writing to TB_STORE_SCHEMA_VERSION (src/schema.c: lookup
+ * tables, views, indexes) in one transaction; refuses a newer one. TB_OK, TB_EPARSE, TB_EIO. */
+int store_schema_migrate(sqlite3 *db, const char *path, char *err, size_t err_len);
+
+/* Refuses a database of a newer schema version than this program's. TB_OK, TB_EPARSE. */
+int store_schema_check_read(sqlite3 *db, const char *path, char *err, size_t err_len);
+
 #endif

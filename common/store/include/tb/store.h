@@ -81,6 +81,15 @@ void tb_seq_tracker_filled(struct tb_seq_tracker *t);
 
 /* ---- the database -------------------------------------------------------------------- */
 
+/**
+ * The schema version, PRAGMA user_version of every database tb_store_open writes. Rule: a
+ * change of the schema raises it by one and adds its step to store_schema_migrate
+ * (src/schema.c), which runs when a writer opens an older database, in one transaction;
+ * readers and writers refuse a newer one. 0: before versions (no lookups, views, indexes);
+ * 1: the enum lookup tables, the *_named views (names, station time), per-run indexes.
+ */
+#define TB_STORE_SCHEMA_VERSION 1
+
 typedef struct tb_store tb_store;
 
 /**
@@ -159,12 +168,20 @@ TB_MUST_CHECK int tb_store_count_samples(tb_store *s, const char *run_id, int si
                                          uint64_t *count);
 
 /**
- * Write one table of one run as CSV with a header line.
- * @param table "samples", "status", "alarms", "gaps", "run_control" or "runs"
- * @param run_id NULL for every run; side < 0 for both sides (samples, status, alarms)
+ * Write one table or view of one run as CSV with a header line.
+ * @param table one of tb_store_export_table_names(): the tables, and the *_named views (names
+ *        beside the enum numbers; samples_named has t_station_s). vehicle_params,
+ *        slope_profiles and calibrations of a run are the rows it names; simulator_truth
+ *        those received during the run.
+ * @param run_id NULL for every run; side < 0 for both sides (samples, status, alarms, gaps)
+ * @return TB_OK, TB_EINVAL (unknown table, err lists them), TB_ENOENT (not in this
+ *         database, err says why), TB_EIO.
  */
 TB_MUST_CHECK int tb_store_export_csv(tb_store *s, const char *table, const char *run_id, int side,
                                       FILE *out, char *err, size_t err_len);
+
+/** The names tb_store_export_csv takes, comma-separated, for usage texts. */
+const char *tb_store_export_table_names(void);
 
 /* ---- ingest: sample batches with run changes, resume points and gaps ----------------- */
 
