@@ -40,7 +40,10 @@ function(tb_add_program name)
 endfunction()
 
 # tb_add_test(NAME SOURCES... DEPS targets... [LABELS unit] [TIMEOUT s] [ARGS ...]):
-# a cmocka test binary registered with ctest.
+# a cmocka test binary registered with ctest once per case, as NAME.CASE, so that a failure
+# names its case: the cases are the cmocka_unit_test*(CASE...) entries of its sources (read
+# at configure time, which reruns when a source changes), and TB_TEST_CASE=CASE selects one
+# (cmake/cmocka_case.c). A binary with no such entries is registered once, as NAME.
 function(tb_add_test name)
   cmake_parse_arguments(A "" "TIMEOUT" "SOURCES;DEPS;LABELS;ARGS" ${ARGN})
   if(NOT A_LABELS)
@@ -49,10 +52,35 @@ function(tb_add_test name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 60)
   endif()
-  add_executable(${name} ${A_SOURCES})
+  add_executable(${name} ${A_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/cmocka_case.c)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${A_DEPS} PkgConfig::CMOCKA tb_warnings tb_sanitizers m)
-  add_test(NAME ${name} COMMAND ${name} ${A_ARGS})
-  set_tests_properties(${name} PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}"
-    ENVIRONMENT "TB_SOURCE_DIR=${PROJECT_SOURCE_DIR};TB_BINARY_DIR=${CMAKE_BINARY_DIR}")
+  set(cases "")
+  foreach(src IN LISTS A_SOURCES)
+    get_filename_component(path ${src} ABSOLUTE)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+    file(STRINGS ${path} lines REGEX "cmocka_unit_test[a-z_]*\\([A-Za-z_0-9]+")
+    foreach(line IN LISTS lines)
+      string(REGEX MATCHALL "cmocka_unit_test[a-z_]*\\([A-Za-z_0-9]+" hits "${line}")
+      foreach(hit IN LISTS hits)
+        string(REGEX REPLACE ".*\\(" "" case "${hit}")
+        list(APPEND cases ${case})
+      endforeach()
+    endforeach()
+  endforeach()
+  list(REMOVE_DUPLICATES cases)
+  set(env "TB_SOURCE_DIR=${PROJECT_SOURCE_DIR};TB_BINARY_DIR=${CMAKE_BINARY_DIR}")
+  if(NOT cases)
+    add_test(NAME ${name} COMMAND ${name} ${A_ARGS})
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}"
+      ENVIRONMENT "${env}")
+    return()
+  endif()
+  foreach(case IN LISTS cases)
+    add_test(NAME ${name}.${case} COMMAND ${name} ${A_ARGS})
+    set_tests_properties(${name}.${case} PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}"
+      ENVIRONMENT "${env};TB_TEST_CASE=${case}"
+      # cmocka prints "0 test(s) run" and passes when the filter matched nothing
+      FAIL_REGULAR_EXPRESSION "\\[==========\\] 0 test\\(s\\) run")
+  endforeach()
 endfunction()

@@ -182,11 +182,9 @@ static void gen_load(double t, int side, tb_StationSample *x)
   x->distance_m = 10.0 * t;
 }
 
-static void test_load_test(void **state)
+/* The §5.2 load run "load-1" in db (each case makes its own: ctest runs one case a process). */
+static void make_load_run(const char *db)
 {
-  (void)state;
-  char db[128];
-  snprintf(db, sizeof db, "%s/load.db", dir);
   make_run(db, &(struct run_spec){.run_id = "load-1",
                                   .rate_hz = 1000,
                                   .duration_s = 10,
@@ -194,6 +192,14 @@ static void test_load_test(void **state)
                                   .sides = 2,
                                   .params = true,
                                   .started_ns = 10});
+}
+
+static void test_load_test(void **state)
+{
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/load.db", dir);
+  make_load_run(db);
   assert_int_equal(run("--db %s --run load-1 --analysis load_test --json", db), 0);
   assert_json(true);
   /* T_th = 2723.6 α + 4204 = 5928.03 Nm, measured 5957.2 Nm (§5.2): exact data, so only
@@ -526,6 +532,7 @@ static void test_plots(void **state)
   (void)state;
   char db[128], png[192];
   snprintf(db, sizeof db, "%s/load.db", dir);
+  make_load_run(db);
   assert_int_equal(
       run("--db %s --run load-1 --analysis load_test,response_time --out %s/plots", db, dir), 0);
   static const char *const names[] = {"speed.png", "torque.png", "tracking_error.png", "grade.png"};
