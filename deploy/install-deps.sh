@@ -10,6 +10,7 @@ packages=(
   libsundials-dev
   libcmocka-dev
   libsqlite3-dev sqlite3
+  libzstd-dev zlib1g-dev zstd
   libcyaml-dev libyaml-dev
   libsystemd-dev
   gnuplot-nox libjansson-dev

@@ -3,6 +3,8 @@
 #include <errno.h>
 #include <getopt.h>
 #include <inttypes.h>
+#include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,6 +45,8 @@ static void usage(FILE *out)
           "Usage: tb-recorder [OPTIONS]\n"
           "       tb-recorder export --db FILE --table TABLE [--run ID] [--side left|right]\n"
           "                          [--out FILE]\n"
+          "       tb-recorder export --db FILE --format mcap --out FILE.mcap [--run ID]\n"
+          "                          [--from-s S] [--to-s S]\n"
           "\n"
           "Subscribes to every trackbench topic and stores every sample in an SQLite\n"
           "database (WAL journal, one transaction per commit interval). Detects sequence\n"
@@ -64,10 +68,35 @@ static void usage(FILE *out)
           "vehicle_params, slope_profiles, calibrations, simulator_truth, and the views\n"
           "with names and station time samples_named, status_named, alarms_named,\n"
           "gaps_named, run_control_named (docs/recorder.md). Exit 2 for a missing database.\n"
+          "--format mcap: one run (default the latest) as MCAP for Foxglove: a channel per\n"
+          "table and side, JSON with a JSON Schema, zstd chunks, log time = station time;\n"
+          "--from-s/--to-s: a station-time window in seconds.\n"
           "\n"
           "Network settings come from Cyclone XML in CYCLONEDDS_URI (deploy/cyclonedds/).\n"
           "Exit status: 0 after --duration-s, 1 on errors, 2 on bad usage, 128+signal when\n"
           "stopped by a signal (everything received is committed first).\n");
+}
+
+/* export --format mcap: one run (the latest when --run is not given) into --out. */
+static int export_mcap(tb_store *store, const char *run, const char *out_path, double from_s,
+                       double to_s)
+{
+  char err[512] = "", latest[TB_STORE_ID_MAX];
+  if (!run) {
+    if (tb_store_latest_run(store, latest, sizeof latest) != TB_OK) {
+      fprintf(stderr, "tb-recorder export: no run in this database\n");
+      return 2;
+    }
+    run = latest;
+  }
+  uint64_t n = 0;
+  int ret = tb_store_export_mcap(store, run, out_path, from_s, to_s, &n, err, sizeof err);
+  if (ret != TB_OK) {
+    fprintf(stderr, "tb-recorder export: %s\n", err[0] ? err : tb_strerror(ret));
+    return ret == TB_ENOENT ? 2 : 1;
+  }
+  fprintf(stderr, "tb-recorder export: run %s: %" PRIu64 " messages into %s\n", run, n, out_path);
+  return 0;
 }
 
 static int cmd_export(int argc, char **argv)
@@ -77,11 +106,16 @@ static int cmd_export(int argc, char **argv)
                                            {"run", required_argument, NULL, 'r'},
                                            {"side", required_argument, NULL, 's'},
                                            {"out", required_argument, NULL, 'o'},
+                                           {"format", required_argument, NULL, 'f'},
+                                           {"from-s", required_argument, NULL, 'F'},
+                                           {"to-s", required_argument, NULL, 'T'},
                                            {"help", no_argument, NULL, 'h'},
                                            TB_SVC_OPTION_VERSION,
                                            {NULL, 0, NULL, 0}};
   const char *db = NULL, *table = NULL, *run = NULL, *out_path = NULL;
   int side = -1, c;
+  bool mcap = false;
+  double from_s = NAN, to_s = NAN;
   while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
     switch (c) {
     case 'd': db = optarg; break;
@@ -94,14 +128,40 @@ static int cmd_export(int argc, char **argv)
       }
       break;
     case 'o': out_path = optarg; break;
+    case 'f':
+      if (strcmp(optarg, "csv") != 0 && strcmp(optarg, "mcap") != 0) {
+        fprintf(stderr, "tb-recorder export: --format: '%s' is not csv or mcap\n", optarg);
+        return 2;
+      }
+      mcap = strcmp(optarg, "mcap") == 0;
+      break;
+    case 'F':
+      if (tb_cli_double("tb-recorder", "--from-s", optarg, 0.0, 1e9, &from_s) != TB_OK)
+        return 2;
+      break;
+    case 'T':
+      if (tb_cli_double("tb-recorder", "--to-s", optarg, 0.0, 1e9, &to_s) != TB_OK)
+        return 2;
+      break;
     case 'h': usage(stdout); return 0;
     case TB_SVC_OPT_VERSION: return tb_svc_print_version("tb-recorder");
     default: usage(stderr); return 2;
     }
   }
-  if (!db || !table) {
-    fprintf(stderr, "tb-recorder export: %s is required (tables: %s)\n", db ? "--table" : "--db",
-            tb_store_export_table_names());
+  if (!db || (!mcap && !table) || (mcap && !out_path)) {
+    fprintf(stderr, "tb-recorder export: %s is required%s%s%s\n",
+            !db ? "--db" : mcap ? "--out FILE.mcap" : "--table",
+            !db || mcap ? "" : " (tables: ", !db || mcap ? "" : tb_store_export_table_names(),
+            !db || mcap ? "" : ")");
+    return 2;
+  }
+  if (mcap && (table || side >= 0)) {
+    fprintf(stderr, "tb-recorder export: --format mcap writes every table of a run: no --table "
+                    "or --side\n");
+    return 2;
+  }
+  if (!isnan(from_s) && !isnan(to_s) && to_s < from_s) {
+    fprintf(stderr, "tb-recorder export: --to-s %g is before --from-s %g\n", to_s, from_s);
     return 2;
   }
   /* Read-only, never created: a mistyped name is an error, not a new empty database. */
@@ -116,6 +176,11 @@ static int cmd_export(int argc, char **argv)
   if (oret != TB_OK) {
     fprintf(stderr, "tb-recorder export: %s\n", err);
     return oret == TB_EPARSE ? 2 : 1;
+  }
+  if (mcap) {
+    int rc = export_mcap(store, run, out_path, from_s, to_s);
+    tb_store_close(&store);
+    return rc;
   }
   FILE *out = out_path ? fopen(out_path, "w") : stdout;
   if (!out) {

@@ -8,3 +8,7 @@ add_test(NAME recorder_export_errors
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_errors.sh ${CMAKE_BINARY_DIR}/bin
           $<TARGET_FILE:export_fixture>)
 set_tests_properties(recorder_export_errors PROPERTIES LABELS unit TIMEOUT 60)
+add_test(NAME recorder_export_mcap
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_mcap.sh ${CMAKE_BINARY_DIR}/bin
+          $<TARGET_FILE:export_fixture> ${PROJECT_SOURCE_DIR})
+set_tests_properties(recorder_export_mcap PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77)

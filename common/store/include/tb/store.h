@@ -183,6 +183,24 @@ TB_MUST_CHECK int tb_store_export_csv(tb_store *s, const char *table, const char
 /** The names tb_store_export_csv takes, comma-separated, for usage texts. */
 const char *tb_store_export_table_names(void);
 
+/**
+ * Write one run as an MCAP file (docs/recorder.md, "MCAP for Foxglove"): a channel per table
+ * and side (/left/samples, /right/samples, /left/status, /right/status, /alarms,
+ * /run_control, /gaps, and /simulator_truth when the database has it), JSON messages with a
+ * JSON Schema per type, the enums' names beside their numbers, zstd-compressed chunks with
+ * message indexes and a summary. log_time = the run's START + station time (seq / control
+ * rate; a row stamped on the wall clock takes the station time of its side's last sample
+ * stamped at or before it); publish_time = the wall clock. A metadata record
+ * "trackbench_run" holds the runs row and the time axis.
+ * @param from_s, to_s station-time window in seconds (NAN: from the start / to the end)
+ * @param messages set to the number of messages written (may be NULL)
+ * Allocates; blocks on the disk; one read transaction.
+ * @return TB_OK, TB_EINVAL, TB_ENOENT (no samples: no rate), TB_ENOMEM, TB_EIO (err says why).
+ */
+TB_MUST_CHECK int tb_store_export_mcap(tb_store *s, const char *run_id, const char *path,
+                                       double from_s, double to_s, uint64_t *messages, char *err,
+                                       size_t err_len);
+
 /* ---- ingest: sample batches with run changes, resume points and gaps ----------------- */
 
 /** What the ingest found, for the caller's log (the library prints nothing). */
