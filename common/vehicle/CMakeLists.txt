@@ -2,6 +2,7 @@
 # tb_vehicle: tracked-vehicle physics (inertia, road load, slope, dynamics), free of I/O.
 # tb_vehicle_file: reads vehicle, slope-profile and torque-profile YAML files into it.
 tb_add_library(tb_vehicle SOURCES src/check.c src/inertia.c src/road.c src/profile.c src/model.c
+  src/hull.c
   DEPS tb_error PRIVATE_DEPS tb_ode m)
 tb_add_library(tb_vehicle_file SOURCES src/vehicle_file.c DEPS tb_vehicle tb_config PRIVATE_DEPS m)
 
@@ -9,6 +10,7 @@ tb_add_test(test_veh_inertia SOURCES tests/test_inertia.c DEPS tb_vehicle LABELS
 tb_add_test(test_veh_road SOURCES tests/test_road.c DEPS tb_vehicle LABELS unit TIMEOUT 60)
 tb_add_test(test_veh_profile SOURCES tests/test_profile.c DEPS tb_vehicle LABELS unit TIMEOUT 60)
 tb_add_test(test_veh_model SOURCES tests/test_model.c DEPS tb_vehicle LABELS unit TIMEOUT 60)
+tb_add_test(test_veh_hull SOURCES tests/test_hull.c DEPS tb_vehicle LABELS unit TIMEOUT 120)
 tb_add_test(test_veh_file SOURCES tests/test_vehicle_file.c DEPS tb_vehicle_file LABELS unit
   TIMEOUT 60)
 

@@ -70,12 +70,76 @@ static int load_wheel(tb_cfg_doc *doc, const tb_cfg_node *root, const char *key,
   return TB_OK;
 }
 
+/* `model:` and the `hull:` section (docs/vehicle.md, "The coupled hull"). */
+static int load_hull(tb_cfg_doc *doc, const tb_cfg_node *root, struct tb_veh_file *out)
+{
+  static const char *const kinds[] = {"per_side", "hull", NULL};
+  static const char *const tractions[] = {"rigid", "shear", NULL};
+  static const char *const keys[] = {
+      "traction",           "track_gauge_m",           "yaw_inertia_kgm2", "pitch_inertia_kgm2",
+      "pitch_frequency_hz", "pitch_damping_ratio",     "adhesion_coeff",   "shear_modulus_m",
+      "lateral_coeff_max",  "rolling_speed_coeff_s_m", "speed_eps_m_s",    NULL};
+  struct tb_hull_params *h = &out->hull;
+  const tb_cfg_node *n;
+  int ret, kind = 0, traction = 1;
+  double f_hz, zeta;
+  tb_hull_params_default(h);
+  h->veh = out->params;
+  if ((ret = tb_cfg_opt_enum(doc, root, "model", kinds, 0, &kind)) < 0 ||
+      (ret = tb_cfg_opt_map(doc, root, "hull", &n)) < 0)
+    return ret;
+  out->model = kind == 1 ? TB_VEH_HULL : TB_VEH_PER_SIDE;
+  if (!n) {
+    if (out->model == TB_VEH_HULL)
+      return tb_cfg_fail(doc, tb_cfg_find(root, "model"), "model hull needs a hull: section");
+    return TB_OK;
+  }
+  if ((ret = tb_cfg_check_keys(doc, n, keys)) < 0 ||
+      (ret = tb_cfg_opt_enum(doc, n, "traction", tractions, 1, &traction)) < 0 ||
+      (ret = tb_cfg_get_double(doc, n, "track_gauge_m", 0.5, 10, &h->track_gauge_m)) < 0 ||
+      (ret = tb_cfg_get_double(doc, n, "yaw_inertia_kgm2", 1, 1e8, &h->yaw_inertia_kgm2)) < 0 ||
+      (ret = tb_cfg_get_double(doc, n, "pitch_inertia_kgm2", 1, 1e8, &h->pitch_inertia_kgm2)) < 0 ||
+      (ret = tb_cfg_get_double(doc, n, "pitch_frequency_hz", 0.05, 50, &f_hz)) < 0 ||
+      (ret = tb_cfg_get_double(doc, n, "pitch_damping_ratio", 0, 2, &zeta)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, n, "adhesion_coeff", 0.05, 2, 0.8, &h->adhesion_coeff)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, n, "shear_modulus_m", 0.001, 0.5, 0.025, &h->shear_modulus_m)) <
+          0 ||
+      (ret = tb_cfg_get_double(doc, n, "lateral_coeff_max", 0, 2, &h->lateral_coeff_max)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, n, "rolling_speed_coeff_s_m", 0, 0.1, 0,
+                               &h->rolling_speed_coeff_s_m)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, n, "speed_eps_m_s", 1e-4, 1, 0.01, &h->speed_eps_m_s)) < 0)
+    return ret;
+  h->traction = traction == 0 ? TB_HULL_TRACTION_RIGID : TB_HULL_TRACTION_SHEAR;
+  /* I_y θ'' + c θ' + k θ: ω_n = 2π f = √(k / I_y), ζ = c / (2 √(k I_y)). */
+  double wn = 2.0 * M_PI * f_hz;
+  h->pitch_stiffness_nm_rad = h->pitch_inertia_kgm2 * wn * wn;
+  h->pitch_damping_nms_rad = 2.0 * zeta * h->pitch_inertia_kgm2 * wn;
+  if (out->model == TB_VEH_HULL) {
+    char msg[TB_CFG_ERR_MAX];
+    if ((ret = tb_hull_params_validate(h, msg, sizeof(msg))) < 0)
+      return tb_cfg_fail(doc, n, "%s", msg);
+  }
+  return TB_OK;
+}
+
 static int load_vehicle_doc(tb_cfg_doc *doc, struct tb_veh_file *out)
 {
-  static const char *const top[] = {
-      "name",         "mass_kg",   "sprocket_radius_m", "slip_ratio", "left_share",
-      "gravity_m_s2", "track",     "road_wheels",       "idlers",     "support_rollers",
-      "drive_wheels", "road_load", "contact",           NULL};
+  static const char *const top[] = {"name",
+                                    "mass_kg",
+                                    "sprocket_radius_m",
+                                    "slip_ratio",
+                                    "left_share",
+                                    "gravity_m_s2",
+                                    "track",
+                                    "road_wheels",
+                                    "idlers",
+                                    "support_rollers",
+                                    "drive_wheels",
+                                    "road_load",
+                                    "contact",
+                                    "model",
+                                    "hull",
+                                    NULL};
   static const char *const track_keys[] = {"upper_mass_kg",
                                            "lower_mass_kg",
                                            "front_mass_kg",
@@ -186,7 +250,7 @@ static int load_vehicle_doc(tb_cfg_doc *doc, struct tb_veh_file *out)
   p->equivalent_inertia_kgm2 = out->inertia.total_kgm2;
   if ((ret = tb_veh_params_validate(p, msg, sizeof(msg))) < 0)
     return tb_cfg_fail(doc, root, "%s", msg);
-  return TB_OK;
+  return load_hull(doc, root, out);
 }
 
 int tb_veh_file_load_vehicle(const char *path, struct tb_veh_file *out, char *err, size_t len)

@@ -56,6 +56,31 @@ static void test_deploy_vehicle(void **state)
   assert_int_equal(tb_veh_params_validate(&vf.params, err, sizeof(err)), TB_OK);
 }
 
+/* The hull file: the same vehicle with model hull and its hull: section, valid for tb_hull;
+ * the per-side file stays per_side. */
+static void test_deploy_hull_vehicle(void **state)
+{
+  (void)state;
+  static struct tb_veh_file vf, ps;
+  char err[512] = "";
+  int ret =
+      tb_veh_file_load_vehicle(deploy("vehicles/tracked-30t-hull.yaml"), &vf, err, sizeof(err));
+  if (ret)
+    print_error("%s\n", err);
+  assert_int_equal(ret, TB_OK);
+  assert_int_equal(
+      tb_veh_file_load_vehicle(deploy("vehicles/tracked-30t.yaml"), &ps, err, sizeof(err)), TB_OK);
+  assert_int_equal(ps.model, TB_VEH_PER_SIDE);
+  assert_int_equal(vf.model, TB_VEH_HULL);
+  assert_int_equal(vf.hull.traction, TB_HULL_TRACTION_SHEAR);
+  assert_near(vf.hull.veh.equivalent_inertia_kgm2, ps.params.equivalent_inertia_kgm2, 0);
+  assert_near(vf.hull.track_gauge_m, 2.55, 0);
+  /* 1 Hz and ζ 0.4 on I_y: k = I_y (2π)², c = 2 ζ I_y 2π. */
+  assert_near(vf.hull.pitch_stiffness_nm_rad, 117725 * 4 * M_PI * M_PI, 1e-6);
+  assert_near(vf.hull.pitch_damping_nms_rad, 2 * 0.4 * 117725 * 2 * M_PI, 1e-6);
+  assert_int_equal(tb_hull_params_validate(&vf.hull, err, sizeof(err)), TB_OK);
+}
+
 static void test_deploy_profile_and_torque(void **state)
 {
   (void)state;
@@ -173,6 +198,18 @@ static void test_bad_vehicle_fields(void **state)
                        "1: contact: missing (required, a mapping)");
   expect_vehicle_error("  count: 12", "  count: 2.5",
                        "12: road_wheels.count: '2.5' is not an integer (allowed 0..64)");
+  expect_vehicle_error("name: v\n", "name: v\nmodel: tank\n",
+                       "2: model: 'tank' is not one of per_side, hull");
+  expect_vehicle_error("name: v\n", "name: v\nmodel: hull\n",
+                       "2: model: model hull needs a hull: section");
+  expect_vehicle_error("name: v\n", "name: v\nmodel: hull\nhull:\n  track_gauge_m: 0.2\n",
+                       "4: hull.track_gauge_m: 0.2 is below 0.5 (allowed 0.5..10)");
+  expect_vehicle_error("name: v\n",
+                       "name: v\nmodel: hull\nhull:\n  track_gauge_m: 2.5\n"
+                       "  yaw_inertia_kgm2: 1e5\n  pitch_inertia_kgm2: 1e5\n"
+                       "  pitch_frequency_hz: 1\n  pitch_damping_ratio: 0.4\n"
+                       "  lateral_coeff_max: 0.5\n  adhesion_coeff: 3\n",
+                       "10: hull.adhesion_coeff: 3 is above 2 (allowed 0.05..2)");
   expect_vehicle_error("mass_kg: 30000", "mass_kg: 3000",
                        "4: track: the four parts weigh 2800 kg, more than 0.9 mass_kg = 2700 kg");
 }
@@ -214,6 +251,7 @@ int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_deploy_vehicle),
+      cmocka_unit_test(test_deploy_hull_vehicle),
       cmocka_unit_test(test_deploy_profile_and_torque),
       cmocka_unit_test(test_torque_interpolation),
       cmocka_unit_test(test_bad_vehicle_fields),

@@ -16,6 +16,7 @@
 #include <stddef.h>
 
 #include "tb/error.h"
+#include "tb/hull.h"
 #include "tb/vehicle.h"
 
 #ifdef __cplusplus
@@ -31,6 +32,8 @@ struct tb_veh_file {
   struct tb_veh_params params;   /**< J_e computed from build at params.slip_ratio */
   double left_share;             /**< fraction carried by the left station, 0..1 */
   struct tb_veh_inertia inertia; /**< the breakdown at params.slip_ratio */
+  enum tb_veh_kind model;        /**< `model:` per_side (default) or hull */
+  struct tb_hull_params hull;    /**< the `hull:` section (model hull); hull.veh = params */
 };
 
 /**
