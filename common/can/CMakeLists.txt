@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: Apache-2.0
 # tb_can: CAN transport over SocketCAN or the udpbus userspace loopback bus; tests; benchmark.
-tb_add_library(tb_can SOURCES src/can.c src/socketcan.c src/udpbus.c DEPS tb_error)
+tb_add_library(tb_can SOURCES src/can.c src/socketcan.c src/udpbus.c src/can_log.c DEPS tb_error)
 
 tb_add_test(test_can SOURCES tests/test_can.c DEPS tb_can LABELS unit TIMEOUT 60)
 target_include_directories(test_can PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# can-utils' log format (tb-canlog), byte for byte.
+tb_add_test(test_can_log SOURCES tests/test_can_log.c DEPS tb_can LABELS unit TIMEOUT 30)
 
 # Latency benchmark: figures printed, no pass/fail on speed (label bench).
 add_executable(bench_can bench/bench_can.c)
