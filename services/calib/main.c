@@ -11,7 +11,7 @@
 
 #include <jansson.h>
 
-#include "procs.h"
+#include "tb/calib_procs.h"
 #include "tb/calib.h"
 #include "tb/calib_file.h"
 #include "tb/cli.h"
@@ -121,7 +121,8 @@ static int pair(const char *opt, const char *s, double lo, double hi, double *a,
   return 0;
 }
 
-static int parse(int argc, char **argv, struct opts *o)
+/* The defaults of every option (the paper's values where it gives them). */
+static void opts_default(struct opts *o)
 {
   *o = (struct opts){.rate_hz = NAN,
                      .q_tau_s = NAN,
@@ -154,167 +155,160 @@ static int parse(int argc, char **argv, struct opts *o)
                      .aba = 1,
                      .side = 1,
                      .torque_sign = 1.0};
-  static const struct option lo[] = {{"bench", 1, 0, 'b'},
-                                     {"station", 1, 0, 'K'},
-                                     {"rate-hz", 1, 0, 'r'},
-                                     {"dob-q-tau-s", 1, 0, 'q'},
-                                     {"id", 1, 0, 'i'},
-                                     {"db", 1, 0, 'd'},
-                                     {"json", 0, 0, 'j'},
-                                     {"max-dev-pct", 1, 0, 'm'},
-                                     {"window-rpm", 1, 0, 'w'},
-                                     {"torque1-nm", 1, 0, '1'},
-                                     {"torque2-nm", 1, 0, '2'},
-                                     {"reference-kgm2", 1, 0, 'R'},
-                                     {"no-coast", 0, 0, 'C'},
-                                     {"decel-tol-pct", 1, 0, 'D'},
-                                     {"max-time-s", 1, 0, 'T'},
-                                     {"plate-kgm2", 1, 0, 'p'},
-                                     {"gear-ratio", 1, 0, 'g'},
-                                     {"basic-kgm2", 1, 0, 'B'},
-                                     {"setpoints", 1, 0, 'S'},
-                                     {"accel1", 1, 0, 'a'},
-                                     {"accel2", 1, 0, 'A'},
-                                     {"table-out", 1, 0, 'o'},
-                                     {"table", 1, 0, 't'},
-                                     {"inertia-kgm2", 1, 0, 'J'},
-                                     {"spectrum-nm", 1, 0, 's'},
-                                     {"hold-s", 1, 0, 'H'},
-                                     {"duration-s", 1, 0, 'u'},
-                                     {"seed", 1, 0, 'e'},
-                                     {"fit-window-s", 1, 0, 'f'},
-                                     {"tol-pct", 1, 0, 'l'},
-                                     {"event-delta", 1, 0, 'E'},
-                                     {"min-accel", 1, 0, 'M'},
-                                     {"max-response-s", 1, 0, 'x'},
-                                     {"csv", 1, 0, 'c'},
-                                     {"plot", 1, 0, 'P'},
-                                     {"means", 1, 0, 'N'},
-                                     {"sequence", 1, 0, 'Q'},
-                                     {"run", 1, 0, 'U'},
-                                     {"side", 1, 0, 'W'},
-                                     {"torque-sign", 1, 0, 'G'},
-                                     {"help", 0, 0, 'h'},
-                                     {0, 0, 0, 0}};
-  if (argc < 2) {
-    usage(stderr);
-    return EXIT_USAGE;
-  }
-  if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-    usage(stdout);
-    return -1;
-  }
-  if (strcmp(argv[1], "--version") == 0) {
-    (void)tb_svc_print_version("tb-calib");
-    return -1;
-  }
-  o->cmd = argv[1];
-  static const char *const cmds[] = {"standard", "basic",    "electrical",
-                                     "correct",  "response", "analyse"};
-  int known = 0;
-  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
-    known |= strcmp(o->cmd, cmds[i]) == 0;
-  if (!known)
-    return bad("command", o->cmd, "standard, basic, electrical, correct, response, analyse");
-  optind = 2;
-  int c, r = 0;
+}
+
+static const struct option long_opts[] = {{"bench", 1, 0, 'b'},
+                                          {"station", 1, 0, 'K'},
+                                          {"rate-hz", 1, 0, 'r'},
+                                          {"dob-q-tau-s", 1, 0, 'q'},
+                                          {"id", 1, 0, 'i'},
+                                          {"db", 1, 0, 'd'},
+                                          {"json", 0, 0, 'j'},
+                                          {"max-dev-pct", 1, 0, 'm'},
+                                          {"window-rpm", 1, 0, 'w'},
+                                          {"torque1-nm", 1, 0, '1'},
+                                          {"torque2-nm", 1, 0, '2'},
+                                          {"reference-kgm2", 1, 0, 'R'},
+                                          {"no-coast", 0, 0, 'C'},
+                                          {"decel-tol-pct", 1, 0, 'D'},
+                                          {"max-time-s", 1, 0, 'T'},
+                                          {"plate-kgm2", 1, 0, 'p'},
+                                          {"gear-ratio", 1, 0, 'g'},
+                                          {"basic-kgm2", 1, 0, 'B'},
+                                          {"setpoints", 1, 0, 'S'},
+                                          {"accel1", 1, 0, 'a'},
+                                          {"accel2", 1, 0, 'A'},
+                                          {"table-out", 1, 0, 'o'},
+                                          {"table", 1, 0, 't'},
+                                          {"inertia-kgm2", 1, 0, 'J'},
+                                          {"spectrum-nm", 1, 0, 's'},
+                                          {"hold-s", 1, 0, 'H'},
+                                          {"duration-s", 1, 0, 'u'},
+                                          {"seed", 1, 0, 'e'},
+                                          {"fit-window-s", 1, 0, 'f'},
+                                          {"tol-pct", 1, 0, 'l'},
+                                          {"event-delta", 1, 0, 'E'},
+                                          {"min-accel", 1, 0, 'M'},
+                                          {"max-response-s", 1, 0, 'x'},
+                                          {"csv", 1, 0, 'c'},
+                                          {"plot", 1, 0, 'P'},
+                                          {"means", 1, 0, 'N'},
+                                          {"sequence", 1, 0, 'Q'},
+                                          {"run", 1, 0, 'U'},
+                                          {"side", 1, 0, 'W'},
+                                          {"torque-sign", 1, 0, 'G'},
+                                          {"help", 0, 0, 'h'},
+                                          {0, 0, 0, 0}};
+
+/* --setpoints J1,J2,...: at most TB_CAL_TABLE_MAX inertias. */
+static int parse_setpoints(const char *arg, struct opts *o)
+{
+  char buf[1024];
+  snprintf(buf, sizeof buf, "%s", arg);
+  o->n_setpoints = 0;
+  int r = 0;
   double v;
-  while ((c = getopt_long(argc, argv, "h", lo, NULL)) != -1 && r == 0) {
-    switch (c) {
-    case 'b': o->bench = optarg; break;
-    case 'K': o->station = optarg; break;
-    case 'r': r = num("--rate-hz", optarg, 100, 5000, &o->rate_hz); break;
-    case 'q': r = num("--dob-q-tau-s", optarg, 1e-4, 1.0, &o->q_tau_s); break;
-    case 'i':
-      if (!*optarg || strlen(optarg) > 31 || strpbrk(optarg, " \t\n"))
-        r = bad("--id", optarg, "1..31 printable characters, no spaces");
-      o->id = optarg;
-      break;
-    case 'd': o->db = optarg; break;
-    case 'j': o->json = 1; break;
-    case 'm': r = num("--max-dev-pct", optarg, 0, 100, &o->max_dev_pct); break;
-    case 'w': r = pair("--window-rpm", optarg, 1, 3000, &o->w_lo, &o->w_hi); break;
-    case '1': r = num("--torque1-nm", optarg, -40000, 40000, &o->t1); break;
-    case '2': r = num("--torque2-nm", optarg, -40000, 40000, &o->t2); break;
-    case 'R': r = num("--reference-kgm2", optarg, 1, 1e6, &o->reference); break;
-    case 'C': o->coast = 0; break;
-    case 'D': r = num("--decel-tol-pct", optarg, 0, 1000, &o->decel_tol_pct); break;
-    case 'T': r = num("--max-time-s", optarg, 1, 1e5, &o->max_time_s); break;
-    case 'p': r = num("--plate-kgm2", optarg, 50, 1000, &o->plate); break;
-    case 'g': r = num("--gear-ratio", optarg, 1, 100, &o->ratio); break;
-    case 'B': r = num("--basic-kgm2", optarg, 1, 1e5, &o->basic); break;
-    case 'S': {
-      char buf[1024];
-      snprintf(buf, sizeof buf, "%s", optarg);
-      o->n_setpoints = 0;
-      for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok && r == 0;
-           tok = strtok_r(NULL, ",", &save)) {
-        if (o->n_setpoints >= TB_CAL_TABLE_MAX)
-          r = bad("--setpoints", optarg, "at most 64 values");
-        else if ((r = num("--setpoints", tok, 1, 1e6, &v)) == 0)
-          o->setpoints[o->n_setpoints++] = v;
-      }
-      break;
-    }
-    case 'a': r = num("--accel1", optarg, 0.01, 20, &o->accel1); break;
-    case 'A': r = num("--accel2", optarg, 0.01, 20, &o->accel2); break;
-    case 'o': o->table_out = optarg; break;
-    case 't': o->table = optarg; break;
-    case 'J': r = num("--inertia-kgm2", optarg, 1, 1e6, &o->inertia); break;
-    case 's': r = pair("--spectrum-nm", optarg, -40000, 40000, &o->spec_lo, &o->spec_hi); break;
-    case 'H': r = num("--hold-s", optarg, 0.001, 100, &o->hold_s); break;
-    case 'u': r = num("--duration-s", optarg, 1, 3600, &o->duration_s); break;
-    case 'e':
-      r = num("--seed", optarg, 0, 1e15, &v);
-      o->seed = (unsigned long long)v;
-      break;
-    case 'f': r = num("--fit-window-s", optarg, 0.002, 1, &o->fit_window_s); break;
-    case 'l': r = num("--tol-pct", optarg, 0.01, 100, &o->tol_pct); break;
-    case 'E': r = num("--event-delta", optarg, 1e-4, 100, &o->event_delta); break;
-    case 'M': r = num("--min-accel", optarg, 0, 100, &o->min_accel); break;
-    case 'x': r = num("--max-response-s", optarg, 0.001, 10, &o->max_response_s); break;
-    case 'c': o->csv = optarg; break;
-    case 'P': o->plot = optarg; break;
-    case 'U':
-      if (o->n_runs >= 2)
-        r = bad("--run", optarg, "exactly two runs");
-      else
-        o->runs[o->n_runs++] = optarg;
-      break;
-    case 'W':
-      if (strcmp(optarg, "left") == 0 || strcmp(optarg, "right") == 0)
-        o->side = strcmp(optarg, "right") == 0;
-      else
-        r = bad("--side", optarg, "left, right");
-      break;
-    case 'G':
-      if (strcmp(optarg, "1") == 0 || strcmp(optarg, "-1") == 0)
-        o->torque_sign = optarg[0] == '-' ? -1.0 : 1.0;
-      else
-        r = bad("--torque-sign", optarg, "1, -1");
-      break;
-    case 'Q':
-      if (strcmp(optarg, "aba") == 0 || strcmp(optarg, "ab") == 0)
-        o->aba = strcmp(optarg, "aba") == 0;
-      else
-        r = bad("--sequence", optarg, "aba, ab");
-      break;
-    case 'N':
-      if (strcmp(optarg, "speed") == 0)
-        o->means = TB_CAL_SPEED_MEANS;
-      else if (strcmp(optarg, "time") == 0)
-        o->means = TB_CAL_TIME_MEANS;
-      else
-        r = bad("--means", optarg, "speed, time");
-      break;
-    case 'h': usage(stdout); return -1;
-    default: usage(stderr); return EXIT_USAGE;
-    }
+  for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok && r == 0;
+       tok = strtok_r(NULL, ",", &save)) {
+    if (o->n_setpoints >= TB_CAL_TABLE_MAX)
+      r = bad("--setpoints", arg, "at most 64 values");
+    else if ((r = num("--setpoints", tok, 1, 1e6, &v)) == 0)
+      o->setpoints[o->n_setpoints++] = v;
   }
-  if (r)
-    return r;
-  if (optind < argc)
-    return bad("argument", argv[optind], "options only");
+  return r;
+}
+
+/* One option of getopt_long (c, with optarg) into o. @return 0, EXIT_USAGE after a
+ * message, or -1 after --help. */
+static int parse_option(int c, struct opts *o)
+{
+  int r = 0;
+  double v;
+  switch (c) {
+  case 'b': o->bench = optarg; break;
+  case 'K': o->station = optarg; break;
+  case 'r': r = num("--rate-hz", optarg, 100, 5000, &o->rate_hz); break;
+  case 'q': r = num("--dob-q-tau-s", optarg, 1e-4, 1.0, &o->q_tau_s); break;
+  case 'i':
+    if (!*optarg || strlen(optarg) > 31 || strpbrk(optarg, " \t\n"))
+      r = bad("--id", optarg, "1..31 printable characters, no spaces");
+    o->id = optarg;
+    break;
+  case 'd': o->db = optarg; break;
+  case 'j': o->json = 1; break;
+  case 'm': r = num("--max-dev-pct", optarg, 0, 100, &o->max_dev_pct); break;
+  case 'w': r = pair("--window-rpm", optarg, 1, 3000, &o->w_lo, &o->w_hi); break;
+  case '1': r = num("--torque1-nm", optarg, -40000, 40000, &o->t1); break;
+  case '2': r = num("--torque2-nm", optarg, -40000, 40000, &o->t2); break;
+  case 'R': r = num("--reference-kgm2", optarg, 1, 1e6, &o->reference); break;
+  case 'C': o->coast = 0; break;
+  case 'D': r = num("--decel-tol-pct", optarg, 0, 1000, &o->decel_tol_pct); break;
+  case 'T': r = num("--max-time-s", optarg, 1, 1e5, &o->max_time_s); break;
+  case 'p': r = num("--plate-kgm2", optarg, 50, 1000, &o->plate); break;
+  case 'g': r = num("--gear-ratio", optarg, 1, 100, &o->ratio); break;
+  case 'B': r = num("--basic-kgm2", optarg, 1, 1e5, &o->basic); break;
+  case 'S': r = parse_setpoints(optarg, o); break;
+  case 'a': r = num("--accel1", optarg, 0.01, 20, &o->accel1); break;
+  case 'A': r = num("--accel2", optarg, 0.01, 20, &o->accel2); break;
+  case 'o': o->table_out = optarg; break;
+  case 't': o->table = optarg; break;
+  case 'J': r = num("--inertia-kgm2", optarg, 1, 1e6, &o->inertia); break;
+  case 's': r = pair("--spectrum-nm", optarg, -40000, 40000, &o->spec_lo, &o->spec_hi); break;
+  case 'H': r = num("--hold-s", optarg, 0.001, 100, &o->hold_s); break;
+  case 'u': r = num("--duration-s", optarg, 1, 3600, &o->duration_s); break;
+  case 'e':
+    r = num("--seed", optarg, 0, 1e15, &v);
+    o->seed = (unsigned long long)v;
+    break;
+  case 'f': r = num("--fit-window-s", optarg, 0.002, 1, &o->fit_window_s); break;
+  case 'l': r = num("--tol-pct", optarg, 0.01, 100, &o->tol_pct); break;
+  case 'E': r = num("--event-delta", optarg, 1e-4, 100, &o->event_delta); break;
+  case 'M': r = num("--min-accel", optarg, 0, 100, &o->min_accel); break;
+  case 'x': r = num("--max-response-s", optarg, 0.001, 10, &o->max_response_s); break;
+  case 'c': o->csv = optarg; break;
+  case 'P': o->plot = optarg; break;
+  case 'U':
+    if (o->n_runs >= 2)
+      r = bad("--run", optarg, "exactly two runs");
+    else
+      o->runs[o->n_runs++] = optarg;
+    break;
+  case 'W':
+    if (strcmp(optarg, "left") == 0 || strcmp(optarg, "right") == 0)
+      o->side = strcmp(optarg, "right") == 0;
+    else
+      r = bad("--side", optarg, "left, right");
+    break;
+  case 'G':
+    if (strcmp(optarg, "1") == 0 || strcmp(optarg, "-1") == 0)
+      o->torque_sign = optarg[0] == '-' ? -1.0 : 1.0;
+    else
+      r = bad("--torque-sign", optarg, "1, -1");
+    break;
+  case 'Q':
+    if (strcmp(optarg, "aba") == 0 || strcmp(optarg, "ab") == 0)
+      o->aba = strcmp(optarg, "aba") == 0;
+    else
+      r = bad("--sequence", optarg, "aba, ab");
+    break;
+  case 'N':
+    if (strcmp(optarg, "speed") == 0)
+      o->means = TB_CAL_SPEED_MEANS;
+    else if (strcmp(optarg, "time") == 0)
+      o->means = TB_CAL_TIME_MEANS;
+    else
+      r = bad("--means", optarg, "speed, time");
+    break;
+  case 'h': usage(stdout); return -1;
+  default: usage(stderr); return EXIT_USAGE;
+  }
+  return r;
+}
+
+/* What the command needs, the station settings (file, then the command line) and the run
+ * id. @return 0 or EXIT_USAGE after a message. */
+static int complete_options(struct opts *o)
+{
   bool corr = strcmp(o->cmd, "correct") == 0, an = strcmp(o->cmd, "analyse") == 0;
   if (an && (!o->db || o->n_runs != 2)) {
     fprintf(stderr, "tb-calib analyse: --db FILE and two --run ID are required\n");
@@ -356,6 +350,40 @@ static int parse(int argc, char **argv, struct opts *o)
     o->id = o->id_buf;
   }
   return 0;
+}
+
+static int parse(int argc, char **argv, struct opts *o)
+{
+  opts_default(o);
+  if (argc < 2) {
+    usage(stderr);
+    return EXIT_USAGE;
+  }
+  if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+    usage(stdout);
+    return -1;
+  }
+  if (strcmp(argv[1], "--version") == 0) {
+    (void)tb_svc_print_version("tb-calib");
+    return -1;
+  }
+  o->cmd = argv[1];
+  static const char *const cmds[] = {"standard", "basic",    "electrical",
+                                     "correct",  "response", "analyse"};
+  int known = 0;
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+    known |= strcmp(o->cmd, cmds[i]) == 0;
+  if (!known)
+    return bad("command", o->cmd, "standard, basic, electrical, correct, response, analyse");
+  optind = 2;
+  int c, r = 0;
+  while (r == 0 && (c = getopt_long(argc, argv, "h", long_opts, NULL)) != -1)
+    r = parse_option(c, o);
+  if (r)
+    return r;
+  if (optind < argc)
+    return bad("argument", argv[optind], "options only");
+  return complete_options(o);
 }
 
 /* Store rows; returns 0 or EXIT_USAGE after a message. */
@@ -408,17 +436,17 @@ static void emit(const struct opts *o, json_t *j)
   }
 }
 
-static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
+static int cmd_two_torque(const struct opts *o, enum tb_cal_proc_kind kind)
 {
-  struct proc_cfg c = {
+  struct tb_cal_proc_cfg c = {
       .kind = kind,
       .bench = o->bench,
       .rate_hz = o->rate_hz,
       .station = &o->st,
       .w_lo_rad_s = o->w_lo * RPM,
       .w_hi_rad_s = o->w_hi * RPM,
-      .torque1_nm = isnan(o->t1) ? (kind == PROC_STANDARD ? 3140.09 : 1500.0) : o->t1,
-      .torque2_nm = isnan(o->t2) ? (kind == PROC_STANDARD ? 3674.7 : 1620.0) : o->t2,
+      .torque1_nm = isnan(o->t1) ? (kind == TB_CAL_PROC_STANDARD ? 3140.09 : 1500.0) : o->t1,
+      .torque2_nm = isnan(o->t2) ? (kind == TB_CAL_PROC_STANDARD ? 3674.7 : 1620.0) : o->t2,
       .reference_kgm2 = o->reference,
       .coast = o->coast != 0,
       .decel_tol_rel = o->decel_tol_pct / 100.0,
@@ -428,10 +456,10 @@ static int cmd_two_torque(const struct opts *o, enum proc_kind kind)
       .means = o->means,
       .aba = o->aba != 0};
   char err[512] = "";
-  struct proc_result res;
+  struct tb_cal_proc_result res;
   /* The reference defaults to the rig's true value, known only once the rig is loaded:
    * run with NAN and compute the deviation here. */
-  int ret = proc_two_torque(&c, &res, err, sizeof err);
+  int ret = tb_cal_proc_two_torque(&c, &res, err, sizeof err);
   if (ret != TB_OK) {
     fprintf(stderr, "tb-calib %s: %s\n", o->cmd, err);
     return EXIT_USAGE;
@@ -529,25 +557,25 @@ static int cmd_electrical(const struct opts *o)
      * resistance at the window's middle (an estimate: only the accelerations depend on it). */
     double wm = 0.5 * (o->w_lo + o->w_hi) * RPM, extra = 507.0;
     double res_nm = 24.0 * wm;
-    struct proc_cfg c = {.kind = PROC_ELECTRICAL,
-                         .bench = o->bench,
-                         .rate_hz = o->rate_hz,
-                         .station = &o->st,
-                         .w_lo_rad_s = o->w_lo * RPM,
-                         .w_hi_rad_s = o->w_hi * RPM,
-                         .torque1_nm = (sp[i] + extra) * o->accel1 + res_nm,
-                         .torque2_nm = (sp[i] + extra) * o->accel2 + res_nm,
-                         .inertia_setpoint_kgm2 = sp[i],
-                         .reference_kgm2 = sp[i],
-                         .coast = false,
-                         .max_time_s = o->max_time_s,
-                         .plate_kgm2 = NAN,
-                         .gear_ratio = NAN,
-                         .means = o->means,
-                         .aba = o->aba != 0};
+    struct tb_cal_proc_cfg c = {.kind = TB_CAL_PROC_ELECTRICAL,
+                                .bench = o->bench,
+                                .rate_hz = o->rate_hz,
+                                .station = &o->st,
+                                .w_lo_rad_s = o->w_lo * RPM,
+                                .w_hi_rad_s = o->w_hi * RPM,
+                                .torque1_nm = (sp[i] + extra) * o->accel1 + res_nm,
+                                .torque2_nm = (sp[i] + extra) * o->accel2 + res_nm,
+                                .inertia_setpoint_kgm2 = sp[i],
+                                .reference_kgm2 = sp[i],
+                                .coast = false,
+                                .max_time_s = o->max_time_s,
+                                .plate_kgm2 = NAN,
+                                .gear_ratio = NAN,
+                                .means = o->means,
+                                .aba = o->aba != 0};
     char err[512] = "";
-    struct proc_result res;
-    if (proc_two_torque(&c, &res, err, sizeof err) != TB_OK) {
+    struct tb_cal_proc_result res;
+    if (tb_cal_proc_two_torque(&c, &res, err, sizeof err) != TB_OK) {
       fprintf(stderr, "tb-calib electrical: set point %g kg·m²: %s\n", sp[i], err);
       rc = EXIT_USAGE;
       break;
@@ -643,7 +671,7 @@ static int cmd_correct(const struct opts *o)
   return 0;
 }
 
-static int write_plot(const struct opts *o, const struct resp_result *r, double bin_s)
+static int write_plot(const struct opts *o, const struct tb_cal_resp_result *r, double bin_s)
 {
   char dat[512], gp[512];
   snprintf(dat, sizeof dat, "%s.dat", o->plot);
@@ -651,7 +679,7 @@ static int write_plot(const struct opts *o, const struct resp_result *r, double 
   FILE *f = fopen(dat, "w");
   if (!f)
     return -1;
-  for (size_t k = 0; k < RESP_BINS; k++)
+  for (size_t k = 0; k < TB_CAL_RESP_BINS; k++)
     fprintf(f, "%.4f %u\n", 1e3 * bin_s * ((double)k + 0.5), r->hist[k]);
   fclose(f);
   f = fopen(gp, "w");
@@ -672,34 +700,34 @@ static int write_plot(const struct opts *o, const struct resp_result *r, double 
 
 static int cmd_response(const struct opts *o)
 {
-  struct resp_cfg c = {.bench = o->bench,
-                       .rate_hz = o->rate_hz,
-                       .station = &o->st,
-                       .inertia_setpoint_kgm2 = isnan(o->inertia) ? 2227.84 : o->inertia,
-                       .torque1_nm = isnan(o->t1) ? 2000.0 : o->t1,
-                       .torque2_nm = isnan(o->t2) ? 3000.0 : o->t2,
-                       .spectrum_lo_nm = o->spec_lo,
-                       .spectrum_hi_nm = o->spec_hi,
-                       .spectrum_hold_s = o->hold_s,
-                       .spectrum_duration_s = o->duration_s,
-                       .seed = o->seed,
-                       .fit_window_s = o->fit_window_s,
-                       .cont = {.tol_rel = o->tol_pct / 100.0,
-                                .event_delta = o->event_delta,
-                                .min_accel = o->min_accel,
-                                .max_time_s = o->max_response_s,
-                                .hist_bin_s = o->max_response_s / RESP_BINS},
-                       .csv_path = o->csv};
-  struct resp_result r;
+  struct tb_cal_resp_cfg c = {.bench = o->bench,
+                              .rate_hz = o->rate_hz,
+                              .station = &o->st,
+                              .inertia_setpoint_kgm2 = isnan(o->inertia) ? 2227.84 : o->inertia,
+                              .torque1_nm = isnan(o->t1) ? 2000.0 : o->t1,
+                              .torque2_nm = isnan(o->t2) ? 3000.0 : o->t2,
+                              .spectrum_lo_nm = o->spec_lo,
+                              .spectrum_hi_nm = o->spec_hi,
+                              .spectrum_hold_s = o->hold_s,
+                              .spectrum_duration_s = o->duration_s,
+                              .seed = o->seed,
+                              .fit_window_s = o->fit_window_s,
+                              .cont = {.tol_rel = o->tol_pct / 100.0,
+                                       .event_delta = o->event_delta,
+                                       .min_accel = o->min_accel,
+                                       .max_time_s = o->max_response_s,
+                                       .hist_bin_s = o->max_response_s / TB_CAL_RESP_BINS},
+                              .csv_path = o->csv};
+  struct tb_cal_resp_result r;
   char err[512] = "";
-  if (proc_response(&c, &r, err, sizeof err) != TB_OK) {
+  if (tb_cal_proc_response(&c, &r, err, sizeof err) != TB_OK) {
     fprintf(stderr, "tb-calib response: %s\n", err);
     return EXIT_USAGE;
   }
   bool cfr_ok = r.settle_cfr_ret == TB_OK && r.settle_cfr_s < 0.1;
   bool cont_ok = r.cont.events > r.cont.unresolved && r.cont.max_s <= o->max_response_s;
   json_t *h = json_array();
-  for (size_t k = 0; k < RESP_BINS; k++)
+  for (size_t k = 0; k < TB_CAL_RESP_BINS; k++)
     json_array_append_new(h, json_integer(r.hist[k]));
   json_t *j = json_pack(
       "{s:s,s:s,s:s,s:f,s:{s:f,s:f,s:f,s:o,s:b,s:o,s:f,s:b,s:o,s:b},"
@@ -830,9 +858,9 @@ int main(int argc, char **argv)
   if (r)
     return r < 0 ? 0 : r;
   if (strcmp(o.cmd, "standard") == 0)
-    return cmd_two_torque(&o, PROC_STANDARD);
+    return cmd_two_torque(&o, TB_CAL_PROC_STANDARD);
   if (strcmp(o.cmd, "basic") == 0)
-    return cmd_two_torque(&o, PROC_BASIC);
+    return cmd_two_torque(&o, TB_CAL_PROC_BASIC);
   if (strcmp(o.cmd, "electrical") == 0)
     return cmd_electrical(&o);
   if (strcmp(o.cmd, "correct") == 0)

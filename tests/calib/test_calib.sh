@@ -122,7 +122,10 @@ set -e
 # tb-recorder; the samples written by python3: J = 2227.84 kg m^2, a steady 300 N m
 # resistance, exact ramps quantised to the torque meter's 0.5 N m), J back within 0.05 %
 # (the speed-weighted means on exact ramps; only the window edges' sampling is left).
-"$bin/tb-recorder" export --db "$tmp/rec.db" --table runs > /dev/null || fail "recorder schema"
+# (an empty recording: tb-recorder for 0.2 s on a domain and partition no bench uses; export
+# opens read-only and never creates a database)
+"$bin/tb-recorder" --db "$tmp/rec.db" --duration-s 0.2 --domain $((200 + $$ % 30)) \
+  --partition "calib-schema-$$" --quiet 2> /dev/null || fail "recorder schema"
 python3 - "$tmp/rec.db" <<'PY'
 import sqlite3, sys
 db = sqlite3.connect(sys.argv[1])

@@ -1,6 +1,8 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* tb-calib's procedures on the in-process rig: two-torque inertia (standard, basic,
- * electrical) and the response-time tests. */
+/* tb_calib_procs: the calibration procedures on the in-process rig (tb_calib_rig): the
+ * two-torque inertia measurement (standard flywheel, basic inertia, electrical inertia;
+ * paper §4.2-4.3, Fig. 15) and the response-time tests (§4.4). They run on simulated time
+ * and allocate the rig's records; not for the control cycle. */
 #ifndef TB_CALIB_PROCS_H
 #define TB_CALIB_PROCS_H
 
@@ -12,10 +14,10 @@
 #include "tb/calib.h"
 #include "tb/station_file.h"
 
-enum proc_kind { PROC_STANDARD, PROC_BASIC, PROC_ELECTRICAL };
+enum tb_cal_proc_kind { TB_CAL_PROC_STANDARD, TB_CAL_PROC_BASIC, TB_CAL_PROC_ELECTRICAL };
 
-struct proc_cfg {
-  enum proc_kind kind;
+struct tb_cal_proc_cfg {
+  enum tb_cal_proc_kind kind;
   const char *bench;
   double rate_hz;
   const struct tb_stc_settings *station; /* the stations' settings (tb/station_file.h) */
@@ -32,7 +34,7 @@ struct proc_cfg {
                a resistance drifting linearly in time (the paper: T1, T2) */
 };
 
-struct proc_result {
+struct tb_cal_proc_result {
   struct tb_cal_phase p1, p2;
   struct tb_cal_phase p1a, p1b; /* with aba: the two T1 runs p1 is the mean of */
   struct tb_cal_inertia j;      /* on the chosen means */
@@ -43,10 +45,16 @@ struct proc_result {
   double true_kgm2; /* the rig's true value: flywheel J_plates ratio², right bench inertia */
 };
 
-/** Run one two-torque procedure. @return TB_OK or an error with err. */
-int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err, size_t err_len);
+/**
+ * Run one two-torque procedure: T1 up through the speed window, brake back, T2 up, then
+ * (coast) coast down; res gets both phases, J on the chosen means and on the paper's time
+ * means, and the rig's true value. Allocates (the rig). @return TB_OK, or TB_EINVAL /
+ * TB_ENOMEM / a rig error with the reason in err (err_len bytes).
+ */
+int tb_cal_proc_two_torque(const struct tb_cal_proc_cfg *c, struct tb_cal_proc_result *res,
+                           char *err, size_t err_len);
 
-struct resp_cfg {
+struct tb_cal_resp_cfg {
   const char *bench;
   double rate_hz;
   const struct tb_stc_settings *station; /* the stations' settings */
@@ -59,9 +67,9 @@ struct resp_cfg {
   const char *csv_path;       /* per-sample data of the continuous test (may be NULL) */
 };
 
-#define RESP_BINS 20
+#define TB_CAL_RESP_BINS 20
 
-struct resp_result {
+struct tb_cal_resp_result {
   double step_t_s, step_accel_before, step_accel_after;
   double settle_cfr_s; /* α_r within ±10 % of its final value (40 CFR 1066.245) */
   int settle_cfr_ret;
@@ -69,10 +77,16 @@ struct resp_result {
   double settle_track_s; /* |α_r − α_t| within 10 % of the step of α_t */
   int settle_track_ret;
   struct tb_an_resp cont;
-  uint32_t hist[RESP_BINS];
+  uint32_t hist[TB_CAL_RESP_BINS];
   double accel_error_rms; /* RMS of α_r − α_t in the continuous test */
 };
 
-int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, size_t err_len);
+/**
+ * Run the response-time tests: a torque step (settling by 40 CFR 1066.245 and by tracking)
+ * and the continuous band-limited test (mean and maximum response time, histogram).
+ * Allocates (the rig). @return TB_OK or an error with the reason in err.
+ */
+int tb_cal_proc_response(const struct tb_cal_resp_cfg *c, struct tb_cal_resp_result *res, char *err,
+                         size_t err_len);
 
 #endif

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* tb-calib procedures: the stages of Fig. 15 (T1 up through r1..r2, brake back, T2 up,
  * coast down) and the response tests of §4.4 on the in-process rig. */
-#include "procs.h"
+#include "tb/calib_procs.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -34,8 +34,9 @@ static int run_until(struct tb_cal_rig *r, int side, double speed_rad_s, bool ab
 
 /* The next stage: brake at -T1 back below the window, then drive torque_nm up through it;
  * [*i0, *i1) is the rise. */
-static int next_stage(struct tb_cal_rig *r, int side, const struct proc_cfg *c, double margin,
-                      double torque_nm, size_t *i0, size_t *i1, char *err, size_t err_len)
+static int next_stage(struct tb_cal_rig *r, int side, const struct tb_cal_proc_cfg *c,
+                      double margin, double torque_nm, size_t *i0, size_t *i1, char *err,
+                      size_t err_len)
 {
   tb_cal_rig_set_torque(r, LEFT, -fabs(c->torque1_nm));
   int ret = run_until(r, side, c->w_lo_rad_s - margin, false, c->max_time_s, err, err_len);
@@ -74,7 +75,8 @@ static struct tb_cal_phase phase_mean(const struct tb_cal_phase *a, const struct
   return m;
 }
 
-int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err, size_t err_len)
+int tb_cal_proc_two_torque(const struct tb_cal_proc_cfg *c, struct tb_cal_proc_result *res,
+                           char *err, size_t err_len)
 {
   memset(res, 0, sizeof *res);
   double span = c->w_hi_rad_s - c->w_lo_rad_s;
@@ -89,20 +91,20 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   /* Where J_s is measured: the flywheel box behind the left meter (torque into it is minus
    * the meter, docs/plant.md), or the right end of the back-to-back shaft (its meter is the
    * torque from the driving end). */
-  int side = c->kind == PROC_STANDARD ? LEFT : RIGHT;
-  double sign = c->kind == PROC_STANDARD ? -1.0 : 1.0;
-  if (c->kind != PROC_STANDARD && r.pcfg.rig != TB_PLANT_RIG_BACK_TO_BACK) {
+  int side = c->kind == TB_CAL_PROC_STANDARD ? LEFT : RIGHT;
+  double sign = c->kind == TB_CAL_PROC_STANDARD ? -1.0 : 1.0;
+  if (c->kind != TB_CAL_PROC_STANDARD && r.pcfg.rig != TB_PLANT_RIG_BACK_TO_BACK) {
     snprintf(err, err_len, "%s: the %s calibration needs rig: back-to-back", c->bench,
-             c->kind == PROC_BASIC ? "basic-inertia" : "electrical-inertia");
+             c->kind == TB_CAL_PROC_BASIC ? "basic-inertia" : "electrical-inertia");
     ret = TB_EINVAL;
     goto out_rig;
   }
-  if (c->kind == PROC_STANDARD && r.pcfg.rig != TB_PLANT_RIG_FLYWHEEL) {
+  if (c->kind == TB_CAL_PROC_STANDARD && r.pcfg.rig != TB_PLANT_RIG_FLYWHEEL) {
     snprintf(err, err_len, "%s: the standard-inertia calibration needs rig: flywheel", c->bench);
     ret = TB_EINVAL;
     goto out_rig;
   }
-  if (c->kind == PROC_BASIC && r.active[RIGHT]) {
+  if (c->kind == TB_CAL_PROC_BASIC && r.active[RIGHT]) {
     snprintf(err, err_len,
              "%s: stations.right.powered must be false for the basic inertia "
              "(the calibrated end is powered off, Fig. 20)",
@@ -110,7 +112,7 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
     ret = TB_EINVAL;
     goto out_rig;
   }
-  if (c->kind == PROC_ELECTRICAL && !r.active[RIGHT]) {
+  if (c->kind == TB_CAL_PROC_ELECTRICAL && !r.active[RIGHT]) {
     snprintf(err, err_len, "%s: the right station must be powered to simulate an inertia",
              c->bench);
     ret = TB_EINVAL;
@@ -118,7 +120,7 @@ int proc_two_torque(const struct proc_cfg *c, struct proc_result *res, char *err
   }
   if ((ret = tb_cal_rig_start(&r, LEFT, TB_STC_TORQUE, c->torque1_nm, 0.0, err, err_len)) != TB_OK)
     goto out_rig;
-  if (c->kind == PROC_ELECTRICAL &&
+  if (c->kind == TB_CAL_PROC_ELECTRICAL &&
       (ret = tb_cal_rig_start(&r, RIGHT, TB_STC_INERTIA, 0.0, c->inertia_setpoint_kgm2, err,
                               err_len)) != TB_OK)
     goto out_rig;
@@ -188,7 +190,8 @@ static double spectrum_level(uint64_t *x, double lo, double hi)
   return lo + (hi - lo) * (double)(*x >> 11) * 0x1.0p-53;
 }
 
-int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, size_t err_len)
+int tb_cal_proc_response(const struct tb_cal_resp_cfg *c, struct tb_cal_resp_result *res, char *err,
+                         size_t err_len)
 {
   memset(res, 0, sizeof *res);
   const double settle_s = 3.0, after_s = 1.5;
@@ -261,7 +264,7 @@ int proc_response(const struct resp_cfg *c, struct resp_result *res, char *err, 
   /* Continuous. */
   size_t nc = s2 - s1;
   ret = tb_an_response_continuous(rc->t_s + s1, ar + s1, rc->target_accel_rad_s2 + s1, nc, &c->cont,
-                                  NULL, 0, res->hist, RESP_BINS, &res->cont);
+                                  NULL, 0, res->hist, TB_CAL_RESP_BINS, &res->cont);
   if (ret != TB_OK)
     goto out_an;
   double se = 0.0;
