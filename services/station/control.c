@@ -222,42 +222,197 @@ static void await_grant(struct station *st, uint64_t ls_cycle)
   snapshot_end(st);
 }
 
-void *station_control_thread(void *arg)
-{
-  struct station *st = arg;
-  const struct station_config *c = &st->cfg;
-  const int64_t period_ns = (int64_t)llround(1e9 / c->rate_hz);
+/* The control thread's own state between cycles: pacing, statistics, lock-step waits. */
+struct ctl_loop {
+  int64_t period_ns;
   struct tb_periodic per;
   struct tb_hist lat_hist, cyc_hist;
-  tb_hist_init(&lat_hist);
-  tb_hist_init(&cyc_hist);
-  /* Real-time set-up of this thread; what is not permitted is a warning, not an error.
-   * In lock-step the thread keeps the normal priority: its speed is bound by wake-ups,
-   * and at nice 10 two busy loops beside it slowed a run to 0.1x of real time (with
-   * pacing no DDS delay can change a lock-step verdict; docs/lockstep.md).
-   * (Printing here is before the first cycle.) */
+  int64_t t0, t_co, lat;
+  uint64_t cycles, last_overruns, last_ring_overflows, lockstep_timeouts;
+  /* Lock-step wait for the TPDOs: 2 s, and 10 ms while they keep missing (a silent node),
+   * so that a lost node is found after its heartbeat timeout in cycles, not 2 s a cycle.
+   * Until the first answer the wait stays 2 s: the simulator waits for the other station. */
+  int64_t tpdo_wait_ns;
+  bool tpdos_seen;
+  uint32_t cycle_max;
+  bool bus_off;
+  struct tb_can_stats can_stats;
+  uint64_t ls_cycle, run_samples, marks;
+};
+
+/* Real-time set-up of this thread; what is not permitted is a warning, not an error.
+ * In lock-step the thread keeps the normal priority: its speed is bound by wake-ups,
+ * and at nice 10 two busy loops beside it slowed a run to 0.1x of real time (with
+ * pacing no DDS delay can change a lock-step verdict; docs/lockstep.md).
+ * (Printing here is before the first cycle.) @return false when the timer fails. */
+static bool loop_setup(struct station *st, struct ctl_loop *L)
+{
+  const struct station_config *c = &st->cfg;
+  *L = (struct ctl_loop){.period_ns = (int64_t)llround(1e9 / c->rate_hz),
+                         .tpdo_wait_ns = LOCKSTEP_WAIT_NS};
+  tb_hist_init(&L->lat_hist);
+  tb_hist_init(&L->cyc_hist);
   char warn[512] = "";
   if (tb_rt_setup(&c->rt, warn, sizeof warn) != TB_OK)
     fprintf(stderr, "tb-station %s: realtime.cpu %d does not exist; not pinned\n", c->side_name,
             c->rt.cpu);
   else if (warn[0] && !c->quiet)
     fprintf(stderr, "tb-station %s: warning: %s", c->side_name, warn);
-  if (tb_periodic_init(&per, period_ns) != TB_OK)
-    return NULL;
-  const int64_t t0 = tb_mono_ns();
-  int64_t t_co = 0, lat = 0;
-  uint64_t cycles = 0, last_overruns = 0, last_ring_overflows = 0, lockstep_timeouts = 0;
-  /* Lock-step wait for the TPDOs: 2 s, and 10 ms while they keep missing (a silent node),
-   * so that a lost node is found after its heartbeat timeout in cycles, not 2 s a cycle.
-   * Until the first answer the wait stays 2 s: the simulator waits for the other station. */
-  int64_t tpdo_wait_ns = LOCKSTEP_WAIT_NS;
-  bool tpdos_seen = false;
-  uint32_t cycle_max = 0;
-  bool bus_off = false;
-  struct tb_can_stats can_stats = {0};
-  struct tb_stc_command cmds[CMDS_MAX];
+  if (tb_periodic_init(&L->per, L->period_ns) != TB_OK)
+    return false;
+  L->t0 = tb_mono_ns();
+  return true;
+}
+
+/* The cycle's sample into the ring for the writer thread. Lock-step has no deadline: wait
+ * for the writer rather than lose a sample. In real time a full ring is counted and alarmed
+ * (the cycle never waits). */
+static void push_sample(struct station *st, struct ctl_loop *L, const struct tb_stc_out *out,
+                        int64_t wake, int64_t wake_real, uint32_t cycle_ns)
+{
+  struct station_record r = {.s = out->sample,
+                             .t_mono_ns = wake,
+                             .t_real_ns = wake_real,
+                             .cycle_time_ns = cycle_ns,
+                             .wakeup_latency_ns = (int32_t)L->lat};
+  memcpy(r.run_id, st->cyc.run_id, sizeof r.run_id);
+  L->run_samples = out->sample.seq + 1;
+  while (st->cfg.clock == CLOCK_LOCKSTEP &&
+         tb_ring_count(&st->sample_ring) >= st->sample_ring.capacity && !atomic_load(&st->stop)) {
+    struct timespec pause = {.tv_sec = 0, .tv_nsec = 100000};
+    nanosleep(&pause, NULL);
+  }
+  CHECK(st, tb_ring_push(&st->sample_ring, &r));
+}
+
+/* Statistics of this cycle and the snapshot the main thread publishes as status. */
+static void update_snapshot(struct station *st, struct ctl_loop *L, const struct tb_stc_out *out,
+                            const struct tb_co_master_status *ms, uint32_t cycle_ns, uint64_t ovf)
+{
+  L->cycles++;
+  tb_hist_add(&L->lat_hist, L->lat);
+  tb_hist_add(&L->cyc_hist, cycle_ns);
+  if (cycle_ns > L->cycle_max)
+    L->cycle_max = cycle_ns;
+  if (L->cycles % 100 == 0) {
+    CHECK(st, tb_can_stats(st->can, &L->can_stats));
+    L->bus_off = L->bus_off || L->can_stats.bus_off;
+  }
+  snapshot_begin(st);
+  struct station_snapshot *s = &st->snap;
+  s->state = out->state;
+  s->mode = st->core.mode;
+  s->command_seq = st->cyc.command_taken;
+  memcpy(s->run_id, st->cyc.run_id, sizeof s->run_id);
+  copy_text(s->message, sizeof s->message, st->core.msg);
+  for (int a = 0; a < TB_ALARM_COUNT; a++) {
+    s->alarm_action[a] = tb_safety_alarm_action(&st->core.safety, (enum tb_safety_alarm)a);
+    s->alarm_t_real_ns[a] = st->cyc.alarm_stamp_ns[a];
+  }
+  s->call_errors = st->cyc.call_errors;
+  s->bus_running = ms->phase == TB_CO_MASTER_RUNNING;
+  s->setpoint_rejected = st->core.setpoint_rejected;
+  s->cycles = L->cycles;
+  s->overruns = L->per.overruns;
+  if (L->cycles % 100 == 0) {
+    s->latency_p99_ns = tb_hist_quantile(&L->lat_hist, 0.99);
+    s->latency_max_ns = L->lat_hist.max_ns;
+    s->can = L->can_stats;
+  }
+  s->cycle_time_max_ns = L->cycle_max;
+  s->ring_overflows = ovf;
+  s->lockstep_timeouts = L->lockstep_timeouts;
+  s->lockstep_cycle =
+      L->ls_cycle + (ms->phase == TB_CO_MASTER_RUNNING && st->cfg.clock == CLOCK_LOCKSTEP);
+  s->run_samples = L->run_samples;
+  for (int k = 0; k < 2; k++)
+    s->vehicle_slot_in_use[k] = st->core.veh == &st->vehicle[k];
+  snapshot_end(st);
+}
+
+/* Lock-step: the bench simulator answers each SYNC with both TPDOs; wait for them. */
+static void lockstep_after_cycle(struct station *st, struct ctl_loop *L,
+                                 const struct tb_co_master_status *ms)
+{
+  if (ms->phase != TB_CO_MASTER_RUNNING) {
+    if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */
+      st->cyc.call_errors++;
+    return;
+  }
+  L->ls_cycle++;
+  uint64_t marks0 = L->marks;
+  if (await_step(st, L->t_co, L->tpdo_wait_ns, &L->marks)) {
+    L->tpdo_wait_ns = LOCKSTEP_WAIT_NS;
+    L->tpdos_seen = true;
+  } else {
+    L->lockstep_timeouts++;
+    /* The marker said the step is complete without them (dropped, a silent node): the
+     * simulator is there, keep the long wait. Nothing at all came: a silent bus, found
+     * after its heartbeat timeout in cycles, not 2 s a cycle. */
+    L->tpdo_wait_ns =
+        L->marks > marks0 || !L->tpdos_seen ? LOCKSTEP_WAIT_NS : LOCKSTEP_MISSING_WAIT_NS;
+  }
+}
+
+/* One control cycle: the bus, the commands, tb_stc_cycle_step, the frames, the sample and
+ * the snapshot. @return false when the real-time timer failed (the thread ends). */
+static bool run_cycle(struct station *st, struct ctl_loop *L, struct tb_stc_command *cmds)
+{
+  const struct station_config *c = &st->cfg;
+  if (c->clock == CLOCK_REALTIME_MODE) {
+    int err = 0;
+    if (tb_periodic_wait(&L->per, &L->lat, &err) != TB_OK)
+      return false;
+    L->t_co = tb_mono_ns() - L->t0;
+  } else {
+    L->t_co += L->period_ns;
+    L->lat = 0;
+  }
+  const int64_t wake = tb_mono_ns(), wake_real = tb_real_ns();
+
+  /* 1. Everything the bus brought since the last cycle. */
+  struct tb_can_rx rx;
+  while (tb_can_recv(st->can, &rx) == TB_OK)
+    take_frame(st, &rx, L->t_co, &L->marks);
+  /* 2. Commands from the main thread, between two cycles. */
+  struct station_cmd cmd;
+  size_t n_cmds = 0;
+  while (n_cmds < CMDS_MAX && tb_ring_pop(&st->cmd_ring, &cmd) == TB_OK)
+    to_cycle_command(st, &cmd, &cmds[n_cmds++]);
+
+  /* 3. The cycle: bus status, commands, safety, state machine, model, controller, frames. */
+  uint64_t ovf = tb_ring_overflows(&st->sample_ring);
+  struct tb_stc_cycle_in cin = {.master_alive =
+                                    atomic_load_explicit(&st->master_alive, memory_order_relaxed),
+                                .bus_off = L->bus_off,
+                                .new_overruns = (uint32_t)(L->per.overruns - L->last_overruns),
+                                .new_ring_overflows = (uint32_t)(ovf - L->last_ring_overflows)};
+  L->last_overruns = L->per.overruns;
+  L->last_ring_overflows = ovf;
   struct tb_stc_cycle_out cout;
-  uint64_t ls_cycle = 0, run_samples = 0, marks = 0;
+  (void)tb_stc_cycle_step(&st->cyc, L->t_co, wake_real, &cin, cmds, n_cmds, &cout);
+  if (tb_can_send_batch(st->can, cout.frames, cout.n_frames, NULL) == TB_EBUSOFF)
+    L->bus_off = true;
+
+  /* 4. The sample, for the writer thread; 5. statistics and the snapshot. */
+  const uint32_t cycle_ns = (uint32_t)(tb_mono_ns() - wake);
+  if (cout.core.record)
+    push_sample(st, L, &cout.core, wake, wake_real, cycle_ns);
+  update_snapshot(st, L, &cout.core, &cout.co, cycle_ns, ovf);
+  if (c->clock == CLOCK_LOCKSTEP)
+    lockstep_after_cycle(st, L, &cout.co);
+  return true;
+}
+
+void *station_control_thread(void *arg)
+{
+  struct station *st = arg;
+  const struct station_config *c = &st->cfg;
+  struct ctl_loop loop;
+  struct ctl_loop *L = &loop;
+  if (!loop_setup(st, L))
+    return NULL;
+  struct tb_stc_command cmds[CMDS_MAX];
   const bool paced = c->clock == CLOCK_LOCKSTEP && c->lockstep_paced;
 
   while (!atomic_load_explicit(&st->stop, memory_order_relaxed)) {
@@ -265,136 +420,21 @@ void *station_control_thread(void *arg)
       struct tb_co_master_status ms0;
       tb_co_master_status(&st->co, &ms0);
       if (ms0.phase == TB_CO_MASTER_RUNNING)
-        await_grant(st, ls_cycle);
+        await_grant(st, L->ls_cycle);
       if (atomic_load_explicit(&st->stop, memory_order_relaxed))
         break;
     }
-    if (c->clock == CLOCK_REALTIME_MODE) {
-      int err = 0;
-      if (tb_periodic_wait(&per, &lat, &err) != TB_OK)
-        break;
-      t_co = tb_mono_ns() - t0;
-    } else {
-      t_co += period_ns;
-      lat = 0;
-    }
-    const int64_t wake = tb_mono_ns(), wake_real = tb_real_ns();
-
-    /* 1. Everything the bus brought since the last cycle. */
-    struct tb_can_rx rx;
-    while (tb_can_recv(st->can, &rx) == TB_OK)
-      take_frame(st, &rx, t_co, &marks);
-    /* 2. Commands from the main thread, between two cycles. */
-    struct station_cmd cmd;
-    size_t n_cmds = 0;
-    while (n_cmds < CMDS_MAX && tb_ring_pop(&st->cmd_ring, &cmd) == TB_OK)
-      to_cycle_command(st, &cmd, &cmds[n_cmds++]);
-
-    /* 3. The cycle: bus status, commands, safety, state machine, model, controller, frames. */
-    uint64_t ovf = tb_ring_overflows(&st->sample_ring);
-    struct tb_stc_cycle_in cin = {.master_alive =
-                                      atomic_load_explicit(&st->master_alive, memory_order_relaxed),
-                                  .bus_off = bus_off,
-                                  .new_overruns = (uint32_t)(per.overruns - last_overruns),
-                                  .new_ring_overflows = (uint32_t)(ovf - last_ring_overflows)};
-    last_overruns = per.overruns;
-    last_ring_overflows = ovf;
-    (void)tb_stc_cycle_step(&st->cyc, t_co, wake_real, &cin, cmds, n_cmds, &cout);
-    const struct tb_co_master_status ms = cout.co;
-    const struct tb_stc_out out = cout.core;
-    if (tb_can_send_batch(st->can, cout.frames, cout.n_frames, NULL) == TB_EBUSOFF)
-      bus_off = true;
-
-    /* 4. The sample, for the writer thread. */
-    const uint32_t cycle_ns = (uint32_t)(tb_mono_ns() - wake);
-    if (out.record) {
-      struct station_record r = {.s = out.sample,
-                                 .t_mono_ns = wake,
-                                 .t_real_ns = wake_real,
-                                 .cycle_time_ns = cycle_ns,
-                                 .wakeup_latency_ns = (int32_t)lat};
-      memcpy(r.run_id, st->cyc.run_id, sizeof r.run_id);
-      run_samples = out.sample.seq + 1;
-      /* Lock-step has no deadline: wait for the writer rather than lose a sample. In real
-       * time a full ring is counted and alarmed (the cycle never waits). */
-      while (c->clock == CLOCK_LOCKSTEP &&
-             tb_ring_count(&st->sample_ring) >= st->sample_ring.capacity &&
-             !atomic_load(&st->stop)) {
-        struct timespec pause = {.tv_sec = 0, .tv_nsec = 100000};
-        nanosleep(&pause, NULL);
-      }
-      CHECK(st, tb_ring_push(&st->sample_ring, &r));
-    }
-
-    /* 5. Statistics and the snapshot for the status. */
-    cycles++;
-    tb_hist_add(&lat_hist, lat);
-    tb_hist_add(&cyc_hist, cycle_ns);
-    if (cycle_ns > cycle_max)
-      cycle_max = cycle_ns;
-    if (cycles % 100 == 0) {
-      CHECK(st, tb_can_stats(st->can, &can_stats));
-      bus_off = bus_off || can_stats.bus_off;
-    }
-    snapshot_begin(st);
-    struct station_snapshot *s = &st->snap;
-    s->state = out.state;
-    s->mode = st->core.mode;
-    s->command_seq = st->cyc.command_taken;
-    memcpy(s->run_id, st->cyc.run_id, sizeof s->run_id);
-    copy_text(s->message, sizeof s->message, st->core.msg);
-    for (int a = 0; a < TB_ALARM_COUNT; a++) {
-      s->alarm_action[a] = tb_safety_alarm_action(&st->core.safety, (enum tb_safety_alarm)a);
-      s->alarm_t_real_ns[a] = st->cyc.alarm_stamp_ns[a];
-    }
-    s->call_errors = st->cyc.call_errors;
-    s->bus_running = ms.phase == TB_CO_MASTER_RUNNING;
-    s->setpoint_rejected = st->core.setpoint_rejected;
-    s->cycles = cycles;
-    s->overruns = per.overruns;
-    if (cycles % 100 == 0) {
-      s->latency_p99_ns = tb_hist_quantile(&lat_hist, 0.99);
-      s->latency_max_ns = lat_hist.max_ns;
-      s->can = can_stats;
-    }
-    s->cycle_time_max_ns = cycle_max;
-    s->ring_overflows = ovf;
-    s->lockstep_timeouts = lockstep_timeouts;
-    s->lockstep_cycle = ls_cycle + (ms.phase == TB_CO_MASTER_RUNNING && c->clock == CLOCK_LOCKSTEP);
-    s->run_samples = run_samples;
-    for (int k = 0; k < 2; k++)
-      s->vehicle_slot_in_use[k] = st->core.veh == &st->vehicle[k];
-    snapshot_end(st);
-
-    /* Lock-step: the bench simulator answers each SYNC with both TPDOs; wait for them. */
-    if (c->clock == CLOCK_LOCKSTEP) {
-      if (ms.phase == TB_CO_MASTER_RUNNING) {
-        ls_cycle++;
-        uint64_t marks0 = marks;
-        if (await_step(st, t_co, tpdo_wait_ns, &marks)) {
-          tpdo_wait_ns = LOCKSTEP_WAIT_NS;
-          tpdos_seen = true;
-        } else {
-          lockstep_timeouts++;
-          /* The marker said the step is complete without them (dropped, a silent node):
-           * the simulator is there, keep the long wait. Nothing at all came: a silent bus,
-           * found after its heartbeat timeout in cycles, not 2 s a cycle. */
-          tpdo_wait_ns =
-              marks > marks0 || !tpdos_seen ? LOCKSTEP_WAIT_NS : LOCKSTEP_MISSING_WAIT_NS;
-        }
-      } else {
-        if (tb_can_wait(st->can, 1000000) == TB_EIO) /* start-up: SDO answers, at most 1 ms */
-          st->cyc.call_errors++;
-      }
-    }
-    if (c->duration_s > 0 && (double)t_co * 1e-9 >= c->duration_s)
+    if (!run_cycle(st, L, cmds))
+      break;
+    if (c->duration_s > 0 && (double)L->t_co * 1e-9 >= c->duration_s)
       break;
   }
 
   /* Leave the drive safe: zero torque and disabled, then stop the bus. */
+  struct tb_stc_cycle_out cout;
   for (int k = 0; k < 4; k++) {
-    t_co += period_ns;
-    tb_stc_cycle_wind_down(&st->cyc, t_co, k == 3, &cout);
+    L->t_co += L->period_ns;
+    tb_stc_cycle_wind_down(&st->cyc, L->t_co, k == 3, &cout);
     CHECK(st, tb_can_send_batch(st->can, cout.frames, cout.n_frames, NULL));
   }
   snapshot_begin(st);
