@@ -121,6 +121,10 @@ int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partit
   dds_entity_t topic = tb_topic_create(tp->participant, TB_TOPIC_BENCH_TRUTH);
   dds_entity_t pub = tb_topic_publisher(tp->participant, partition);
   dds_qos_t *qos = tb_topic_qos(TB_TOPIC_BENCH_TRUTH);
+  /* Every sample reaches the recorder (its simulator_truth table): a slow reader blocks this
+   * thread, not the stepping loop, which counts ring overflows instead. */
+  if (qos)
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
   if (topic < 0 || pub < 0 || !qos) {
     fprintf(stderr, "tb-benchsim: cannot create the tb_bench_truth topic\n");
     dds_delete_qos(qos);

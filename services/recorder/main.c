@@ -299,7 +299,7 @@ static int drain(struct recorder *r, enum tb_topic topic, bool *in_txn)
       case TB_TOPIC_RUN_CONTROL: ret = tb_store_add_run_control(r->store, samples[i], now); break;
       case TB_TOPIC_STATION_SAMPLES: ret = store_batch(r, samples[i]); break;
       case TB_TOPIC_STATION_STATUS: ret = tb_store_add_status(r->store, samples[i], now); break;
-      case TB_TOPIC_BENCH_TRUTH:     /* not subscribed: the simulator's, not the bench's */
+      case TB_TOPIC_BENCH_TRUTH: ret = tb_store_add_truth(r->store, samples[i], now); break;
       case TB_TOPIC_RECORDER_STATUS: /* its own (written, not stored) */
       case TB_TOPIC_LOCKSTEP_GRANT:  /* pacing of a lock-step test, not bench data */
       case TB_TOPIC_ESTOP:           /* its effect is in the stations' status and alarms */
@@ -328,16 +328,17 @@ static int create_readers(struct recorder *r)
   if (r->status_writer < 0)
     return TB_EIO;
   for (int t = 0; t < TB_TOPIC_COUNT; t++) {
-    if (t == TB_TOPIC_BENCH_TRUTH || t == TB_TOPIC_RECORDER_STATUS ||
-        t == TB_TOPIC_LOCKSTEP_GRANT || t == TB_TOPIC_ESTOP || t == TB_TOPIC_MASTER_CLAIM)
-      continue; /* the simulator's true state is not bench data; its own status is written */
+    if (t == TB_TOPIC_RECORDER_STATUS || t == TB_TOPIC_LOCKSTEP_GRANT || t == TB_TOPIC_ESTOP ||
+        t == TB_TOPIC_MASTER_CLAIM)
+      continue; /* not bench data; its own status is written. The simulator's truth is stored
+                   in a table of its own (simulator_truth, absent on a real bench) */
     dds_entity_t topic = tb_topic_create(r->participant, (enum tb_topic)t);
     dds_qos_t *qos = tb_topic_qos((enum tb_topic)t);
     if (topic < 0 || !qos)
       return TB_EIO;
     /* The recorder keeps everything it has not yet stored: reliable back-pressure
      * rather than overwriting history. */
-    if (t == TB_TOPIC_STATION_SAMPLES || t == TB_TOPIC_RUN_CONTROL)
+    if (t == TB_TOPIC_STATION_SAMPLES || t == TB_TOPIC_RUN_CONTROL || t == TB_TOPIC_BENCH_TRUTH)
       dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
     r->readers[t] = dds_create_reader(sub, topic, qos, NULL);
     dds_delete_qos(qos);

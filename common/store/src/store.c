@@ -212,6 +212,7 @@ void tb_store_close(tb_store **s)
     sqlite3_exec((*s)->db, "ROLLBACK", NULL, NULL, NULL);
   for (int i = 0; i < ST_N; i++)
     sqlite3_finalize((*s)->st[i]);
+  store_truth_fini(*s);
   sqlite3_close((*s)->db);
   free(*s);
   *s = NULL;

@@ -36,6 +36,7 @@ struct tb_store {
   sqlite3_stmt *st[ST_N];
   bool in_txn;
   bool read_only;
+  sqlite3_stmt *truth_insert; /* truth.c's, prepared at the first truth row */
 };
 
 /* Formats into err when err is non-NULL and len > 0. */
@@ -59,5 +60,8 @@ int store_schema_migrate(sqlite3 *db, const char *path, char *err, size_t err_le
 
 /* Refuses a database of a newer schema version than this program's. TB_OK, TB_EPARSE. */
 int store_schema_check_read(sqlite3 *db, const char *path, char *err, size_t err_len);
+
+/* Finalises truth.c's statement (tb_store_close). */
+void store_truth_fini(tb_store *s);
 
 #endif

@@ -350,6 +350,42 @@ TB_MUST_CHECK int tb_store_list_runs(tb_store *s, struct tb_store_run **runs, si
 /** Rows of the gaps table for (run, side). @return TB_OK, TB_EINVAL, TB_EIO. */
 TB_MUST_CHECK int tb_store_count_gaps(tb_store *s, const char *run_id, int side, uint64_t *count);
 
+/* ---- the bench simulator's truth (tb_bench_truth): simulator_truth ------------------ */
+
+/**
+ * Store one tb::BenchTruth sample in the simulator_truth table (created at the first one;
+ * its rows say source 'simulator': a real bench has no such table). Best inside
+ * tb_store_begin/commit. Does not allocate; blocks on the disk.
+ * @return TB_OK, TB_EINVAL (NULL), TB_ESTATE (read-only store), TB_EIO.
+ */
+TB_MUST_CHECK int tb_store_add_truth(tb_store *s, const tb_BenchTruth *t, int64_t rx_realtime_ns);
+
+/** Truth rows as heap arrays of n entries, in the order received (indexed [side][row]). */
+struct tb_store_truth {
+  size_t n;
+  int64_t *rx_realtime_ns; /**< when the recorder received the row (wall clock) */
+  uint64_t *steps;         /**< control periods the simulator had stepped */
+  double *sim_time_s;
+  double *speed_rad_s[2];       /**< true sprocket-side speed */
+  double *shaft_torque_nm[2];   /**< true torque at the torque meter */
+  double *motor_torque_nm[2];   /**< load motor torque, sprocket side */
+  double *vehicle_torque_nm[2]; /**< the vehicle's true driving torque at its sprocket */
+  bool *drive_enabled[2];
+  double *engine_speed_rad_s;
+  int *gear;
+};
+
+/**
+ * The truth rows received in [rx_from_ns, rx_to_ns] (CLOCK_REALTIME). A database without
+ * the table (a real bench) gives TB_OK and n = 0. Allocates (free with
+ * tb_store_truth_free); blocks on the disk. @return TB_OK, TB_EINVAL, TB_ENOMEM, TB_EIO.
+ */
+TB_MUST_CHECK int tb_store_read_truth(tb_store *s, int64_t rx_from_ns, int64_t rx_to_ns,
+                                      struct tb_store_truth *out, char *err, size_t err_len);
+
+/** Free the arrays; NULL-safe, clears *t. */
+void tb_store_truth_free(struct tb_store_truth *t);
+
 /** The software version recorded in the runs table. */
 #define TB_SOFTWARE_VERSION "trackbench 0.1.0"
 
