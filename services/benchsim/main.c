@@ -352,9 +352,11 @@ static int do_step(struct app *a, int64_t now)
     a->done = true;
   struct tb_bsim_stats st;
   tb_bsim_stats(a->sim, &st);
+  if (a->truth)
+    tb_bsim_truth_accumulate(a->truth, a->sim);
   if (a->truth && st.steps % a->truth_every == 0) {
     tb_BenchTruth t;
-    tb_bsim_truth_fill(a->sim, a->bench_id, &t);
+    tb_bsim_truth_fill(a->truth, a->sim, a->bench_id, &t);
     if (tb_ring_push(&a->truth->ring, &t) != TB_OK) {
       /* full: counted by the ring and reported in --json */
     }

@@ -187,33 +187,47 @@ void tb_bsim_truth_stop(struct tb_bsim_truth *tp)
   tp->wake_fd = -1;
 }
 
-void tb_bsim_truth_fill(const tb_bsim *sim, const char *bench_id, tb_BenchTruth *t)
+void tb_bsim_truth_accumulate(struct tb_bsim_truth *tp, const tb_bsim *sim)
+{
+  const struct tb_plant_outputs *out = tb_bsim_outputs(sim);
+  const struct tb_plant_cfg *pc = &tb_bsim_config(sim)->plant;
+  for (int i = 0; i < TB_PLANT_SIDES; i++) {
+    const struct tb_plant_truth *tr = &out->truth[i];
+    tp->sum_shaft_nm[i] += tr->shaft_torque_nm;
+    tp->sum_motor_nm[i] += tr->motor_torque_nm * pc->station[i].reducer_ratio;
+    tp->sum_drive_nm[i] += tr->drive_torque_nm;
+  }
+  tp->sum_n++;
+}
+
+void tb_bsim_truth_fill(struct tb_bsim_truth *tp, const tb_bsim *sim, const char *bench_id,
+                        tb_BenchTruth *t)
 {
   const struct tb_plant_outputs *out = tb_bsim_outputs(sim);
   const struct tb_plant_inputs *in = tb_bsim_inputs(sim);
-  const struct tb_plant_cfg *pc = &tb_bsim_config(sim)->plant;
   struct tb_bsim_stats st;
   tb_bsim_stats(sim, &st);
   memset(t, 0, sizeof *t);
   snprintf(t->bench_id, sizeof t->bench_id, "%s", bench_id);
   t->sim_time_s = out->t_s;
   t->steps = st.steps;
-  double per_side_gear = 0.0;
-  if (pc->rig == TB_PLANT_RIG_VEHICLE && out->gear >= 1 && (size_t)out->gear <= pc->vehicle.n_gears)
-    per_side_gear = 0.5 * pc->vehicle.gear_ratio[out->gear - 1] * pc->vehicle.final_drive_ratio;
+  if (tp->sum_n == 0)
+    tb_bsim_truth_accumulate(tp, sim);
+  const double inv_n = 1.0 / (double)tp->sum_n;
   for (int i = 0; i < TB_PLANT_SIDES; i++) {
     const struct tb_plant_truth *tr = &out->truth[i];
     tb_BenchSide *b = &t->side[i];
+    /* The speed at the sample's instant; the torques as means over the periods since the
+     * last sample (so that a mean over whole samples is the mean over every period). */
     b->speed_rad_s = tr->load_speed_rad_s;
-    b->shaft_torque_nm = tr->shaft_torque_nm;
-    b->motor_torque_nm = tr->motor_torque_nm * pc->station[i].reducer_ratio;
-    if (pc->rig == TB_PLANT_RIG_VEHICLE)
-      b->vehicle_torque_nm = pc->vehicle.drive == TB_PLANT_DRIVE_ENGINE
-                                 ? per_side_gear * out->clutch_torque_nm
-                                 : in->drive_torque_nm[i];
+    b->shaft_torque_nm = tp->sum_shaft_nm[i] * inv_n;
+    b->motor_torque_nm = tp->sum_motor_nm[i] * inv_n;
+    b->vehicle_torque_nm = tp->sum_drive_nm[i] * inv_n;
     b->temperature_c = tr->temperature_c;
     b->drive_enabled = in->drive_enabled[i];
+    tp->sum_shaft_nm[i] = tp->sum_motor_nm[i] = tp->sum_drive_nm[i] = 0.0;
   }
+  tp->sum_n = 0;
   t->engine_speed_rad_s = out->engine_speed_rad_s;
   t->gear = out->gear;
   t->energy_in_j = out->energy_in_j;

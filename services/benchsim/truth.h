@@ -42,6 +42,9 @@ struct tb_bsim_truth {
   _Atomic uint32_t grant_seq, cmd_seq;
   atomic_bool cmd_seen;
   int wake_fd;
+  /* The stepping loop's sums since the last sample (tb_bsim_truth_accumulate). */
+  double sum_shaft_nm[2], sum_motor_nm[2], sum_drive_nm[2];
+  uint64_t sum_n;
 };
 
 /**
@@ -61,7 +64,17 @@ TB_MUST_CHECK int tb_bsim_truth_start(struct tb_bsim_truth *t, int domain, const
  *  on a publisher that was never started (zeroed). Not cycle-safe. */
 void tb_bsim_truth_stop(struct tb_bsim_truth *t);
 
-/** Fill one sample from the simulator's last step. Does not allocate; cycle-safe. */
-void tb_bsim_truth_fill(const tb_bsim *sim, const char *bench_id, tb_BenchTruth *t);
+/** Add the last step's torques to the sums of the next sample. Cycle-safe. */
+void tb_bsim_truth_accumulate(struct tb_bsim_truth *tp, const tb_bsim *sim);
+
+/**
+ * Fill one sample from the simulator's last step: speeds, temperatures, engine and energies
+ * at that instant; shaft, motor and vehicle torques as the means of the steps accumulated
+ * since the last sample (which this resets). vehicle_torque_nm is the vehicle's net driving
+ * torque at the sprocket (tb_plant_truth.drive_torque_nm: after the gearbox's losses, less
+ * the sprocket's friction). Does not allocate; cycle-safe.
+ */
+void tb_bsim_truth_fill(struct tb_bsim_truth *tp, const tb_bsim *sim, const char *bench_id,
+                        tb_BenchTruth *t);
 
 #endif

@@ -56,6 +56,7 @@ struct diag {
   double motor_nm[TB_PLANT_SIDES];
   double temp_c[TB_PLANT_SIDES], fscale[TB_PLANT_SIDES], gscale[TB_PLANT_SIDES];
   double engine_nm, clutch_nm, throttle;
+  double drive_nm[TB_PLANT_SIDES]; /* the vehicle's net driving torque at each sprocket */
   double stored_j;
 };
 
@@ -680,6 +681,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
   }
 
   /* Friction of every body. */
+  double fric_nm[N_BODIES] = {0};
   for (size_t k = 0; k < p->n_live; k++) {
     const struct live *lb = &p->live[k];
     if (lb->fr == NULL)
@@ -688,6 +690,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     double f = friction_nm(lb->fr, lb->inv_eps, w[b]);
     if (lb->station >= 0)
       f *= fscale[lb->station];
+    fric_nm[b] = f;
     torque[b] -= f;
     p_diss += f * w[b];
     if (lb->station >= 0)
@@ -706,8 +709,10 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     }
   }
 
-  /* The vehicle. */
-  double engine_nm = 0.0, clutch_nm = 0.0, thr = 0.0;
+  /* The vehicle. drive_nm: what its driveline puts on each sprocket (after the gearbox's
+   * losses, with the brake), less the sprocket's own friction: the driving torque T_e of the
+   * paper's eq. 6, which on the road would move the vehicle (the truth topic's). */
+  double engine_nm = 0.0, clutch_nm = 0.0, thr = 0.0, drive_nm[TB_PLANT_SIDES] = {0};
   if (cfg->rig == TB_PLANT_RIG_VEHICLE) {
     const struct tb_plant_vehicle *v = &cfg->vehicle;
     if (v->drive == TB_PLANT_DRIVE_TORQUE) {
@@ -715,6 +720,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
         enum body_id lb = s == 0 ? B_LOAD_L : B_LOAD_R;
         double tq = source_nm(p, s, t_s);
         torque[lb] += tq;
+        drive_nm[s] = tq - fric_nm[lb];
         p_in += tq * w[lb];
       }
     } else {
@@ -746,11 +752,14 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
       torque[B_ENGINE] += engine_nm - clutch_nm;
       torque[B_LOAD_L] += 0.5 * t_out; /* equal-torque differential */
       torque[B_LOAD_R] += 0.5 * t_out;
+      drive_nm[0] = 0.5 * t_out - fric_nm[B_LOAD_L];
+      drive_nm[1] = 0.5 * t_out - fric_nm[B_LOAD_R];
       /* The driver's service brake on each sprocket (a smooth Coulomb torque). */
       for (int s = 0; s < TB_PLANT_SIDES && p->brake_cmd != 0.0; s++) {
         enum body_id lb = s == 0 ? B_LOAD_L : B_LOAD_R;
         double tb = p->brake_cmd * v->brake_max_nm * tanh(w[lb] / 0.05);
         torque[lb] -= tb;
+        drive_nm[s] -= tb;
         p_diss += tb * w[lb];
       }
       p_diss += clutch_nm * (we - w_in) + (clutch_nm * w_in - t_out * w_out);
@@ -832,6 +841,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
     memcpy(d->gscale, gscale, sizeof gscale);
     d->engine_nm = engine_nm;
     d->clutch_nm = clutch_nm;
+    memcpy(d->drive_nm, drive_nm, sizeof drive_nm);
     d->throttle = thr;
     d->stored_j = kinetic + elastic;
   }
@@ -1303,12 +1313,22 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
   const double t0 = p->t_s, t1 = (double)t1_ns * 1e-9;
 
   tb_plant_faults_eval(&p->faults, t0, &p->fs);
+  bool torque_cut = false; /* a drive switched its torque off: the state jumps */
   for (int s = 0; s < TB_PLANT_SIDES; s++) {
     const struct tb_plant_station *st = &cfg->station[s];
     double c = clampd(in->motor_cmd_nm[s], -st->motor_torque_max_nm, st->motor_torque_max_nm);
-    if (!st->present || !st->powered || !in->drive_enabled[s] ||
-        (p->fs.side[s].drive_fault && cfg->drive_fault_torque_off))
+    bool off = !st->present || !st->powered || !in->drive_enabled[s] ||
+               (p->fs.side[s].drive_fault && cfg->drive_fault_torque_off);
+    if (off)
       c = 0.0;
+    /* A drive that is off produces no torque from the start of the step: its power stage
+     * is switched off (CiA 402: the torque is off once "operation enabled" is left). The
+     * lag of eq. 39 is the closed current loop's; it does not ring on without power. */
+    if (off && st->present && (p->y[p->i_motor[s]] != 0.0 || p->y[p->i_motor[s] + 1] != 0.0)) {
+      p->y[p->i_motor[s]] = 0.0;
+      p->y[p->i_motor[s] + 1] = 0.0;
+      torque_cut = true;
+    }
     p->cmd_nm[s] = c;
     p->spike_nm[s] = st->present ? p->fs.side[s].spike_nm : 0.0;
     p->drive_in_nm[s] = in->drive_torque_nm[s];
@@ -1325,6 +1345,8 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
    * of a one-step method starts from the state alone and the step ends at t0 (the stop
    * time), so the jump needs nothing; only the step size carries over. */
   int ret = TB_OK;
+  if (torque_cut && (ret = tb_ode_reset(p->ode, t0, p->y)) != TB_OK)
+    return ret;
   if (cfg->solver == TB_PLANT_SOLVER_BDF) {
     struct held now;
     held_get(p, &now);
@@ -1425,6 +1447,7 @@ int tb_plant_step(tb_plant *p, double dt_s, const struct tb_plant_inputs *in,
     tr->temperature_c = d.temp_c[s];
     tr->friction_scale = d.fscale[s];
     tr->motor_gain_scale = d.gscale[s];
+    tr->drive_torque_nm = cfg->rig == TB_PLANT_RIG_VEHICLE ? d.drive_nm[s] : 0.0;
   }
   if (cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE) {
     out->engine_speed_rad_s = d.w[B_ENGINE];

@@ -637,6 +637,39 @@ static void test_faults_physical(void **state)
   tb_plant_destroy(&p);
 }
 
+/* A drive disabled (or unpowered) switches its torque off: 0 N·m within the period in which
+ * it is disabled, not the ringing decay of eq. 39 (which once gave -2.4 kN·m 90 ms after a
+ * disable, 1.7 s to ring down). Enabled again, the torque builds up by eq. 39 from 0. */
+static void test_drive_torque_off(void **state)
+{
+  (void)state;
+  for (int solver = 0; solver < 2; solver++) {
+    struct tb_plant_cfg cfg;
+    assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_VEHICLE), 0);
+    cfg.solver = solver ? TB_PLANT_SOLVER_BDF : TB_PLANT_SOLVER_DIRK;
+    tb_plant *p = make(&cfg, NULL);
+    struct tb_plant_inputs in = idle_inputs();
+    struct tb_plant_outputs out;
+    in.motor_cmd_nm[0] = in.motor_cmd_nm[1] = -8000.0;
+    run(p, &in, 0.2, &out);
+    assert_true(out.truth[0].motor_torque_nm < -4000.0); /* on its way (overshoots) */
+    in.drive_enabled[0] = false;
+    assert_int_equal(tb_plant_step(p, DT, &in, &out), 0);
+    assert_true(out.truth[0].motor_torque_nm == 0.0);
+    assert_true(out.truth[1].motor_torque_nm < -4000.0); /* the other side runs on */
+    for (int k = 0; k < 1700; k++) {
+      assert_int_equal(tb_plant_step(p, DT, &in, &out), 0);
+      assert_true(out.truth[0].motor_torque_nm == 0.0);
+    }
+    in.drive_enabled[0] = true;
+    assert_int_equal(tb_plant_step(p, DT, &in, &out), 0);
+    /* eq. 39 from rest: T(t) = K u (1 - e^{-σt}(cos + σ/ω_d sin)) ≈ K u t² / (2 a2) early */
+    double want = -8000.0 * DT * DT / (2.0 * 0.000743);
+    assert_true(fabs(out.truth[0].motor_torque_nm - want) < 0.05 * fabs(want));
+    tb_plant_destroy(&p);
+  }
+}
+
 /* Plain torque sources from tb_signal drive the sprockets (paper Fig. 12 is the bandrand). */
 static void test_torque_sources(void **state)
 {
@@ -794,6 +827,7 @@ int main(void)
       cmocka_unit_test(test_thermal_drift),
       cmocka_unit_test(test_sensors),
       cmocka_unit_test(test_faults_physical),
+      cmocka_unit_test(test_drive_torque_off),
       cmocka_unit_test(test_torque_sources),
       cmocka_unit_test(test_speed_driver),
       cmocka_unit_test(test_scripts),

@@ -256,6 +256,9 @@ struct tb_plant_truth {
   double temperature_c;
   double friction_scale;
   double motor_gain_scale;
+  double drive_torque_nm; /**< vehicle rig: the vehicle's net driving torque at this sprocket
+                               (driveline output after the gearbox's losses, with the brake,
+                               less the sprocket's own friction): eq. 6's T_e, 0 otherwise */
 };
 
 struct tb_plant_outputs {
