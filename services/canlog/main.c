@@ -96,8 +96,9 @@ static int parse(int argc, char **argv, struct options *o)
   char line[TB_CAN_LOG_LINE_MAX];
   struct can_frame probe = {.can_id = 0};
   if (tb_can_log_line(line, sizeof line, 0, o->ifname, &probe) < 0) {
-    fprintf(stderr, "tb-canlog: --ifname: '%s' is not an interface name (1..%d characters, no "
-                    "white space)\n",
+    fprintf(stderr,
+            "tb-canlog: --ifname: '%s' is not an interface name (1..%d characters, no "
+            "white space)\n",
             o->ifname, IFNAMSIZ - 1);
     return 2;
   }

@@ -150,7 +150,9 @@ static int cmd_export(int argc, char **argv)
   }
   if (!db || (!mcap && !table) || (mcap && !out_path)) {
     fprintf(stderr, "tb-recorder export: %s is required%s%s%s\n",
-            !db ? "--db" : mcap ? "--out FILE.mcap" : "--table",
+            !db    ? "--db"
+            : mcap ? "--out FILE.mcap"
+                   : "--table",
             !db || mcap ? "" : " (tables: ", !db || mcap ? "" : tb_store_export_table_names(),
             !db || mcap ? "" : ")");
     return 2;
@@ -166,8 +168,8 @@ static int cmd_export(int argc, char **argv)
   }
   /* Read-only, never created: a mistyped name is an error, not a new empty database. */
   if (access(db, F_OK) != 0) {
-    fprintf(stderr, "tb-recorder export: --db %s: %s (give the database a recording wrote)\n",
-            db, strerror(errno));
+    fprintf(stderr, "tb-recorder export: --db %s: %s (give the database a recording wrote)\n", db,
+            strerror(errno));
     return 2;
   }
   char err[512] = "";

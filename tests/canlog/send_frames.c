@@ -26,14 +26,14 @@ int main(int argc, char **argv)
     canid_t id;
     uint8_t len;
   } kinds[] = {
-      {0x080, 0},                       /* SYNC */
-      {0x205, 8},                       /* RPDO1 of drive 5 */
-      {0x185, 8},                       /* TPDO1 of drive 5 */
-      {0x12345678 | CAN_EFF_FLAG, 3},   /* a 29-bit id */
-      {0x705 | CAN_RTR_FLAG, 1},        /* a remote frame with a length */
-      {0x7FF, 1},                       /* the highest 11-bit id */
-      {0x000, 2},                       /* NMT */
-      {0x1FFFFFFF | CAN_EFF_FLAG, 8},   /* the highest 29-bit id */
+      {0x080, 0},                     /* SYNC */
+      {0x205, 8},                     /* RPDO1 of drive 5 */
+      {0x185, 8},                     /* TPDO1 of drive 5 */
+      {0x12345678 | CAN_EFF_FLAG, 3}, /* a 29-bit id */
+      {0x705 | CAN_RTR_FLAG, 1},      /* a remote frame with a length */
+      {0x7FF, 1},                     /* the highest 11-bit id */
+      {0x000, 2},                     /* NMT */
+      {0x1FFFFFFF | CAN_EFF_FLAG, 8}, /* the highest 29-bit id */
   };
   for (long i = 0; i < n; i++) {
     struct can_frame f = {.can_id = kinds[i % 8].id, .len = kinds[i % 8].len};

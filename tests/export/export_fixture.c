@@ -73,8 +73,8 @@ int main(int argc, char **argv)
       bad |= tb_store_add_samples(s, &b, NULL) != TB_OK;
       /* Status at 10 Hz, received 1 ms (wall) after the cycle it reports. */
       if (first % 100 == 0) {
-        tb_Alarm a = {.code = tb_ALARM_OVERSPEED, .severity = tb_SEV_WARN,
-                      .t_real_ns = wall_ns(first)};
+        tb_Alarm a = {
+            .code = tb_ALARM_OVERSPEED, .severity = tb_SEV_WARN, .t_real_ns = wall_ns(first)};
         snprintf(a.text, sizeof a.text, "speed above the limit");
         bool alarm = side == 1 && first == 200;
         tb_StationStatus st = {.side = (tb_Side)side,

@@ -33,35 +33,83 @@ struct source_def {
 };
 
 static const struct source_def defs[] = {
-    {"/left/samples", "tb.StationSample", "samples",
-     "SELECT * FROM samples WHERE run_id = ?1 AND side = 0 ORDER BY seq", 0, "seq", TIME_SEQ,
-     "t_real_ns", {{"side", TB_SVC_NAMES_SIDE}}},
-    {"/right/samples", "tb.StationSample", "samples",
-     "SELECT * FROM samples WHERE run_id = ?1 AND side = 1 ORDER BY seq", 1, "seq", TIME_SEQ,
-     "t_real_ns", {{"side", TB_SVC_NAMES_SIDE}}},
-    {"/left/status", "tb.StationStatus", "status",
-     "SELECT * FROM status WHERE run_id = ?1 AND side = 0 ORDER BY rx_realtime_ns", 0,
-     "rx_realtime_ns", TIME_WALL, "rx_realtime_ns",
+    {"/left/samples",
+     "tb.StationSample",
+     "samples",
+     "SELECT * FROM samples WHERE run_id = ?1 AND side = 0 ORDER BY seq",
+     0,
+     "seq",
+     TIME_SEQ,
+     "t_real_ns",
+     {{"side", TB_SVC_NAMES_SIDE}}},
+    {"/right/samples",
+     "tb.StationSample",
+     "samples",
+     "SELECT * FROM samples WHERE run_id = ?1 AND side = 1 ORDER BY seq",
+     1,
+     "seq",
+     TIME_SEQ,
+     "t_real_ns",
+     {{"side", TB_SVC_NAMES_SIDE}}},
+    {"/left/status",
+     "tb.StationStatus",
+     "status",
+     "SELECT * FROM status WHERE run_id = ?1 AND side = 0 ORDER BY rx_realtime_ns",
+     0,
+     "rx_realtime_ns",
+     TIME_WALL,
+     "rx_realtime_ns",
      {{"side", TB_SVC_NAMES_SIDE}, {"state", TB_SVC_NAMES_STATE}, {"mode", TB_SVC_NAMES_MODE}}},
-    {"/right/status", "tb.StationStatus", "status",
-     "SELECT * FROM status WHERE run_id = ?1 AND side = 1 ORDER BY rx_realtime_ns", 1,
-     "rx_realtime_ns", TIME_WALL, "rx_realtime_ns",
+    {"/right/status",
+     "tb.StationStatus",
+     "status",
+     "SELECT * FROM status WHERE run_id = ?1 AND side = 1 ORDER BY rx_realtime_ns",
+     1,
+     "rx_realtime_ns",
+     TIME_WALL,
+     "rx_realtime_ns",
      {{"side", TB_SVC_NAMES_SIDE}, {"state", TB_SVC_NAMES_STATE}, {"mode", TB_SVC_NAMES_MODE}}},
-    {"/alarms", "tb.Alarm", "alarms", "SELECT * FROM alarms WHERE run_id = ?1 ORDER BY t_real_ns",
-     -1, "t_real_ns", TIME_WALL, "t_real_ns",
-     {{"side", TB_SVC_NAMES_SIDE}, {"code", TB_SVC_NAMES_ALARM}, {"severity", TB_SVC_NAMES_SEVERITY}}},
-    {"/run_control", "tb.RunControl", "run_control",
-     "SELECT * FROM run_control WHERE run_id = ?1 ORDER BY rx_realtime_ns", -1, "rx_realtime_ns",
-     TIME_WALL, "rx_realtime_ns",
+    {"/alarms",
+     "tb.Alarm",
+     "alarms",
+     "SELECT * FROM alarms WHERE run_id = ?1 ORDER BY t_real_ns",
+     -1,
+     "t_real_ns",
+     TIME_WALL,
+     "t_real_ns",
+     {{"side", TB_SVC_NAMES_SIDE},
+      {"code", TB_SVC_NAMES_ALARM},
+      {"severity", TB_SVC_NAMES_SEVERITY}}},
+    {"/run_control",
+     "tb.RunControl",
+     "run_control",
+     "SELECT * FROM run_control WHERE run_id = ?1 ORDER BY rx_realtime_ns",
+     -1,
+     "rx_realtime_ns",
+     TIME_WALL,
+     "rx_realtime_ns",
      {{"command", TB_SVC_NAMES_COMMAND},
       {"left_mode", TB_SVC_NAMES_MODE},
       {"right_mode", TB_SVC_NAMES_MODE}}},
-    {"/gaps", "tb.Gap", "gaps", "SELECT * FROM gaps WHERE run_id = ?1 ORDER BY from_seq", -1,
-     "from_seq", TIME_SEQ, "rx_realtime_ns", {{"side", TB_SVC_NAMES_SIDE}}},
+    {"/gaps",
+     "tb.Gap",
+     "gaps",
+     "SELECT * FROM gaps WHERE run_id = ?1 ORDER BY from_seq",
+     -1,
+     "from_seq",
+     TIME_SEQ,
+     "rx_realtime_ns",
+     {{"side", TB_SVC_NAMES_SIDE}}},
     /* The simulator's truth has no run id: the rows received while the run's samples were. */
-    {"/simulator_truth", "tb.BenchTruth", "simulator_truth",
-     "SELECT * FROM simulator_truth WHERE rx_realtime_ns BETWEEN ?2 AND ?3 ORDER BY rowid", -1,
-     "rx_realtime_ns", TIME_WALL, "rx_realtime_ns", {{NULL, 0}}},
+    {"/simulator_truth",
+     "tb.BenchTruth",
+     "simulator_truth",
+     "SELECT * FROM simulator_truth WHERE rx_realtime_ns BETWEEN ?2 AND ?3 ORDER BY rowid",
+     -1,
+     "rx_realtime_ns",
+     TIME_WALL,
+     "rx_realtime_ns",
+     {{NULL, 0}}},
 };
 #define N_SOURCES (sizeof defs / sizeof defs[0])
 
@@ -191,9 +239,9 @@ static json_t *row_json(const struct source *src, double t_station_s)
       continue;
     char key[64];
     snprintf(key, sizeof key, "%s_name", src->def->enums[k].column);
-    bad |= json_object_set_new(
-        o, key,
-        json_string(tb_svc_name(src->def->enums[k].names, sqlite3_column_int(st, src->enum_col[k]))));
+    bad |= json_object_set_new(o, key,
+                               json_string(tb_svc_name(src->def->enums[k].names,
+                                                       sqlite3_column_int(st, src->enum_col[k]))));
   }
   bad |= json_object_set_new(o, "t_station_s", json_real(t_station_s));
   if (bad) {
@@ -210,7 +258,7 @@ static char *schema_json(const struct source *src)
   sqlite3_stmt *st = src->st;
   for (int i = 0; i < sqlite3_column_count(st); i++) {
     const char *decl = sqlite3_column_decltype(st, i);
-    const char *type = !decl                         ? NULL
+    const char *type = !decl                              ? NULL
                        : strcasecmp(decl, "INTEGER") == 0 ? "integer"
                        : strcasecmp(decl, "REAL") == 0    ? "number"
                        : strcasecmp(decl, "TEXT") == 0    ? "string"
@@ -221,15 +269,16 @@ static char *schema_json(const struct source *src)
   for (int k = 0; k < 4 && src->def->enums[k].column; k++) {
     char key[64];
     snprintf(key, sizeof key, "%s_name", src->def->enums[k].column);
-    json_object_set_new(props, key, json_pack("{s:s,s:s}", "type", "string", "description",
-                                              "the name of the value (idl/tb.idl)"));
+    json_object_set_new(props, key,
+                        json_pack("{s:s,s:s}", "type", "string", "description",
+                                  "the name of the value (idl/tb.idl)"));
   }
   json_object_set_new(props, "t_station_s",
                       json_pack("{s:s,s:s}", "type", "number", "description",
                                 "station time in seconds: seq / control rate"));
-  json_t *schema = json_pack("{s:s,s:s,s:s,s:o}", "$schema",
-                             "https://json-schema.org/draft/2020-12/schema", "title",
-                             src->def->schema_name, "type", "object", "properties", props);
+  json_t *schema =
+      json_pack("{s:s,s:s,s:s,s:o}", "$schema", "https://json-schema.org/draft/2020-12/schema",
+                "title", src->def->schema_name, "type", "object", "properties", props);
   char *text = schema ? json_dumps(schema, JSON_COMPACT | JSON_SORT_KEYS) : NULL;
   json_decref(schema);
   return text;
@@ -295,8 +344,7 @@ static int timeline_init(tb_store *s, const char *run_id, struct timeline *tl, c
       tl->rate_hz[side] = tl->rate_hz[1 - side];
   if (!(tl->rate_hz[0] > 0.0)) {
     store_set_err(err, err_len,
-                  "run %s: no control rate (no samples, or no status rows and one sample)",
-                  run_id);
+                  "run %s: no control rate (no samples, or no status rows and one sample)", run_id);
     return TB_ENOENT;
   }
   struct tb_store_run info;
@@ -305,8 +353,8 @@ static int timeline_init(tb_store *s, const char *run_id, struct timeline *tl, c
   } else {
     int side = any_side(tl);
     const struct tb_store_series *x = &tl->series[side];
-    tl->origin_ns = x->n ? x->t_real_ns[0] - (int64_t)llround(seq_ns(tl, side, (double)x->seq[0]))
-                         : 0;
+    tl->origin_ns =
+        x->n ? x->t_real_ns[0] - (int64_t)llround(seq_ns(tl, side, (double)x->seq[0])) : 0;
   }
   return TB_OK;
 }

@@ -141,9 +141,9 @@ struct meta_index {
 struct tb_mcap {
   FILE *f;
   char path[512]; /* truncated beyond: for messages only */
-  uint64_t pos; /* bytes written */
-  uLong crc;    /* of every byte written since the file's start, or the summary's */
-  int error;    /* the first error; later calls do nothing */
+  uint64_t pos;   /* bytes written */
+  uLong crc;      /* of every byte written since the file's start, or the summary's */
+  int error;      /* the first error; later calls do nothing */
   char errmsg[1024];
 
   struct schema *schemas;
@@ -262,8 +262,8 @@ static void channel_record(struct buf *b, const struct channel *c)
   end_record(b, at);
 }
 
-int tb_mcap_add_schema(struct tb_mcap *m, const char *name, const char *encoding,
-                       const char *data, size_t len, uint16_t *id)
+int tb_mcap_add_schema(struct tb_mcap *m, const char *name, const char *encoding, const char *data,
+                       size_t len, uint16_t *id)
 {
   if (!m || !name || !encoding || (!data && len) || !id || m->n_schemas >= UINT16_MAX - 1)
     return TB_EINVAL;
@@ -332,10 +332,8 @@ static int flush_chunk(struct tb_mcap *m)
     return fail(m, TB_ENOMEM, "out of memory");
   m->chunks = ci;
   ci = &m->chunks[m->n_chunks++];
-  *ci = (struct chunk_index){.start = m->chunk_start,
-                             .end = m->chunk_end,
-                             .offset = m->pos,
-                             .uncompressed = m->chunk.len};
+  *ci = (struct chunk_index){
+      .start = m->chunk_start, .end = m->chunk_end, .offset = m->pos, .uncompressed = m->chunk.len};
 
   size_t bound = ZSTD_compressBound(m->chunk.len);
   if (m->zbuf.cap < bound) {
@@ -460,7 +458,7 @@ int tb_mcap_write(struct tb_mcap *m, uint16_t channel_id, uint32_t sequence, uin
 uint64_t tb_mcap_channel_count(const struct tb_mcap *m, uint16_t channel_id)
 {
   return m && channel_id >= 1 && channel_id <= m->n_channels ? m->channels[channel_id - 1].count
-                                                              : 0;
+                                                             : 0;
 }
 
 /* One group of summary records: its opcode, start and length, for a Summary Offset. */
@@ -484,8 +482,7 @@ static int write_summary(struct tb_mcap *m, struct group *groups, size_t *n_grou
       groups[(*n_groups)++] = (struct group){(opcode), start, m->pos - start};                     \
   } while (0)
   GROUP(OP_SCHEMA, for (size_t i = 0; i < m->n_schemas; i++) schema_record(&b, &m->schemas[i]));
-  GROUP(OP_CHANNEL,
-        for (size_t i = 0; i < m->n_channels; i++) channel_record(&b, &m->channels[i]));
+  GROUP(OP_CHANNEL, for (size_t i = 0; i < m->n_channels; i++) channel_record(&b, &m->channels[i]));
   GROUP(OP_STATISTICS, {
     size_t at = begin_record(&b, OP_STATISTICS);
     put_u64(&b, m->messages);
@@ -503,28 +500,30 @@ static int write_summary(struct tb_mcap *m, struct group *groups, size_t *n_grou
     }
     end_record(&b, at);
   });
-  GROUP(OP_CHUNK_INDEX, for (size_t i = 0; i < m->n_chunks; i++) {
-    const struct chunk_index *ci = &m->chunks[i];
-    size_t at = begin_record(&b, OP_CHUNK_INDEX);
-    put_u64(&b, ci->start);
-    put_u64(&b, ci->end);
-    put_u64(&b, ci->offset);
-    put_u64(&b, ci->length);
-    put_u32(&b, (uint32_t)ci->index_offsets.len);
-    put(&b, ci->index_offsets.p, ci->index_offsets.len);
-    put_u64(&b, ci->index_length);
-    put_str(&b, "zstd");
-    put_u64(&b, ci->compressed);
-    put_u64(&b, ci->uncompressed);
-    end_record(&b, at);
-  });
-  GROUP(OP_METADATA_INDEX, for (size_t i = 0; i < m->n_metas; i++) {
-    size_t at = begin_record(&b, OP_METADATA_INDEX);
-    put_u64(&b, m->metas[i].offset);
-    put_u64(&b, m->metas[i].length);
-    put_str(&b, m->metas[i].name);
-    end_record(&b, at);
-  });
+  GROUP(
+      OP_CHUNK_INDEX, for (size_t i = 0; i < m->n_chunks; i++) {
+        const struct chunk_index *ci = &m->chunks[i];
+        size_t at = begin_record(&b, OP_CHUNK_INDEX);
+        put_u64(&b, ci->start);
+        put_u64(&b, ci->end);
+        put_u64(&b, ci->offset);
+        put_u64(&b, ci->length);
+        put_u32(&b, (uint32_t)ci->index_offsets.len);
+        put(&b, ci->index_offsets.p, ci->index_offsets.len);
+        put_u64(&b, ci->index_length);
+        put_str(&b, "zstd");
+        put_u64(&b, ci->compressed);
+        put_u64(&b, ci->uncompressed);
+        end_record(&b, at);
+      });
+  GROUP(
+      OP_METADATA_INDEX, for (size_t i = 0; i < m->n_metas; i++) {
+        size_t at = begin_record(&b, OP_METADATA_INDEX);
+        put_u64(&b, m->metas[i].offset);
+        put_u64(&b, m->metas[i].length);
+        put_str(&b, m->metas[i].name);
+        end_record(&b, at);
+      });
 #undef GROUP
 out:
   free(b.p);

@@ -21,8 +21,8 @@ struct tb_mcap;
  * Create path and write the magic and the header (profile "" : none, library: the writer).
  * @return TB_OK, TB_EINVAL, TB_ENOMEM, TB_EIO (err says why).
  */
-TB_MUST_CHECK int tb_mcap_open(struct tb_mcap **m, const char *path, const char *library,
-                               char *err, size_t err_len);
+TB_MUST_CHECK int tb_mcap_open(struct tb_mcap **m, const char *path, const char *library, char *err,
+                               size_t err_len);
 
 /** A schema (e.g. encoding "jsonschema", data the JSON Schema); *id from 1 up. */
 TB_MUST_CHECK int tb_mcap_add_schema(struct tb_mcap *m, const char *name, const char *encoding,
@@ -34,15 +34,14 @@ TB_MUST_CHECK int tb_mcap_add_channel(struct tb_mcap *m, uint16_t schema_id, con
 
 /** A metadata record (name, key-value pairs keys[i] = values[i]), before the first message
  * or between chunks: it is written to the data section at once. */
-TB_MUST_CHECK int tb_mcap_add_metadata(struct tb_mcap *m, const char *name,
-                                       const char *const *keys, const char *const *values,
-                                       size_t n);
+TB_MUST_CHECK int tb_mcap_add_metadata(struct tb_mcap *m, const char *name, const char *const *keys,
+                                       const char *const *values, size_t n);
 
 /** One message into the open chunk (closed and compressed at TB_MCAP_CHUNK_BYTES). Times
  * in ns since the epoch of the file. */
 TB_MUST_CHECK int tb_mcap_write(struct tb_mcap *m, uint16_t channel_id, uint32_t sequence,
-                                uint64_t log_time_ns, uint64_t publish_time_ns,
-                                const void *data, size_t len);
+                                uint64_t log_time_ns, uint64_t publish_time_ns, const void *data,
+                                size_t len);
 
 /** Messages written so far on a channel (0 for an unknown id). */
 uint64_t tb_mcap_channel_count(const struct tb_mcap *m, uint16_t channel_id);

@@ -12,12 +12,9 @@ static const struct {
   const char *table;
   enum tb_svc_names names;
 } lookups[] = {
-    {"enum_side", TB_SVC_NAMES_SIDE},
-    {"enum_station_state", TB_SVC_NAMES_STATE},
-    {"enum_station_mode", TB_SVC_NAMES_MODE},
-    {"enum_severity", TB_SVC_NAMES_SEVERITY},
-    {"enum_alarm_code", TB_SVC_NAMES_ALARM},
-    {"enum_run_command", TB_SVC_NAMES_COMMAND},
+    {"enum_side", TB_SVC_NAMES_SIDE},         {"enum_station_state", TB_SVC_NAMES_STATE},
+    {"enum_station_mode", TB_SVC_NAMES_MODE}, {"enum_severity", TB_SVC_NAMES_SEVERITY},
+    {"enum_alarm_code", TB_SVC_NAMES_ALARM},  {"enum_run_command", TB_SVC_NAMES_COMMAND},
 };
 
 #define COL_S(name, sql_type, c_type) ", s." #name
@@ -34,28 +31,29 @@ static const char v1_sql[] =
     " control_rate_hz FROM status WHERE control_rate_hz > 0 GROUP BY run_id, side;"
     /* Samples on the station-time axis: t_station_s = seq / control rate (docs/recorder.md). */
     "CREATE VIEW IF NOT EXISTS samples_named AS SELECT s.run_id, s.side, n.name AS side_name,"
-    " s.seq, s.seq / r.control_rate_hz AS t_station_s" TB_STORE_SAMPLE_COLUMNS(COL_S)
-    " FROM samples s"
-    " LEFT JOIN enum_side n ON n.value = s.side"
-    " LEFT JOIN run_rates r ON r.run_id = s.run_id AND r.side = s.side;"
-    "CREATE VIEW IF NOT EXISTS status_named AS SELECT n.name AS side_name, st.name AS"
-    " state_name, m.name AS mode_name, s.* FROM status s"
-    " LEFT JOIN enum_side n ON n.value = s.side"
-    " LEFT JOIN enum_station_state st ON st.value = s.state"
-    " LEFT JOIN enum_station_mode m ON m.value = s.mode;"
-    "CREATE VIEW IF NOT EXISTS alarms_named AS SELECT n.name AS side_name, c.name AS code_name,"
-    " v.name AS severity_name, a.* FROM alarms a"
-    " LEFT JOIN enum_side n ON n.value = a.side"
-    " LEFT JOIN enum_alarm_code c ON c.value = a.code"
-    " LEFT JOIN enum_severity v ON v.value = a.severity;"
-    "CREATE VIEW IF NOT EXISTS run_control_named AS SELECT c.name AS command_name,"
-    " lm.name AS left_mode_name, rm.name AS right_mode_name, r.* FROM run_control r"
-    " LEFT JOIN enum_run_command c ON c.value = r.command"
-    " LEFT JOIN enum_station_mode lm ON lm.value = r.left_mode"
-    " LEFT JOIN enum_station_mode rm ON rm.value = r.right_mode;"
-    "CREATE VIEW IF NOT EXISTS gaps_named AS SELECT n.name AS side_name,"
-    " g.to_seq - g.from_seq + 1 AS missing, g.* FROM gaps g"
-    " LEFT JOIN enum_side n ON n.value = g.side;";
+    " s.seq, s.seq / r.control_rate_hz AS t_station_s" TB_STORE_SAMPLE_COLUMNS(
+        COL_S) " FROM samples s"
+               " LEFT JOIN enum_side n ON n.value = s.side"
+               " LEFT JOIN run_rates r ON r.run_id = s.run_id AND r.side = s.side;"
+               "CREATE VIEW IF NOT EXISTS status_named AS SELECT n.name AS side_name, st.name AS"
+               " state_name, m.name AS mode_name, s.* FROM status s"
+               " LEFT JOIN enum_side n ON n.value = s.side"
+               " LEFT JOIN enum_station_state st ON st.value = s.state"
+               " LEFT JOIN enum_station_mode m ON m.value = s.mode;"
+               "CREATE VIEW IF NOT EXISTS alarms_named AS SELECT n.name AS side_name, c.name AS "
+               "code_name,"
+               " v.name AS severity_name, a.* FROM alarms a"
+               " LEFT JOIN enum_side n ON n.value = a.side"
+               " LEFT JOIN enum_alarm_code c ON c.value = a.code"
+               " LEFT JOIN enum_severity v ON v.value = a.severity;"
+               "CREATE VIEW IF NOT EXISTS run_control_named AS SELECT c.name AS command_name,"
+               " lm.name AS left_mode_name, rm.name AS right_mode_name, r.* FROM run_control r"
+               " LEFT JOIN enum_run_command c ON c.value = r.command"
+               " LEFT JOIN enum_station_mode lm ON lm.value = r.left_mode"
+               " LEFT JOIN enum_station_mode rm ON rm.value = r.right_mode;"
+               "CREATE VIEW IF NOT EXISTS gaps_named AS SELECT n.name AS side_name,"
+               " g.to_seq - g.from_seq + 1 AS missing, g.* FROM gaps g"
+               " LEFT JOIN enum_side n ON n.value = g.side;";
 
 static int exec(sqlite3 *db, const char *path, const char *sql, char *err, size_t err_len)
 {
@@ -131,8 +129,8 @@ int store_schema_migrate(sqlite3 *db, const char *path, char *err, size_t err_le
     return TB_EIO;
   char set[64];
   snprintf(set, sizeof set, "PRAGMA user_version = %d", TB_STORE_SCHEMA_VERSION);
-  if (fill_lookups(db, path, err, err_len) != TB_OK || exec(db, path, v1_sql, err, err_len) != TB_OK ||
-      exec(db, path, set, err, err_len) != TB_OK) {
+  if (fill_lookups(db, path, err, err_len) != TB_OK ||
+      exec(db, path, v1_sql, err, err_len) != TB_OK || exec(db, path, set, err, err_len) != TB_OK) {
     sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
     return TB_EIO;
   }

@@ -178,9 +178,10 @@ static void test_lookups_and_named_views(void **state)
   static const struct {
     const char *table;
     enum tb_svc_names names;
-  } enums[] = {{"enum_side", TB_SVC_NAMES_SIDE},         {"enum_station_state", TB_SVC_NAMES_STATE},
-               {"enum_station_mode", TB_SVC_NAMES_MODE}, {"enum_severity", TB_SVC_NAMES_SEVERITY},
-               {"enum_alarm_code", TB_SVC_NAMES_ALARM},  {"enum_run_command", TB_SVC_NAMES_COMMAND}};
+  } enums[] = {
+      {"enum_side", TB_SVC_NAMES_SIDE},         {"enum_station_state", TB_SVC_NAMES_STATE},
+      {"enum_station_mode", TB_SVC_NAMES_MODE}, {"enum_severity", TB_SVC_NAMES_SEVERITY},
+      {"enum_alarm_code", TB_SVC_NAMES_ALARM},  {"enum_run_command", TB_SVC_NAMES_COMMAND}};
   for (size_t i = 0; i < sizeof enums / sizeof enums[0]; i++) {
     snprintf(sql, sizeof sql, "SELECT count(*) FROM %s", enums[i].table);
     assert_int_equal(query_text(path, sql, text, sizeof text), 1);
@@ -225,9 +226,8 @@ static void test_lookups_and_named_views(void **state)
                    1);
   assert_string_equal(text, "right,0.001400,3.5");
   exec_sql(path, "INSERT INTO gaps VALUES('run-1', 0, 3, 5, 0)");
-  assert_int_equal(query_text(path, "SELECT side_name || ',' || missing FROM gaps_named", text,
-                              sizeof text),
-                   1);
+  assert_int_equal(
+      query_text(path, "SELECT side_name || ',' || missing FROM gaps_named", text, sizeof text), 1);
   assert_string_equal(text, "left,3");
 }
 
