@@ -112,7 +112,7 @@ int tb_bsim_truth_start(struct tb_bsim_truth *tp, int domain, const char *partit
     fprintf(stderr, "tb-benchsim: eventfd: %s\n", strerror(errno));
     return TB_EIO;
   }
-  tp->participant = dds_create_participant((dds_domainid_t)domain, NULL, NULL);
+  tp->participant = tb_topic_participant((dds_domainid_t)domain, "simulator");
   if (tp->participant < 0) {
     fprintf(stderr, "tb-benchsim: cannot create DDS participant on domain %d: %s\n", domain,
             dds_strretcode(tp->participant));

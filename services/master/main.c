@@ -262,7 +262,7 @@ static dds_entity_t make_reader(struct master *m, dds_entity_t sub, enum tb_topi
 
 static int setup_dds(struct master *m)
 {
-  m->participant = dds_create_participant(m->opt->domain, NULL, NULL);
+  m->participant = tb_topic_participant(m->opt->domain, "master");
   if (m->participant < 0) {
     fprintf(stderr, "tb-master: cannot create DDS participant on domain %d: %s\n",
             (int)m->opt->domain, dds_strretcode(m->participant));

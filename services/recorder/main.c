@@ -375,7 +375,7 @@ static int record(const struct options *opt, struct tb_svc_sig *sig)
   }
   tb_store_ingest_init(&r.ingest, r.store, ingest_event, &r);
   int exit_code = 1;
-  r.participant = dds_create_participant(opt->domain, NULL, NULL);
+  r.participant = tb_topic_participant(opt->domain, "recorder");
   if (r.participant < 0) {
     fprintf(stderr, "tb-recorder: cannot create DDS participant on domain %d: %s\n",
             (int)opt->domain, dds_strretcode(r.participant));

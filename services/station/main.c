@@ -369,7 +369,7 @@ static void publish_status(struct station *st, struct dds_side *d)
 
 static int dds_setup(struct station *st, struct dds_side *d)
 {
-  d->pp = dds_create_participant(st->cfg.domain, NULL, NULL);
+  d->pp = tb_topic_participant(st->cfg.domain, st->cfg.side == tb_SIDE_LEFT ? "station-left" : "station-right");
   if (d->pp < 0)
     return -1;
   guard = dds_create_guardcondition(d->pp);

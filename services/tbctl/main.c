@@ -107,7 +107,7 @@ static dds_entity_t make_reader(struct ctl *c, enum tb_topic t)
 
 static int connect_bench(struct ctl *c, int with_samples, int with_writer)
 {
-  c->pp = dds_create_participant(c->opt->domain, NULL, NULL);
+  c->pp = tb_topic_participant(c->opt->domain, "operator");
   if (c->pp < 0) {
     fprintf(stderr, "tbctl: cannot create DDS participant on domain %d: %s\n", (int)c->opt->domain,
             dds_strretcode(c->pp));

@@ -27,7 +27,7 @@ int main(int argc, char **argv)
     fprintf(stderr, "usage: estop_race DOMAIN PARTITION collide|together SEQ\n");
     return 2;
   }
-  dds_entity_t pp = dds_create_participant((dds_domainid_t)atoi(argv[1]), NULL, NULL);
+  dds_entity_t pp = tb_topic_participant((dds_domainid_t)atoi(argv[1]), "operator");
   dds_entity_t pub = tb_topic_publisher(pp, argv[2]);
   dds_entity_t w_rc = writer(pp, pub, TB_TOPIC_RUN_CONTROL);
   dds_entity_t w_es = writer(pp, pub, TB_TOPIC_ESTOP);

@@ -3,6 +3,8 @@
 #ifndef TB_TOPICS_H
 #define TB_TOPICS_H
 
+#include <stdbool.h>
+
 #include <dds/dds.h>
 
 #include "tb.h" /* generated from idl/tb.idl */
@@ -66,6 +68,55 @@ dds_entity_t tb_topic_create(dds_entity_t participant, enum tb_topic topic);
  */
 dds_entity_t tb_topic_publisher(dds_entity_t participant, const char *partition);
 dds_entity_t tb_topic_subscriber(dds_entity_t participant, const char *partition);
+
+/* ---- participants: DDS Security on by default (docs/security.md) ------------------------
+ *
+ * Every program makes its participant with tb_topic_participant(). Unless the insecure
+ * mode was asked for, the participant is secured by Cyclone's builtin plugins (PKI-DH
+ * authentication, permissions access control, AES-GCM-GMAC cryptography) with the files
+ * tb-security makes, found through the environment:
+ *   TB_SECURITY_DIR       the bench's folder (default /etc/trackbench/security): ca/,
+ *                         governance.p7s, identities/NAME/{cert.pem,key.pem,permissions.p7s}
+ *   TB_SECURITY_IDENTITY  the identity NAME to use instead of the program's own
+ *   TB_DDS_SECURITY_LIBDIR where libdds_security_{auth,ac,crypto}.so are (default: found
+ *                         at build time beside Cyclone DDS)
+ *   TB_INSECURE=1         (or --insecure, tb_topic_set_insecure) a plain participant
+ * The settings go in as participant QoS properties, which take precedence over any
+ * <Security> of CYCLONEDDS_URI; the network settings stay in CYCLONEDDS_URI.
+ */
+
+/** getopt_long's value for the shared --insecure option (beside TB_SVC_OPT_VERSION). */
+#define TB_TOPIC_OPT_INSECURE 0x10001
+#define TB_TOPIC_OPTION_INSECURE                                                                   \
+  {                                                                                                \
+    "insecure", no_argument, NULL, TB_TOPIC_OPT_INSECURE                                           \
+  }
+/** Help text of --insecure, for a program's usage. */
+#define TB_TOPIC_INSECURE_HELP                                                                     \
+  "  --insecure    DDS without security (development only; also TB_INSECURE=1)\n"
+
+/** Ask for the insecure mode (the --insecure option). No allocation. */
+void tb_topic_set_insecure(void);
+
+/** Whether participants are made insecure: --insecure or TB_INSECURE set and not "0". */
+bool tb_topic_insecure(void);
+
+/** The security folder: TB_SECURITY_DIR or the default. Static or environment string. */
+const char *tb_topic_security_dir(void);
+
+/** The identity a program uses: TB_SECURITY_IDENTITY, or identity when that is unset. */
+const char *tb_topic_identity(const char *identity);
+
+/**
+ * Create the program's participant on domain as identity (e.g. "master", "station-left",
+ * "recorder", "operator"; TB_SECURITY_IDENTITY overrides it). Secured unless insecure mode:
+ * then stderr gets a WARNING line and the participant is plain. A missing file or a
+ * participant that DDS Security refuses (expired, another CA, bad signature) is reported on
+ * stderr, naming the file or identity. Allocates; call at start-up, not in the cycle.
+ * @return the participant (> 0) or a negative DDS return code
+ *         (DDS_RETCODE_PRECONDITION_NOT_MET: a security file is missing).
+ */
+dds_entity_t tb_topic_participant(dds_domainid_t domain, const char *identity);
 
 #ifdef __cplusplus
 }
