@@ -7,6 +7,8 @@ tb_add_library(tb_canopen
 tb_add_test(test_canopen_codec SOURCES tests/test_canopen_codec.c DEPS tb_canopen LABELS unit TIMEOUT 60)
 tb_add_test(test_canopen_cia402 SOURCES tests/test_canopen_cia402.c DEPS tb_canopen LABELS unit TIMEOUT 60)
 tb_add_test(test_canopen_system SOURCES tests/test_canopen_system.c DEPS tb_canopen LABELS unit TIMEOUT 60)
+# deploy/canopen/*.eds against the object dictionary the devices serve over SDO.
+tb_add_test(test_canopen_eds SOURCES tests/test_canopen_eds.c DEPS tb_canopen LABELS unit TIMEOUT 60)
 
 # Fuzzing with libFuzzer (clang only; the project builds with gcc): the target is built by
 # a custom command from the library sources, and run by ctest for a bounded time.

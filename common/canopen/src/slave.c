@@ -145,6 +145,11 @@ static void sdo_server(struct tb_co_slave *s, const struct can_frame *f, int64_t
   switch (req.kind) {
   case TB_CO_SDO_ABORT: return; /* transfers are single-frame: nothing in progress */
   case TB_CO_SDO_DOWNLOAD_REQ:
+    if (req.index == 0x1000) { /* the device type exists and is read-only (CiA 301) */
+      sdo_abort(s, req.index, req.sub,
+                req.sub == 0 ? TB_CO_SDO_ABORT_READ_ONLY : TB_CO_SDO_ABORT_NO_SUB);
+      return;
+    }
     abort = ops->write(obj, req.index, req.sub, req.value, req.size);
     if (abort == TB_CO_SDO_ABORT_NO_OBJECT)
       abort = tb_co_slave_od_write(s, req.index, req.sub, req.value, req.size);
