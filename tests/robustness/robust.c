@@ -396,6 +396,11 @@ static int run_scenario(const struct matrix *m, const struct mscn *ms, const str
     ret = TB_ESTATE;
     goto out;
   }
+  /* A second in READY before the start, as between tb-master's wait_ready and its start:
+   * the drives enabled at zero torque, the vehicle's engine idling against the free bench. */
+  for (int k = 0; k < (int)lround(rate_hz); k++)
+    if ((ret = period(&rig, NULL, 0)) != TB_OK)
+      goto out;
   rig.alarms = 0;
   struct tb_stc_command start = {.kind = TB_STC_CMD_START, .mode = TB_STC_ROAD_LOAD};
   snprintf(start.run_id, sizeof start.run_id, "robust-%s", ms->name);

@@ -80,6 +80,10 @@ int tb_ctl_dob_init(struct tb_ctl_dob *dob, const struct tb_ctl_dob_cfg *cfg, ch
     return bad(msg, msg_len, "dob.q_tau_s", cfg->q_tau_s, "[dt_s/4, 10]");
   if (cfg->delay_samples < 1 || cfg->delay_samples > TB_CTL_DOB_MAX_DELAY)
     return bad(msg, msg_len, "dob.delay_samples", (double)cfg->delay_samples, "[1, 8]");
+  if (!(cfg->speed_filter_tau_s == 0.0 ||
+        (cfg->speed_filter_tau_s >= cfg->dt_s / 4.0 && cfg->speed_filter_tau_s <= 0.1)))
+    return bad(msg, msg_len, "dob.speed_filter_tau_s", cfg->speed_filter_tau_s,
+               "0 or [dt_s/4, 0.1]");
 
   const struct tb_ctl_model *m = &cfg->model;
   struct tb_ctl_tf q, qginv;
@@ -98,14 +102,24 @@ int tb_ctl_dob_init(struct tb_ctl_dob *dob, const struct tb_ctl_dob_cfg *cfg, ch
     return bad(msg, msg_len, "dob.q_order", (double)cfg->q_order, "Q G_n^-1 must be proper");
   memset(dob, 0, sizeof *dob);
   dob->cfg = *cfg;
+  /* With a speed filter F on ω, the command and measured-input paths get F as well:
+   * d̂ = Q G_n⁻¹ F ω − Q F u − Q F lag⁻¹ T_e cancels for the nominal plant as before. */
+  struct tb_ctl_tf qf = q;
+  if (cfg->speed_filter_tau_s > 0.0) {
+    struct tb_ctl_tf f;
+    if (tb_ctl_tf_binomial(&f, 2, cfg->speed_filter_tau_s) != TB_OK ||
+        tb_ctl_tf_series(&qf, &q, &f) != TB_OK)
+      return bad(msg, msg_len, "dob.q_order", (double)cfg->q_order,
+                 "[3, 4] with a speed filter (Q·F of order 6 at most)");
+  }
   if (tb_ctl_dss_init_tustin(&dob->q_ginv, &qginv, cfg->dt_s, 0.0) != TB_OK ||
-      tb_ctl_dss_init_tustin(&dob->q, &q, cfg->dt_s, 0.0) != TB_OK)
+      tb_ctl_dss_init_tustin(&dob->q, &qf, cfg->dt_s, 0.0) != TB_OK)
     return bad(msg, msg_len, "dob.dt_s", cfg->dt_s, "a period Tustin can discretise Q with");
   if (cfg->measured_input) {
     /* A torque T_e at the shaft is G_n⁻¹·J(s)⁻¹... i.e. T_e/(lag·gain) at the command. */
     const double lnum[3] = {1.0 / m->gain, m->motor_a1_s / m->gain, m->motor_a2_s2 / m->gain};
     struct tb_ctl_tf ql;
-    if (tb_ctl_tf_set(&ql, lnum, 3, q.den, q.n_den) != TB_OK ||
+    if (tb_ctl_tf_set(&ql, lnum, 3, qf.den, qf.n_den) != TB_OK ||
         tb_ctl_dss_init_tustin(&dob->q_laginv, &ql, cfg->dt_s, 0.0) != TB_OK)
       return bad(msg, msg_len, "dob.q_order", (double)cfg->q_order, "Q lag^-1 must be proper");
   }
@@ -220,9 +234,20 @@ int tb_ctl_2dof_init(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_cfg *cfg, c
       cfg->torque_ff_lead_pole_s > 0.0 ? cfg->torque_ff_lead_pole_s : cfg->torque_ff_lead_s / 8.0;
   if (cfg->torque_ff_lead_s > 0.0 && !(pole >= cfg->dt_s / 4.0 && pole <= cfg->torque_ff_lead_s))
     return bad(msg, msg_len, "torque_ff_lead_pole_s", pole, "[dt_s/4, torque_ff_lead_s]");
+  if (!(cfg->speed_filter_tau_s == 0.0 ||
+        (cfg->speed_filter_tau_s >= cfg->dt_s / 4.0 && cfg->speed_filter_tau_s <= 0.1)))
+    return bad(msg, msg_len, "speed_filter_tau_s", cfg->speed_filter_tau_s, "0 or [dt_s/4, 0.1]");
   memset(c, 0, sizeof *c);
   c->cfg = *cfg;
   c->cfg.dob.measured_input = cfg->torque_ff;
+  c->cfg.dob.speed_filter_tau_s = cfg->speed_filter_tau_s;
+  if (cfg->speed_filter_tau_s > 0.0) {
+    struct tb_ctl_tf f;
+    if (tb_ctl_tf_binomial(&f, 2, cfg->speed_filter_tau_s) != TB_OK ||
+        tb_ctl_dss_init_tustin(&c->speed_filter, &f, cfg->dt_s, 0.0) != TB_OK)
+      return bad(msg, msg_len, "speed_filter_tau_s", cfg->speed_filter_tau_s,
+                 "a value Tustin can discretise");
+  }
   if (cfg->torque_ff && cfg->torque_ff_lead_s > 0.0) {
     const double num[2] = {1.0, cfg->torque_ff_lead_s};
     const double den[2] = {1.0, pole};
@@ -285,6 +310,8 @@ void tb_ctl_2dof_reset_measured(struct tb_ctl_2dof *c, double speed_rad_s, doubl
     if (c->cfg.torque_ff_lead_s > 0.0)
       tb_ctl_dss_reset(&c->ff_lead, torque_drive_nm);
   }
+  if (c->cfg.speed_filter_tau_s > 0.0)
+    tb_ctl_dss_reset(&c->speed_filter, speed_rad_s);
   double dhat = 0.0;
   if (c->cfg.dob_enable) {
     tb_ctl_dob_reset_measured(&c->dob, speed_rad_s, u_cmd, torque_drive_nm);
@@ -303,7 +330,10 @@ int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
       !isfinite(in->torque_drive_nm) || !(in->dt_s >= 0.5 * c->cfg.dt_s) ||
       !(in->dt_s <= 1.5 * c->cfg.dt_s))
     return TB_EINVAL;
-  const double e = in->speed_target_rad_s - in->speed_rad_s;
+  const double w = c->cfg.speed_filter_tau_s > 0.0
+                       ? tb_ctl_dss_step(&c->speed_filter, in->speed_rad_s)
+                       : in->speed_rad_s;
+  const double e = in->speed_target_rad_s - w;
   const double integ_before = c->pi.integ;
   const double upi = tb_ctl_pi_step(&c->pi, e, in->dt_s, NULL);
 
@@ -320,9 +350,8 @@ int tb_ctl_2dof_step(struct tb_ctl_2dof *c, const struct tb_ctl_2dof_in *in,
       te = tb_ctl_dss_step(&c->ff_lead, te);
     uff -= te / c->cfg.dob.model.gain;
   }
-  const double dhat = c->cfg.dob_enable ? tb_ctl_dob_estimate_measured(&c->dob, in->speed_rad_s,
-                                                                       in->torque_drive_nm)
-                                        : 0.0;
+  const double dhat =
+      c->cfg.dob_enable ? tb_ctl_dob_estimate_measured(&c->dob, w, in->torque_drive_nm) : 0.0;
   double u = upi + uff - dhat;
   unsigned flags = 0;
   int limited = 0;

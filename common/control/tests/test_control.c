@@ -451,7 +451,8 @@ static void test_2dof_amend(void **state)
 /* DOB with a measured input: a driving-torque step that the meter sees exactly is taken
  * out of d̂ (d̂ stays near 0); without it d̂ converges to that torque (paper Fig. 11). An
  * unmeasured torque on top is still estimated. Plant: eq. 39 lag and eq. 40, exact ZOH. */
-static double dob_run(int measured, double te_meas, double te_hidden, double *peak_after)
+static double dob_run_filtered(int measured, double te_meas, double te_hidden, double filter_tau_s,
+                               double *peak_after)
 {
   const double dt = 1e-3;
   struct tb_ctl_dob_cfg cfg = {.model = tb_ctl_model_station(),
@@ -459,16 +460,25 @@ static double dob_run(int measured, double te_meas, double te_hidden, double *pe
                                .q_tau_s = 0.005,
                                .dt_s = dt,
                                .delay_samples = 1,
-                               .measured_input = measured};
+                               .measured_input = measured,
+                               .speed_filter_tau_s = filter_tau_s};
   struct tb_ctl_dob dob;
   char msg[160];
   assert_int_equal(tb_ctl_dob_init(&dob, &cfg, msg, sizeof msg), TB_OK);
   tb_ctl_dob_reset_measured(&dob, 0.0, 0.0, 0.0);
+  /* The speed the DOB gets: through F = 1/(tau s + 1)² as the 2-DOF loop does. */
+  struct tb_ctl_dss f;
+  struct tb_ctl_tf ftf;
+  if (filter_tau_s > 0.0) {
+    assert_int_equal(tb_ctl_tf_binomial(&ftf, 2, filter_tau_s), TB_OK);
+    assert_int_equal(tb_ctl_dss_init_tustin(&f, &ftf, dt, 0.0), TB_OK);
+  }
   /* bench: ω' = (T_m + T_e − B ω)/J by fine Euler substeps; T_m = 0 (u = 0, lag at rest) */
   double w = 0.0, d = 0.0;
   *peak_after = 0.0;
   for (int k = 0; k < 2000; k++) {
-    d = tb_ctl_dob_estimate_measured(&dob, w, te_meas);
+    const double wf = filter_tau_s > 0.0 ? tb_ctl_dss_step(&f, w) : w;
+    d = tb_ctl_dob_estimate_measured(&dob, wf, te_meas);
     tb_ctl_dob_commit(&dob, 0.0);
     if (k >= 100)
       *peak_after = fmax(*peak_after, fabs(d));
@@ -476,6 +486,11 @@ static double dob_run(int measured, double te_meas, double te_hidden, double *pe
       w += (te_meas + te_hidden - 24.0 * w) / 507.0 * (dt / 100.0);
   }
   return d;
+}
+
+static double dob_run(int measured, double te_meas, double te_hidden, double *peak_after)
+{
+  return dob_run_filtered(measured, te_meas, te_hidden, 0.0, peak_after);
 }
 
 static void test_dob_measured_input(void **state)
@@ -493,6 +508,71 @@ static void test_dob_measured_input(void **state)
   assert_true(fabs(hidden - 500.0) < 3.0); /* only the unmeasured part */
 }
 
+/* The speed filter (issue 14): with the speed through F = 1/(3 ms s + 1)² and the DOB told
+ * (its command and measured-input paths get F too) the estimate is as without a filter: a
+ * metered 3000 N·m step leaves d̂ within 3 N·m, a hidden 500 N·m is found to within 3 N·m;
+ * not told, the same filtered speed leaves a transient error that the told DOB does not
+ * have (F's lag seen as a disturbance). A filter above 0.1 s, or below dt/4, is refused. */
+static void test_dob_with_speed_filter(void **state)
+{
+  (void)state;
+  double peak, peak_untold;
+  const double with = dob_run_filtered(1, 3000.0, 0.0, 0.003, &peak);
+  assert_true(fabs(with) < 3.0);
+  assert_true(peak < 30.0);
+  const double hidden = dob_run_filtered(1, 3000.0, 500.0, 0.003, &peak);
+  assert_true(fabs(hidden - 500.0) < 3.0);
+  /* Not told: the filtered speed into a DOB built without F. */
+  const double dt = 1e-3;
+  struct tb_ctl_dob_cfg cfg = {.model = tb_ctl_model_station(), .q_order = 4, .q_tau_s = 0.005,
+                               .dt_s = dt, .delay_samples = 1, .measured_input = 1};
+  struct tb_ctl_dob told, untold;
+  char msg[160];
+  assert_int_equal(tb_ctl_dob_init(&untold, &cfg, msg, sizeof msg), TB_OK);
+  cfg.speed_filter_tau_s = 0.003;
+  assert_int_equal(tb_ctl_dob_init(&told, &cfg, msg, sizeof msg), TB_OK);
+  tb_ctl_dob_reset_measured(&told, 0.0, 0.0, 0.0);
+  tb_ctl_dob_reset_measured(&untold, 0.0, 0.0, 0.0);
+  struct tb_ctl_tf ftf;
+  struct tb_ctl_dss f;
+  assert_int_equal(tb_ctl_tf_binomial(&ftf, 2, 0.003), TB_OK);
+  assert_int_equal(tb_ctl_dss_init_tustin(&f, &ftf, dt, 0.0), TB_OK);
+  double w = 0.0;
+  peak = peak_untold = 0.0;
+  for (int k = 0; k < 500; k++) {
+    const double wf = tb_ctl_dss_step(&f, w);
+    peak = fmax(peak, fabs(tb_ctl_dob_estimate_measured(&told, wf, 3000.0)));
+    peak_untold = fmax(peak_untold, fabs(tb_ctl_dob_estimate_measured(&untold, wf, 3000.0)));
+    tb_ctl_dob_commit(&told, 0.0);
+    tb_ctl_dob_commit(&untold, 0.0);
+    for (int i = 0; i < 100; i++)
+      w += (3000.0 - 24.0 * w) / 507.0 * (dt / 100.0);
+  }
+  print_message("dob with speed filter: peak |d̂| %.1f N·m told, %.1f N·m not told\n", peak,
+                peak_untold);
+  assert_true(peak_untold > 3.0 * peak);
+  cfg.speed_filter_tau_s = 0.2;
+  assert_int_equal(tb_ctl_dob_init(&told, &cfg, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "speed_filter_tau_s"));
+  /* The 2-DOF loop with the filter: bumpless at rest, a bad value named. */
+  struct tb_ctl_2dof_cfg lc = tb_ctl_2dof_defaults(dt);
+  lc.speed_filter_tau_s = 0.003;
+  lc.torque_ff = 1;
+  struct tb_ctl_2dof loop;
+  assert_int_equal(tb_ctl_2dof_init(&loop, &lc, msg, sizeof msg), TB_OK);
+  tb_ctl_2dof_reset_measured(&loop, 12.0, 1500.0, 3000.0);
+  struct tb_ctl_2dof_out o;
+  const struct tb_ctl_2dof_in in = {.speed_target_rad_s = 12.0, .speed_rad_s = 12.0,
+                                    .torque_drive_nm = 3000.0, .dt_s = dt};
+  for (int k = 0; k < 10; k++) {
+    assert_int_equal(tb_ctl_2dof_step(&loop, &in, &o), TB_OK);
+    assert_true(fabs(o.torque_cmd - 1500.0) < 1e-6);
+  }
+  lc.speed_filter_tau_s = 1e-5;
+  assert_int_equal(tb_ctl_2dof_init(&loop, &lc, msg, sizeof msg), TB_EINVAL);
+  assert_non_null(strstr(msg, "speed_filter_tau_s"));
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -507,6 +587,7 @@ int main(void)
       cmocka_unit_test(test_inertia_simulation_matches_flywheel),
       cmocka_unit_test(test_drive_comp_makes_the_drive_critically_damped),
       cmocka_unit_test(test_dob_measured_input),
+      cmocka_unit_test(test_dob_with_speed_filter),
       cmocka_unit_test(test_drive_comp_limited),
       cmocka_unit_test(test_2dof_amend),
   };

@@ -22,6 +22,7 @@ void tb_safety_limits_default(struct tb_safety_limits *lim, double rated_speed_r
       .tracking_max_rad_s = 0.05 * rated_speed_rad_s,
       .tracking_hold_s = 0.5,
       .max_accel_rad_s2 = 200.0,
+      .plausibility_window_s = 0.02,
       .max_torque_rate_nm_s = 500.0 * rated_torque_nm, /* half the rated torque per ms */
       .stuck_hold_s = 0.2,
       .stuck_speed_change_rad_s = 0.5,
@@ -54,6 +55,8 @@ int tb_safety_limits_check(const struct tb_safety_limits *l, char *why, unsigned
     bad = "tracking_hold_s: must be >= 0";
   else if (!(l->max_accel_rad_s2 > 0.0))
     bad = "max_accel_rad_s2: must be > 0";
+  else if (!(l->plausibility_window_s > 0.0 && l->plausibility_window_s <= 0.1))
+    bad = "plausibility_window_s: must be in (0, 0.1] s";
   else if (!(l->max_torque_rate_nm_s > 0.0))
     bad = "max_torque_rate_nm_s: must be > 0";
   else if (!(l->stuck_hold_s > 0.0))
@@ -126,18 +129,40 @@ static void check_plausibility(struct tb_safety *s, const struct tb_safety_input
   const struct tb_safety_limits *l = &s->lim;
   if (in->sensor_missing) {
     s->have_prev = false;
+    s->speed_hist_n = 0;
     return;
   }
   if (!isfinite(in->speed_rad_s) || !isfinite(in->torque_nm)) {
     /* Nothing to control with: stop the drive now. */
     raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_ESTOP);
     s->have_prev = false;
+    s->speed_hist_n = 0;
     return;
   }
+  /* The speed window: n periods back (the first reading fills it). A jump shows at once,
+   * since the change over the window is compared with what max_accel allows over the
+   * whole window; the angle noise of a realistic encoder (docs/control.md) does not. */
+  double window_s = l->plausibility_window_s;
+  uint32_t n = in->dt_s > 0.0 ? (uint32_t)lround(window_s / in->dt_s) : 1u;
+  if (n < 1u)
+    n = 1u;
+  if (n > TB_SAFETY_SPEED_WINDOW_MAX - 1u)
+    n = TB_SAFETY_SPEED_WINDOW_MAX - 1u;
+  if (s->speed_hist_n == 0) {
+    for (uint32_t i = 0; i < TB_SAFETY_SPEED_WINDOW_MAX; i++)
+      s->speed_hist[i] = in->speed_rad_s;
+    s->speed_hist_n = TB_SAFETY_SPEED_WINDOW_MAX;
+  }
+  const double speed_back =
+      s->speed_hist[(s->speed_hist_head + TB_SAFETY_SPEED_WINDOW_MAX - (n - 1u)) %
+                    TB_SAFETY_SPEED_WINDOW_MAX];
+  s->speed_hist_head = (s->speed_hist_head + 1u) % TB_SAFETY_SPEED_WINDOW_MAX;
+  s->speed_hist[s->speed_hist_head] = in->speed_rad_s;
   if (s->have_prev) {
-    double dspeed = fabs(in->speed_rad_s - s->prev_speed);
+    double dspeed = fabs(in->speed_rad_s - speed_back);
     double dtorque = fabs(in->torque_nm - s->prev_torque);
-    if (dspeed > l->max_accel_rad_s2 * in->dt_s || dtorque > l->max_torque_rate_nm_s * in->dt_s)
+    if (dspeed > l->max_accel_rad_s2 * (double)n * in->dt_s ||
+        dtorque > l->max_torque_rate_nm_s * in->dt_s)
       raise_alarm(s, out, TB_ALARM_SENSOR_IMPLAUSIBLE, TB_SAFETY_CONTROLLED_STOP);
     /* A torque meter with noise never repeats a reading bit for bit for long; a frozen
      * node does. A noiseless encoder does repeat itself at rest or at a constant speed, so

@@ -325,6 +325,42 @@ static void test_limits_validation_and_idl_codes(void **state)
   assert_string_equal(tb_safety_alarm_name(TB_ALARM_BUS_OFF), "CAN bus-off");
 }
 
+/* A realistic encoder (issue 14): 1e-4 rad of Gaussian angle noise, the speed a difference of
+ * two angles 1 ms apart (0.14 rad/s RMS per sample, single-period changes up to ~1.2 rad/s,
+ * i.e. 1200 rad/s² against the 200 allowed) for 60 s at a steady 0.1 rad/s² ramp: not
+ * implausible (the tracking warning may see the raw noise: it is not asked here),
+ * since the change over the 20 ms window carries only two samples' noise (0.2 rad/s RMS
+ * against the 4 rad/s the limit allows over it). The same series with a 5 rad/s step in
+ * it: implausible at that very sample. */
+static void test_noisy_encoder_is_plausible(void **state)
+{
+  (void)state;
+  uint64_t x = 0x9e3779b97f4a7c15ULL;
+  double th_prev = 0.0;
+  bool raised = false;
+  for (int k = 0; k < 60000 + 2 && !raised; k++) {
+    double t = k * DT, g = 0.0;
+    for (int i = 0; i < 12; i++) { /* Irwin-Hall: 12 uniforms less 6 is N(0, 1) closely */
+      x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+      g += (double)(x >> 11) * 0x1.0p-53;
+    }
+    double th = 10.0 * t + 0.05 * t * t + 1e-4 * (g - 6.0);
+    if (k > 0) {
+      struct tb_safety_input in = healthy(10.0 + 0.1 * t);
+      in.speed_rad_s = (th - th_prev) / DT;
+      (void)step(in);
+      raised = tb_safety_alarm_action(&mon, TB_ALARM_SENSOR_IMPLAUSIBLE) != TB_SAFETY_NONE;
+    }
+    th_prev = th;
+  }
+  assert_false(raised);
+  struct tb_safety_input in = healthy(16.0);
+  in.speed_rad_s = 16.0 + 5.0;
+  (void)step(in);
+  assert_int_equal(tb_safety_alarm_action(&mon, TB_ALARM_SENSOR_IMPLAUSIBLE),
+                   TB_SAFETY_CONTROLLED_STOP);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -333,6 +369,7 @@ int main(void)
       cmocka_unit_test_setup(test_overtorque, setup),
       cmocka_unit_test_setup(test_tracking_error_holds_then_stops, setup),
       cmocka_unit_test_setup(test_implausible_sensors, setup),
+      cmocka_unit_test_setup(test_noisy_encoder_is_plausible, setup),
       cmocka_unit_test_setup(test_communication_faults_estop, setup),
       cmocka_unit_test_setup(test_master_lost_only_while_running, setup),
       cmocka_unit_test_setup(test_overruns_warn_then_stop, setup),

@@ -25,6 +25,7 @@ void tb_stc_settings_default(struct tb_stc_settings *s)
                                 .torque_ff_lead_s = d.ctl.torque_ff_lead_s,
                                 .torque_ff_lead_pole_s = d.ctl.torque_ff_lead_pole_s,
                                 .road_torque_ff_lead_s = d.road_torque_ff_lead_s,
+                                .speed_filter_tau_s = d.ctl.speed_filter_tau_s,
                                 .command_torque_nm = command_torque_nm,
                                 .torque_limit_nm = 45000.0,
                                 .tracking_limit_rad_s = 3.0,
@@ -55,6 +56,13 @@ static int parse_control(tb_cfg_doc *doc, const tb_cfg_node *ctl, double rate_hz
     ret = tb_cfg_fail(doc, tb_cfg_find(ctl, "drive_comp_tau_s"),
                       "%g s is below half the control period (%g s); 0 turns it off",
                       s->drive_comp_tau_s, 0.5 / rate_hz);
+  if (ret == TB_OK)
+    ret = tb_cfg_opt_double(doc, ctl, "speed_filter_tau_s", 0, 0.1, s->speed_filter_tau_s,
+                            &s->speed_filter_tau_s);
+  if (ret == TB_OK && s->speed_filter_tau_s > 0.0 && s->speed_filter_tau_s < 0.25 / rate_hz)
+    ret = tb_cfg_fail(doc, tb_cfg_find(ctl, "speed_filter_tau_s"),
+                      "%g s is below a quarter of the control period (%g s); 0 turns it off",
+                      s->speed_filter_tau_s, 0.25 / rate_hz);
   static const char *const lag_keys[] = {"a2_s2", "a1_s", NULL};
   const tb_cfg_node *lag = tb_cfg_section(doc, ctl, "drive_lag", lag_keys, &ret);
   if (lag && ret == TB_OK)
@@ -105,6 +113,7 @@ int tb_stc_settings_parse(tb_cfg_doc *doc, const tb_cfg_node *root, double rate_
                                          "torque_ff_lead_s",
                                          "torque_ff_lead_pole_s",
                                          "road_torque_ff_lead_s",
+                                         "speed_filter_tau_s",
                                          NULL};
   const tb_cfg_node *ctl = tb_cfg_section(doc, root, "control", ctl_keys, &ret);
   if (ctl && ret == TB_OK)
@@ -180,4 +189,5 @@ void tb_stc_settings_apply(const struct tb_stc_settings *s, double dt_s, struct 
   cfg->ctl.torque_ff_lead_s = s->torque_ff_lead_s;
   cfg->ctl.torque_ff_lead_pole_s = s->torque_ff_lead_pole_s;
   cfg->road_torque_ff_lead_s = s->road_torque_ff_lead_s;
+  cfg->ctl.speed_filter_tau_s = s->speed_filter_tau_s;
 }

@@ -187,7 +187,10 @@ struct tb_ctl_dob_cfg {
   int measured_input;        /**< 1: a measured torque T_e enters the plant beside the
                                   command (the driving torque on the torque meter) and is
                                   taken out of d̂ through Q·(motor lag)⁻¹, so that d̂ is only
-                                  the unmeasured rest; 0: T_e is part of d̂ (paper Fig. 11) */
+                                  the unmeasured rest; 0: T_e is part of d̂ (paper Fig. 11) */  double speed_filter_tau_s; /**< the speed the DOB is given has been through the loop's
+                                  speed filter F = 1/(tau s + 1)² (tb_ctl_2dof_cfg): the
+                                  command and measured-input paths get F too, so that they
+                                  still cancel for the nominal plant; 0: no filter */
 };
 
 #define TB_CTL_DOB_MAX_DELAY 8
@@ -195,7 +198,7 @@ struct tb_ctl_dob_cfg {
 struct tb_ctl_dob {
   struct tb_ctl_dob_cfg cfg;
   struct tb_ctl_dss q_ginv;            /**< Q G_n⁻¹ on the measured speed */
-  struct tb_ctl_dss q;                 /**< Q on the delayed command */
+  struct tb_ctl_dss q;                 /**< Q (·F with a speed filter) on the delayed command */
   struct tb_ctl_dss q_laginv;          /**< Q·(motor lag)⁻¹ on the measured input */
   double u_hist[TB_CTL_DOB_MAX_DELAY]; /**< u_hist[i] = u[k − 1 − i] */
   double estimate;                     /**< last d̂, command units */
@@ -258,6 +261,11 @@ struct tb_ctl_2dof_cfg {
                                      making up for the meter-to-torque delay; [0, 0.1] s,
                                      0: static */
   double torque_ff_lead_pole_s; /**< the lead's pole, [dt_s/4, lead]; 0: lead/8 */
+  double speed_filter_tau_s;    /**< speed estimate: the measured speed through
+                                     F = 1/(tau s + 1)² before the PI and the DOB (which
+                                     takes F into its model, dob.speed_filter_tau_s);
+                                     [dt_s/4, 0.1] s, 0: none. For a noisy or coarse encoder,
+                                     whose speed is a difference of angles (docs/control.md) */
 };
 
 /** The paper's outer controller C(s) = (0.4 s + 1.48)/s (eq. 43, V per rad/s) times the
@@ -299,6 +307,7 @@ struct tb_ctl_2dof {
   struct tb_ctl_rate rate;
   struct tb_ctl_dss ff_shape; /**< Q_ff · motor-lag⁻¹ for TB_CTL_FF_SHAPED */
   struct tb_ctl_dss ff_lead;  /**< lead on the measured torque (torque_ff_lead_s > 0) */
+  struct tb_ctl_dss speed_filter; /**< F on the measured speed (speed_filter_tau_s > 0) */
 };
 
 /**

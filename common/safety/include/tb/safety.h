@@ -50,7 +50,14 @@ struct tb_safety_limits {
   double tracking_warn_rad_s;      /**< |ω_target − ω| above: warn */
   double tracking_max_rad_s;       /**< |ω_target − ω| above for tracking_hold_s: stop */
   double tracking_hold_s;          /**< how long the tracking error may stay above max */
-  double max_accel_rad_s2;         /**< a speed jump implying more than this is implausible */
+  double max_accel_rad_s2;         /**< a speed change over plausibility_window_s implying
+                                        more than this is implausible */
+  double plausibility_window_s;    /**< the speed jump is judged over this window (0.02 s):
+                                        an encoder's speed is a difference of angles, so one
+                                        period's change carries its angle noise divided by
+                                        the period (1e-4 rad of noise: 0.25 rad/s at 1 kHz);
+                                        over the window the same jump limit holds, the noise
+                                        is that of two samples; (0, 0.1] s */
   double max_torque_rate_nm_s;     /**< a torque jump implying more than this is implausible */
   double stuck_hold_s;             /**< a bit-identical reading for this long is stuck */
   double stuck_speed_change_rad_s; /**< the encoder counts as stuck only while the target
@@ -81,11 +88,16 @@ struct tb_safety_input {
                                     first real one (which becomes their reference) */
 };
 
+/** Most samples in the speed plausibility window (0.02 s at up to 6.4 kHz). */
+#define TB_SAFETY_SPEED_WINDOW_MAX 128
+
 /** Monitor state, caller memory. */
 struct tb_safety {
   struct tb_safety_limits lim;
   bool have_prev;
   double prev_speed, prev_torque;
+  double speed_hist[TB_SAFETY_SPEED_WINDOW_MAX]; /**< the last speeds, a ring */
+  uint32_t speed_hist_head, speed_hist_n;
   double speed_same_s, torque_same_s;
   double speed_same_target; /**< target speed when the encoder reading last changed */
   double tracking_over_s;

@@ -32,6 +32,7 @@ struct tb_stc_settings {
   double torque_ff_lead_s;      /**< lead of that feedforward in inertia mode; 0: static */
   double torque_ff_lead_pole_s; /**< the lead's pole */
   double road_torque_ff_lead_s; /**< the lead in road-load mode; 0: static */
+  double speed_filter_tau_s;    /**< the loop's speed filter 1/(tau s + 1)²; 0: none */
   /* limits: */
   double command_torque_nm;    /**< controller output limit */
   double torque_limit_nm;      /**< measured torque: controlled stop above, e-stop at 1.25x */
