@@ -8,6 +8,8 @@ tb_add_library(tb_station SOURCES src/station_sm.c src/core.c src/cycle.c
 tb_add_library(tb_station_file SOURCES src/station_file.c DEPS tb_station tb_config)
 tb_add_test(test_station_sm SOURCES tests/test_station_sm.c DEPS tb_station tb_idl)
 tb_add_test(test_station_core SOURCES tests/test_station_core.c DEPS tb_station)
+tb_add_test(test_station_hull SOURCES tests/test_station_hull.c DEPS tb_station tb_vehicle_file
+  LABELS unit TIMEOUT 120)
 tb_add_test(test_station_file SOURCES tests/test_station_file.c DEPS tb_station_file LABELS unit)
 # The whole cycle against the bench simulator's core on an in-memory bus (every fault of
 # docs/station.md that the cycle maps or takes as input).

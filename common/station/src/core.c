@@ -147,10 +147,34 @@ int tb_stc_vehicle_prepare_flat(struct tb_stc_vehicle *v, const struct tb_stc_cf
   return tb_stc_vehicle_prepare(v, cfg, &vp, &prof, 0.5, msg, len);
 }
 
+int tb_stc_vehicle_prepare_hull(struct tb_stc_vehicle *v, const struct tb_stc_cfg *cfg,
+                                const struct tb_hull_params *p,
+                                const struct tb_veh_profile *profile, int side, char *msg,
+                                size_t len)
+{
+  if (!v || !cfg || !p || !profile || (side != 0 && side != 1))
+    return TB_EINVAL;
+  memset(v, 0, sizeof *v);
+  struct tb_hull_params hp = *p;
+  /* Each sprocket's own parts are physically on its shaft: J_e loses them twice. */
+  hp.veh.equivalent_inertia_kgm2 -= 2.0 * cfg->physical_inertia_kgm2;
+  v->params = hp.veh;
+  v->profile = *profile;
+  v->share = 0.5;
+  v->kind = TB_VEH_HULL;
+  v->side = side;
+  int ret = tb_hull_init(&v->hull, &hp, &v->profile, 0.0, 0.0, msg, len);
+  v->ready = ret == TB_OK;
+  return ret;
+}
+
 void tb_stc_vehicle_release(struct tb_stc_vehicle *v)
 {
   if (v && v->ready) {
-    tb_veh_model_fini(&v->model);
+    if (v->kind == TB_VEH_HULL)
+      tb_hull_fini(&v->hull);
+    else
+      tb_veh_model_fini(&v->model);
     v->ready = false;
   }
 }
@@ -250,7 +274,10 @@ int tb_stc_cmd_start(struct tb_stc *c, enum tb_stc_mode mode, double torque_nm, 
   if (tb_ctl_rate_init(&c->torque_rate, c->cfg.torque_mode_rate_nm_s, c->last_cmd_nm) != TB_OK)
     return TB_EINVAL;
   tb_ctl_drive_comp_reset(&c->drive_comp, c->last_cmd_nm);
-  if (mode == TB_STC_ROAD_LOAD) {
+  c->hull_fresh = mode == TB_STC_ROAD_LOAD && c->veh->kind == TB_VEH_HULL;
+  if (mode == TB_STC_ROAD_LOAD && c->hull_fresh) {
+    c->vout.omega_rad_s = speed_rad_s; /* until the first running cycle resets the hull */
+  } else if (mode == TB_STC_ROAD_LOAD) {
     ret = tb_veh_model_reset(&c->veh->model, 0.0, speed_rad_s);
     if (ret != TB_OK)
       return ret;
@@ -338,7 +365,57 @@ static int stopping(struct tb_stc *c, const struct tb_stc_in *in, double *u, dou
   return TB_OK;
 }
 
-static int running(struct tb_stc *c, const struct tb_stc_in *in, double *u, double *dob)
+/* The coupled hull, one cycle: both stations step their copy with both sides' torques of
+ * the previous cycle (own_*: this side's), so that the copies stay one hull; this side's
+ * sprocket speed is the target. A missing peer value stops the run: a hull driven by one
+ * measured torque and a guess would load the vehicle with a made-up road. */
+static int hull_cycle(struct tb_stc *c, const struct tb_stc_in *in, double own_torque_nm,
+                      double own_speed_rad_s)
+{
+  struct tb_stc_vehicle *v = c->veh;
+  if (!in->peer_valid) {
+    enum tb_st_action act;
+    (void)handle(c, TB_EV_FAULT_STOP, &act);
+    snprintf(c->msg, sizeof c->msg,
+             "hull: the other station's torque of cycle %llu is missing: controlled stop",
+             (unsigned long long)c->seq);
+    return TB_OK;
+  }
+  double t[2], w[2];
+  t[v->side] = own_torque_nm;
+  t[1 - v->side] = in->peer_torque_nm;
+  w[v->side] = own_speed_rad_s;
+  w[1 - v->side] = in->peer_speed_rad_s;
+  int ret;
+  if (c->hull_fresh) {
+    /* From the pair's mean speed, straight and unslipped: the same state on both sides. */
+    c->hull_fresh = false;
+    ret = tb_hull_reset(&v->hull, 0.0, 0.5 * (w[0] + w[1]) * v->params.sprocket_radius_m);
+    if (ret != TB_OK)
+      return ret;
+  }
+  struct tb_hull_out ho;
+  ret = tb_hull_step(&v->hull, in->dt_s, t[0], t[1], &ho);
+  if (ret != TB_OK)
+    return ret;
+  struct tb_veh_out *o = &c->vout;
+  o->t_s = ho.t_s;
+  o->omega_rad_s = ho.omega_rad_s[v->side];
+  o->alpha_rad_s2 = ho.alpha_rad_s2[v->side];
+  o->speed_m_s = ho.speed_m_s;
+  o->distance_m = ho.distance_m;
+  o->grade_rad = ho.grade_rad;
+  o->gamma_rad = ho.pitch_rad; /* the hull's inclination */
+  o->slope_nm = 0.5 * ho.slope_n * v->params.sprocket_radius_m;
+  o->air_nm = 0.5 * ho.air_n * v->params.sprocket_radius_m;
+  o->rolling_nm = ho.rolling_n[v->side] * v->params.sprocket_radius_m;
+  o->road_nm = ho.road_torque_nm[v->side];
+  o->at_rest = 0;
+  return TB_OK;
+}
+
+static int running(struct tb_stc *c, const struct tb_stc_in *in, double own_torque_nm,
+                   double own_speed_rad_s, double *u, double *dob)
 {
   struct tb_ctl_2dof_out lo = {0};
   int ret = TB_OK;
@@ -350,7 +427,10 @@ static int running(struct tb_stc *c, const struct tb_stc_in *in, double *u, doub
     ret = track(c, in, c->target_speed_rad_s, c->target_accel_rad_s2, &lo);
     if (ret != TB_OK)
       return ret;
-    ret = tb_veh_model_step(&c->veh->model, in->dt_s, in->torque_nm, &c->vout);
+    if (c->veh->kind == TB_VEH_HULL)
+      ret = hull_cycle(c, in, own_torque_nm, own_speed_rad_s);
+    else
+      ret = tb_veh_model_step(&c->veh->model, in->dt_s, in->torque_nm, &c->vout);
     if (ret != TB_OK)
       return ret;
     c->target_speed_rad_s = c->vout.omega_rad_s;
@@ -390,7 +470,9 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
   /* A cycle that starts running or stopping is recorded, even if it ends in a stop. */
   const bool was_active = c->sm.state == TB_ST_RUNNING || c->sm.state == TB_ST_STOPPING;
 
+  const double own_torque_nm = c->last_torque_nm, own_speed_rad_s = c->last_speed_rad_s;
   c->last_torque_nm = in->torque_nm;
+  c->last_speed_rad_s = in->speed_rad_s;
   c->sensor_missing = in->sensor_missing;
   /* 1. Safety: every check, every cycle, whatever the state. */
   struct tb_safety_input si = {.dt_s = in->dt_s,
@@ -431,7 +513,7 @@ int tb_stc_step(struct tb_stc *c, const struct tb_stc_in *in, struct tb_stc_out 
   const struct tb_veh_out vout_k = c->vout;
   int ret = TB_OK;
   switch (c->sm.state) {
-  case TB_ST_RUNNING: ret = running(c, in, &u, &dob); break;
+  case TB_ST_RUNNING: ret = running(c, in, own_torque_nm, own_speed_rad_s, &u, &dob); break;
   case TB_ST_STOPPING:
     if (c->stop_elapsed_s < 0.0) {
       /* The stop's time budget, from where it starts. */

@@ -59,6 +59,9 @@ static void inputs(const struct tb_co_master_status *ms, const struct tb_stc_cyc
       .master_alive = in->master_alive,
       .new_overruns = in->new_overruns,
       .new_ring_overflows = in->new_ring_overflows,
+      .peer_valid = in->peer_valid,
+      .peer_torque_nm = in->peer_torque_nm,
+      .peer_speed_rad_s = in->peer_speed_rad_s,
   };
 }
 

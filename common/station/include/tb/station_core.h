@@ -9,6 +9,7 @@
 
 #include "tb/control.h"
 #include "tb/error.h"
+#include "tb/hull.h"
 #include "tb/safety.h"
 #include "tb/station.h"
 #include "tb/vehicle.h"
@@ -69,6 +70,9 @@ struct tb_stc_vehicle {
   struct tb_veh_model model; /**< initialised by tb_stc_vehicle_prepare */
   double share;              /**< this side's share of J_e and of the road load */
   bool ready;
+  enum tb_veh_kind kind; /**< TB_VEH_HULL: the coupled hull below runs instead of model */
+  struct tb_hull hull;   /**< initialised by tb_stc_vehicle_prepare_hull */
+  int side;              /**< hull: 0 this station drives the left sprocket, 1 the right */
 };
 
 /** Measurements and communication health for one cycle. */
@@ -85,6 +89,11 @@ struct tb_stc_in {
   uint32_t new_ring_overflows;
   bool sensor_missing; /**< no sensor reading received yet (the values are placeholders):
                             no plausibility check on them, and no start */
+  /* The other station's measurements of the previous cycle, for the coupled hull (both
+   * stations step their copy with both torques of cycle k - 1; docs/vehicle.md). */
+  bool peer_valid;         /**< peer_* are the other side's values of the previous cycle */
+  double peer_torque_nm;   /**< its torque meter */
+  double peer_speed_rad_s; /**< its encoder */
 };
 
 /** One cycle's record (the station turns it into a tb::StationSample). */
@@ -117,8 +126,11 @@ struct tb_stc {
   enum tb_stc_mode mode;
   double torque_setpoint_nm, inertia_setpoint_kgm2;
   double target_speed_rad_s, target_accel_rad_s2, last_cmd_nm;
-  double last_torque_nm; /**< torque meter of the last cycle (bumpless start) */
-  bool sensor_missing;   /**< of the last cycle: a start is refused */
+  double last_torque_nm;   /**< torque meter of the last cycle (bumpless start; the hull's
+                                own input) */
+  double last_speed_rad_s; /**< encoder of the last cycle (the hull's start) */
+  bool hull_fresh;         /**< hull: reset it in the first running cycle */
+  bool sensor_missing;     /**< of the last cycle: a start is refused */
   struct tb_veh_out vout;
   uint64_t seq;
   bool stop_torque_phase;
@@ -159,6 +171,18 @@ TB_MUST_CHECK int tb_stc_vehicle_prepare(struct tb_stc_vehicle *v, const struct 
  */
 TB_MUST_CHECK int tb_stc_vehicle_prepare_flat(struct tb_stc_vehicle *v,
                                               const struct tb_stc_cfg *cfg, char *msg, size_t len);
+/**
+ * Prepare the coupled hull for one station: side 0 drives the left sprocket, 1 the right.
+ * Both stations must prepare the same params and profile, so that their copies are one
+ * hull. The physical inertia on this shaft (cfg) is taken off each side's J_s, so both
+ * stations' cfg must give the same. Allocates (integrator): outside the cycle.
+ * @return TB_OK or the tb_hull_init error (msg names the field).
+ */
+TB_MUST_CHECK int tb_stc_vehicle_prepare_hull(struct tb_stc_vehicle *v,
+                                              const struct tb_stc_cfg *cfg,
+                                              const struct tb_hull_params *p,
+                                              const struct tb_veh_profile *profile, int side,
+                                              char *msg, size_t len);
 void tb_stc_vehicle_release(struct tb_stc_vehicle *v);
 
 /* Commands (between cycles, from the control thread). TB_ESTATE when the state machine

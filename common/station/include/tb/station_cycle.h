@@ -51,6 +51,9 @@ struct tb_stc_cycle_in {
   bool bus_off;                /**< the CAN layer reports bus-off (refused sends, errors) */
   uint32_t new_overruns;       /**< control periods missed since the last cycle */
   uint32_t new_ring_overflows; /**< samples the writer lost since the last cycle */
+  bool peer_valid;             /**< hull: the other station's values of the previous cycle */
+  double peer_torque_nm;       /**< hull: its torque meter then */
+  double peer_speed_rad_s;     /**< hull: its encoder then */
 };
 
 struct tb_stc_cycle_out {
