@@ -14,7 +14,7 @@ packages=(
   libcyaml-dev libyaml-dev
   libsystemd-dev
   gnuplot-nox libjansson-dev
-  can-utils user-mode-linux iproute2
+  can-utils user-mode-linux iproute2 nftables
   python3
 )
 

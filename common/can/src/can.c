@@ -116,6 +116,18 @@ static int parse_spec(const char *spec, enum tb_can_kind *kind, const char **arg
   }
   if (blen == 6 && strncmp(spec, "udpbus", 6) == 0) {
     *kind = TB_CAN_UDPBUS;
+    /* udpbus:NAME or udpbus:NAME@IFNAME (the bus on a network interface, across hosts) */
+    const char *at = strchr(*arg, '@');
+    if (at != NULL) {
+      size_t ilen = strlen(at + 1);
+      if (ilen == 0 || ilen >= IFNAMSIZ) {
+        tb_can_errf(errbuf, errbuf_len,
+                    "spec: '%s': interface name after '@' must have 1..%d characters", spec,
+                    IFNAMSIZ - 1);
+        return TB_EINVAL;
+      }
+      alen = (size_t)(at - *arg);
+    }
     if (alen == 0 || alen > TB_CAN_NAME_MAX) {
       tb_can_errf(errbuf, errbuf_len, "spec: '%s': bus name must have 1..%u characters", spec,
                   TB_CAN_NAME_MAX);

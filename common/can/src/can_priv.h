@@ -76,7 +76,9 @@ int tb_can_socketcan_set_filters(struct tb_can *c, const struct can_filter *f, s
 
 /* The multicast group and port of bus NAME; returns the bus hash. */
 uint64_t tb_can_udpbus_addr(const char *name, struct sockaddr_in *group);
-int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_frames, char *errbuf,
+/* arg is NAME (the bus on lo, this host) or NAME@IFNAME (on that interface: every host on
+ * its link that opens NAME@its-interface is on the bus), as parse_spec checked it. */
+int tb_can_udpbus_open(struct tb_can *c, const char *arg, uint32_t rx_queue_frames, char *errbuf,
                        size_t errbuf_len);
 int tb_can_udpbus_send(struct tb_can *c, const struct can_frame *f, size_t n);
 int tb_can_udpbus_recv(struct tb_can *c, struct tb_can_rx *rx);

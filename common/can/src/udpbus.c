@@ -1,9 +1,10 @@
 /* SPDX-License-Identifier: Apache-2.0 */
-/* tb_can udpbus backend: a CAN bus emulated with IPv4 multicast on the loopback interface. */
+/* tb_can udpbus backend: a CAN bus emulated with IPv4 multicast on loopback or on a link. */
 #include <errno.h>
 #include <string.h>
 #include <unistd.h>
 #include <arpa/inet.h>
+#include <net/if.h>
 #include <sys/random.h>
 #include <sys/socket.h>
 #include <sys/uio.h>
@@ -11,15 +12,18 @@
 #include "can_priv.h"
 
 /*
- * Wire format of one datagram (host byte order: the bus never leaves this host):
+ * Wire format of one datagram (host byte order: on lo the bus never leaves this host; across
+ * hosts, NAME@IFNAME, every host must be little-endian, which open checks):
  *   0  u32 magic "TBCB"     4  u16 version (2)   6  u16 frames in it, 1..TB_CAN_UDPBUS_BATCH
  *   8  u64 bus hash        16  u64 sender node id   24  u64 sender sequence number of the first
  *  32  struct can_frame (16 bytes) per frame, in send order; the k-th has sequence number +k
  * One datagram carries the frames one tb_can_send_batch call sends (a cycle's RPDO and SYNC,
  * a step's TPDOs): one system call and one wake-up instead of one per frame.
  * Every node of bus NAME binds the same group:port (derived from a hash of NAME) with
- * SO_REUSEADDR and joins the group on lo only, so the kernel copies each datagram to every
- * node. A node's own datagrams come back too and are dropped here by node id.
+ * SO_REUSEADDR and joins the group on lo only (NAME) or on one interface (NAME@IFNAME, TTL 1:
+ * the datagrams cross the link, never a router), so the kernel, and on a link the switch,
+ * copies each datagram to every node. A node's own datagrams come back too and are dropped
+ * here by node id.
  */
 #define UDPBUS_MAGIC    0x42434254u /* "TBCB" read as little-endian u32 */
 #define UDPBUS_VERSION  2u
@@ -64,12 +68,31 @@ uint64_t tb_can_udpbus_addr(const char *name, struct sockaddr_in *group)
   return h;
 }
 
-int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_frames, char *errbuf,
+int tb_can_udpbus_open(struct tb_can *c, const char *arg, uint32_t rx_queue_frames, char *errbuf,
                        size_t errbuf_len)
 {
-  size_t len = strlen(name);
-  memcpy(c->name, name, len + 1);
+  const char *at = strchr(arg, '@');
+  const char *ifname = at != NULL ? at + 1 : NULL;
+  size_t len = at != NULL ? (size_t)(at - arg) : strlen(arg);
+  memcpy(c->name, arg, len);
+  c->name[len] = '\0';
+  const char *name = c->name;
   c->bus_hash = tb_can_udpbus_addr(name, &c->group);
+  /* Where the bus is: lo (this host only) or the interface named after '@'. */
+  unsigned ifindex = 0;
+  if (ifname != NULL) {
+#if __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+    tb_can_errf(errbuf, errbuf_len,
+                "udpbus:%s@%s: the wire format is little-endian host order; this host is not", name,
+                ifname);
+    return TB_ENOTSUP;
+#endif
+    ifindex = if_nametoindex(ifname);
+    if (ifindex == 0) {
+      tb_can_errf(errbuf, errbuf_len, "udpbus:%s@%s: no such interface", name, ifname);
+      return TB_ENOENT;
+    }
+  }
   uint16_t port = ntohs(c->group.sin_port);
 
   /* The node id tells a node's own datagrams apart and keys the receivers' sequence
@@ -96,25 +119,31 @@ int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_fra
   if (bind(s, (const struct sockaddr *)&c->group, sizeof c->group) < 0) {
     goto sockopt_failed;
   }
+  /* Joined and sent on the interface by index (lo: by its address, as before), so that
+   * no multicast route is needed. */
   struct ip_mreqn mreq;
   memset(&mreq, 0, sizeof mreq);
   mreq.imr_multiaddr = c->group.sin_addr;
-  mreq.imr_address.s_addr = htonl(INADDR_LOOPBACK);
-  what = "IP_ADD_MEMBERSHIP on lo";
+  if (ifname != NULL) {
+    mreq.imr_ifindex = (int)ifindex;
+  } else {
+    mreq.imr_address.s_addr = htonl(INADDR_LOOPBACK);
+  }
+  what = ifname != NULL ? "IP_ADD_MEMBERSHIP" : "IP_ADD_MEMBERSHIP on lo";
   if (setsockopt(s, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) < 0) {
     goto sockopt_failed;
   }
-  struct in_addr lo = {.s_addr = htonl(INADDR_LOOPBACK)};
-  what = "IP_MULTICAST_IF lo";
-  if (setsockopt(s, IPPROTO_IP, IP_MULTICAST_IF, &lo, sizeof lo) < 0) {
+  what = ifname != NULL ? "IP_MULTICAST_IF" : "IP_MULTICAST_IF lo";
+  if (setsockopt(s, IPPROTO_IP, IP_MULTICAST_IF, &mreq, sizeof mreq) < 0) {
     goto sockopt_failed;
   }
   /* Only groups this socket joined (not every group joined on the host); loop back to
-   * local sockets; TTL 0 so that nothing leaves the host. */
+   * local sockets (other nodes of the bus on this host); TTL 0 on lo so that nothing
+   * leaves the host, 1 on an interface so that nothing passes a router. */
   what = "IP_MULTICAST_ALL/LOOP/TTL";
   if (set_int(s, IPPROTO_IP, IP_MULTICAST_ALL, 0) < 0 ||
       set_int(s, IPPROTO_IP, IP_MULTICAST_LOOP, 1) < 0 ||
-      set_int(s, IPPROTO_IP, IP_MULTICAST_TTL, 0) < 0) {
+      set_int(s, IPPROTO_IP, IP_MULTICAST_TTL, ifname != NULL ? 1 : 0) < 0) {
     goto sockopt_failed;
   }
   what = "SO_RXQ_OVFL/SO_TIMESTAMPNS";
@@ -129,7 +158,8 @@ int tb_can_udpbus_open(struct tb_can *c, const char *name, uint32_t rx_queue_fra
   return 0;
 
 sockopt_failed:
-  tb_can_errf(errbuf, errbuf_len, "udpbus:%s: %s (group %s port %u): %s", name, what,
+  tb_can_errf(errbuf, errbuf_len, "udpbus:%s%s%s: %s (group %s port %u): %s", name,
+              ifname != NULL ? "@" : "", ifname != NULL ? ifname : "", what,
               inet_ntoa(c->group.sin_addr), (unsigned)port, strerror(errno));
   (void)close(s);
   return TB_EIO;

@@ -108,6 +108,10 @@ static void test_spec_errors(void **state)
       {"udpbus:", "1..63 characters"},
       {"udpbus:a/b", "character 2"},
       {"udpbus:0123456789012345678901234567890123456789012345678901234567890123", "1..63"},
+      {"udpbus:x@", "interface name after '@' must have 1..15 characters"},
+      {"udpbus:x@abcdefghijklmnop", "interface name after '@' must have 1..15"},
+      {"udpbus:@lo", "bus name must have 1..63"},
+      {"udpbus:a/b@lo", "character 2"},
       {"socketcan:", "1..15 characters"},
       {"socketcan:abcdefghijklmnop", "1..15 characters"},
   };
@@ -162,6 +166,35 @@ static void test_udpbus_port_taken(void **state)
   close(s);
   c = open_node(spec, NULL); /* free again: opens */
   tb_can_close(&c);
+}
+
+/* udpbus:NAME@IFNAME: the bus on an interface (across hosts, tests/multipc). On lo it is the
+ * same bus as udpbus:NAME: one group and port from NAME alone, both joined on lo. */
+static void test_udpbus_on_interface(void **state)
+{
+  (void)state;
+  char spec[96], on_lo[100];
+  bus_spec(spec, sizeof spec, "iface");
+  (void)snprintf(on_lo, sizeof on_lo, "%s@lo", spec);
+  tb_can *a = open_node(on_lo, NULL), *b = open_node(spec, NULL);
+  struct can_frame fa = mkframe(0x181, 8, 3), fb = mkframe(0x201, 4, 9);
+  assert_int_equal(tb_can_send(a, &fa), 0);
+  assert_int_equal(tb_can_send(b, &fb), 0);
+  struct tb_can_rx rx;
+  assert_int_equal(recv_wait(b, &rx), 0);
+  assert_frame_eq(&rx.frame, &fa);
+  assert_int_equal(recv_wait(a, &rx), 0);
+  assert_frame_eq(&rx.frame, &fb);
+  assert_int_equal(tb_can_recv(a, &rx), TB_EAGAIN); /* not its own */
+  tb_can_close(&a);
+  tb_can_close(&b);
+
+  char err[200] = "";
+  struct tb_can_opts o = {.errbuf = err, .errbuf_len = sizeof err};
+  tb_can *c = NULL;
+  assert_int_equal(tb_can_open(&c, "udpbus:x@tbnosuch0", &o), TB_ENOENT);
+  assert_null(c);
+  assert_non_null(strstr(err, "udpbus:x@tbnosuch0: no such interface"));
 }
 
 static void test_socketcan_unavailable(void **state)
@@ -819,6 +852,7 @@ int main(void)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_spec_errors),
       cmocka_unit_test(test_udpbus_port_taken),
+      cmocka_unit_test(test_udpbus_on_interface),
       cmocka_unit_test(test_socketcan_unavailable),
       cmocka_unit_test(test_frame_bits),
       cmocka_unit_test(test_send_validation),

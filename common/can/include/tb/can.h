@@ -27,6 +27,9 @@ extern "C" {
  *                       (not its own, as on vcan), in send order per sender. Loopback
  *                       only, no daemon, any number of nodes, NAME chosen freely
  *                       ([A-Za-z0-9._-], 1..63 characters) so that tests run in parallel.
+ *   "udpbus:NAME@IFNAME" the same bus on network interface IFNAME instead of lo: every
+ *                       node on that link (any host) that opens NAME on its interface is
+ *                       on it (TTL 1, never routed). Little-endian hosts only.
  *                       See docs/can-transport.md for how it works.
  *
  * Threads: one tb_can is used by one thread at a time (no internal locking). Different
@@ -110,10 +113,11 @@ struct tb_can_stats {
 /**
  * Open a node on a bus.
  * @param out   receives the new handle; set to NULL on failure
- * @param spec  "socketcan:IFNAME" or "udpbus:NAME"
+ * @param spec  "socketcan:IFNAME", "udpbus:NAME" or "udpbus:NAME@IFNAME"
  * @param opts  options, or NULL for defaults
  * @return 0; TB_EINVAL for a malformed spec or option; TB_ENOTSUP when the kernel has no
- *         CAN (socketcan); TB_ENOENT when the interface does not exist; TB_ENOMEM;
+ *         CAN (socketcan) or the host is big-endian (udpbus on an interface); TB_ENOENT
+ *         when the interface does not exist; TB_ENOMEM;
  *         TB_EIO for other socket errors (errno kept).
  * Allocates. Not cycle-safe.
  */
