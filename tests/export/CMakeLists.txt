@@ -10,5 +10,5 @@ add_test(NAME recorder_export_errors
 set_tests_properties(recorder_export_errors PROPERTIES LABELS unit TIMEOUT 60)
 add_test(NAME recorder_export_mcap
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_mcap.sh ${CMAKE_BINARY_DIR}/bin
-          $<TARGET_FILE:export_fixture> ${PROJECT_SOURCE_DIR})
+          $<TARGET_FILE:export_fixture> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/tests/mcap-node)
 set_tests_properties(recorder_export_mcap PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77)

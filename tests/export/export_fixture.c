@@ -1,10 +1,12 @@
 /* SPDX-License-Identifier: Apache-2.0 */
 /* Writes a recorder database of one known run through tb_store, for the export tests: two
  * sides of N samples at 1 kHz (values that are functions of seq), status at 10 Hz, one
- * alarm, the START and STOP commands, the vehicle and the profile. Wall-clock stamps run at
+ * alarm, the START and STOP commands, the vehicle and the profile, the simulator's truth
+ * at 100 Hz (and one row before the run). Wall-clock stamps run at
  * a quarter of station time, as a lock-step bench slower than real time would stamp them.
- * Usage: export_fixture DB RUN_ID SAMPLES_PER_SIDE */
+ * Usage: export_fixture DB RUN_ID SAMPLES_PER_SIDE [no-truth] */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,12 +24,13 @@ static long long wall_ns(unsigned long long seq)
 
 int main(int argc, char **argv)
 {
-  if (argc != 4) {
-    fprintf(stderr, "usage: export_fixture DB RUN_ID SAMPLES_PER_SIDE\n");
+  if (argc != 4 && !(argc == 5 && strcmp(argv[4], "no-truth") == 0)) {
+    fprintf(stderr, "usage: export_fixture DB RUN_ID SAMPLES_PER_SIDE [no-truth]\n");
     return 2;
   }
   const char *path = argv[1], *run = argv[2];
   unsigned long n = strtoul(argv[3], NULL, 10);
+  bool truth = argc == 4; /* a real bench has no simulator_truth table */
   char err[256] = "";
   tb_store *s = NULL;
   if (tb_store_open(&s, path, err, sizeof err) != TB_OK) {
@@ -49,6 +52,10 @@ int main(int argc, char **argv)
   snprintf(rc.profile_id, sizeof rc.profile_id, "ramp");
   rc.side[0].mode = rc.side[1].mode = tb_MODE_ROAD_LOAD;
   bad |= tb_store_add_run_control(s, &rc, T0_NS + 1000) != TB_OK;
+  tb_BenchTruth before = {.sim_time_s = -1.0};
+  snprintf(before.bench_id, sizeof before.bench_id, "fixture-bench");
+  if (truth)
+    bad |= tb_store_add_truth(s, &before, T0_NS - 5000000) != TB_OK; /* before the run */
 
   static tb_StationSample buf[10];
   for (unsigned long first = 0; first < n && !bad; first += 10) {
@@ -71,6 +78,14 @@ int main(int argc, char **argv)
       b.samples._buffer = buf;
       b.samples._length = b.samples._maximum = k;
       bad |= tb_store_add_samples(s, &b, NULL) != TB_OK;
+      /* The simulator's truth at 100 Hz, received 2 ms (wall) after the batch's first cycle. */
+      if (side == 0 && truth) {
+        tb_BenchTruth tr = {.sim_time_s = (double)first / RATE_HZ, .steps = first, .gear = 3};
+        snprintf(tr.bench_id, sizeof tr.bench_id, "fixture-bench");
+        tr.side[0].speed_rad_s = 0.1 * tr.sim_time_s;
+        tr.side[1].shaft_torque_nm = 5100.0 + (double)first;
+        bad |= tb_store_add_truth(s, &tr, wall_ns(first) + 2000000) != TB_OK;
+      }
       /* Status at 10 Hz, received 1 ms (wall) after the cycle it reports. */
       if (first % 100 == 0) {
         tb_Alarm a = {

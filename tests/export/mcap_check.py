@@ -263,6 +263,12 @@ def main():
         "/run_control": q("SELECT count(*) FROM run_control WHERE run_id=?", run_id),
         "/gaps": q("SELECT count(*) FROM gaps WHERE run_id=?", run_id),
     }
+    if q("SELECT 1 FROM sqlite_master WHERE name = 'simulator_truth'"):
+        # Truth has no run id: the rows received while the run's samples were stamped.
+        want_counts["/simulator_truth"] = q(
+            "SELECT count(*) FROM simulator_truth WHERE rx_realtime_ns BETWEEN"
+            " (SELECT min(t_real_ns) FROM samples WHERE run_id=?1) AND"
+            " (SELECT max(t_real_ns) FROM samples WHERE run_id=?1)", run_id)
     for t, rows in want_counts.items():
         want = rows[0][0]
         got = counts.get(topic.get(t), 0)
@@ -320,9 +326,36 @@ def main():
         row = q("SELECT code, severity, text FROM alarms WHERE run_id=? AND t_real_ns=? AND side=?",
                 run_id, obj["t_real_ns"], obj["side"])
         check(row and (obj["code"], obj["severity"], obj["text"]) == row[0], "alarm values")
-        check(obj["code_name"] == "OVERSPEED", "alarm code name")
+        name = q("SELECT name FROM enum_alarm_code WHERE value = ?", obj["code"])
+        check(name and obj["code_name"] == name[0][0], "alarm code name")
+    truth = by_topic.get("/simulator_truth", [])
+    if truth:
+        tcols = [d[1] for d in q("PRAGMA table_info(simulator_truth)")]
+        # Its time axis: steps + the offset, the smallest (seq of the last sample stamped at
+        # or before the receipt) - steps over the run's rows.
+        side = 0 if want_counts["/left/samples"][0][0] else 1
+        offsets = [
+            (q("SELECT max(seq) FROM samples WHERE run_id=? AND side=? AND t_real_ns <= ?",
+               run_id, side, rx)[0][0] or 0) - steps
+            for rx, steps in q("SELECT rx_realtime_ns, steps FROM simulator_truth WHERE"
+                               " rx_realtime_ns BETWEEN (SELECT min(t_real_ns) FROM samples"
+                               " WHERE run_id=?1) AND (SELECT max(t_real_ns) FROM samples"
+                               " WHERE run_id=?1)", run_id)]
+        check(int(run_meta["simulator_step_offset"]) == min(offsets),
+              f"step offset {run_meta['simulator_step_offset']} != {min(offsets)}")
+        for m in (truth[0], truth[len(truth) // 2], truth[-1]):
+            obj = json.loads(m["data"])
+            row = q("SELECT * FROM simulator_truth WHERE rx_realtime_ns = ? AND steps = ?",
+                    obj["rx_realtime_ns"], obj["steps"])
+            check(len(row) == 1 and all(obj[c] == v for c, v in zip(tcols, row[0])),
+                  f"/simulator_truth at rx {obj['rx_realtime_ns']}: values equal the row")
+            check(m["log_time"] == origin + round((obj["steps"] + min(offsets)) * 1e9 / rate[side]),
+                  f"/simulator_truth step {obj['steps']}: log_time")
+        print(f"/simulator_truth: first, middle, last equal their rows; step offset {min(offsets)}")
     cmds = [json.loads(m["data"])["command_name"] for m in by_topic.get("/run_control", [])]
-    check(cmds == ["start", "stop"], f"run control commands {cmds}")
+    want = [r[0] for r in q("SELECT c.name FROM run_control r JOIN enum_run_command c ON"
+                            " c.value = r.command WHERE run_id = ? ORDER BY rx_realtime_ns", run_id)]
+    check(cmds == want, f"run control commands {cmds}, the database's {want}")
     times = [m["log_time"] for m in messages]
     check(times == sorted(times), "messages in log_time order")
 

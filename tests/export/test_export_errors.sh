@@ -27,11 +27,13 @@ check 2 "not a trackbench recorder database" "$rec" export --db "$work/text.db" 
 "$fixture" "$work/run.db" run-1 500 || { echo "FAIL: fixture"; exit 1; }
 check 2 "--table is required" "$rec" export --db "$work/run.db"
 check 2 "allowed: samples, status" "$rec" export --db "$work/run.db" --table nope
-check 2 "no simulator_truth" "$rec" export --db "$work/run.db" --table simulator_truth
+"$fixture" "$work/real.db" run-2 100 no-truth || { echo "FAIL: fixture"; exit 1; }
+check 2 "no simulator_truth" "$rec" export --db "$work/real.db" --table simulator_truth
 # Every table and view of the run, with its row count (the fixture's: 500 samples a side,
-# status at 10 Hz, one alarm, START and STOP, one vehicle, one profile, no calibration).
+# status at 10 Hz, one alarm, START and STOP, one vehicle, one profile, no calibration, the
+# truth at 100 Hz: 50 rows in the run, the one received before its START left out).
 for tv in samples:1000 status:10 alarms:1 gaps:0 run_control:2 runs:1 vehicle_params:1 \
-          slope_profiles:1 calibrations:0 samples_named:1000 status_named:10 alarms_named:1 \
+          slope_profiles:1 calibrations:0 simulator_truth:50 samples_named:1000 status_named:10 alarms_named:1 \
           gaps_named:0 run_control_named:2; do
   t=${tv%%:*} want=${tv##*:}
   if ! "$rec" export --db "$work/run.db" --table "$t" --run run-1 --out "$work/$t.csv" 2> "$work/err"; then

@@ -15,6 +15,7 @@
 enum time_kind {
   TIME_SEQ,  /* the column is a seq of the row's side: station time = seq / rate */
   TIME_WALL, /* the column is a wall-clock stamp: mapped through the side's samples */
+  TIME_STEP, /* the column counts the simulator's periods: seq = steps + the run's offset */
 };
 
 struct enum_col {
@@ -106,8 +107,8 @@ static const struct source_def defs[] = {
      "simulator_truth",
      "SELECT * FROM simulator_truth WHERE rx_realtime_ns BETWEEN ?2 AND ?3 ORDER BY rowid",
      -1,
-     "rx_realtime_ns",
-     TIME_WALL,
+     "steps",
+     TIME_STEP,
      "rx_realtime_ns",
      {{NULL, 0}}},
 };
@@ -129,7 +130,8 @@ struct source {
 struct timeline {
   double rate_hz[2];
   struct tb_store_series series[2];
-  int64_t origin_ns; /* log_time of station time 0 */
+  int64_t origin_ns;   /* log_time of station time 0 */
+  int64_t step_offset; /* seq of the simulator's step 0 (TIME_STEP) */
 };
 
 static bool has_table(sqlite3 *db, const char *name)
@@ -199,14 +201,16 @@ static int source_step(struct source *src, const struct timeline *tl)
     side = any_side(tl);
   int64_t t = sqlite3_column_int64(src->st, src->time_col);
   double station_ns = src->def->time_kind == TIME_SEQ ? seq_ns(tl, side, (double)t)
-                                                      : wall_ns_to_station(tl, side, t);
+                      : src->def->time_kind == TIME_STEP
+                          ? seq_ns(tl, side, (double)(t + tl->step_offset))
+                          : wall_ns_to_station(tl, side, t);
   /* In integers: a double holds a 2026 time in ns to 256 ns only. */
   int64_t log = tl->origin_ns + (int64_t)llround(station_ns);
   src->log_time = log > 0 ? (uint64_t)log : 0;
   src->t_station_s = station_ns * 1e-9;
   int64_t pub = src->publish_col >= 0 ? sqlite3_column_int64(src->st, src->publish_col) : 0;
   src->publish_time = pub > 0 ? (uint64_t)pub : src->log_time;
-  src->sequence = src->def->time_kind == TIME_SEQ ? (uint32_t)t : src->sequence + 1;
+  src->sequence = src->def->time_kind != TIME_WALL ? (uint32_t)t : src->sequence + 1;
   return TB_OK;
 }
 
@@ -292,19 +296,22 @@ static int write_run_metadata(tb_store *s, struct tb_mcap *m, const char *run_id
   const char *keys[MAX_KV];
   char *values[MAX_KV];
   size_t n = 0;
-  char num[4][64];
+  char num[5][64];
   snprintf(num[0], sizeof num[0], "%lld", (long long)tl->origin_ns);
   snprintf(num[1], sizeof num[1], "%.17g", tl->rate_hz[0]);
   snprintf(num[2], sizeof num[2], "%.17g", tl->rate_hz[1]);
   snprintf(num[3], sizeof num[3], "%s", TB_SOFTWARE_VERSION);
+  snprintf(num[4], sizeof num[4], "%lld", (long long)tl->step_offset);
   keys[n] = "run_id", values[n++] = strdup(run_id);
   keys[n] = "log_time_origin_ns", values[n++] = strdup(num[0]);
   keys[n] = "control_rate_hz_left", values[n++] = strdup(num[1]);
   keys[n] = "control_rate_hz_right", values[n++] = strdup(num[2]);
   keys[n] = "exported_by", values[n++] = strdup(num[3]);
+  keys[n] = "simulator_step_offset", values[n++] = strdup(num[4]);
   keys[n] = "time_axis",
   values[n++] = strdup("log_time = log_time_origin_ns + station time (seq / control rate); "
-                       "publish_time = the wall clock (t_real_ns, rx_realtime_ns)");
+                       "publish_time = the wall clock (t_real_ns, rx_realtime_ns); "
+                       "simulator_truth: seq = steps + simulator_step_offset");
   sqlite3_stmt *st = NULL;
   if (sqlite3_prepare_v2(s->db, "SELECT * FROM runs WHERE run_id = ?1", -1, &st, NULL) ==
       SQLITE_OK) {
@@ -380,7 +387,6 @@ int tb_store_export_mcap(tb_store *s, const char *run_id, const char *path, doub
   ret = tb_mcap_open(&m, path, TB_SOFTWARE_VERSION " tb-recorder export", err, err_len);
   if (ret != TB_OK)
     goto out;
-  ret = write_run_metadata(s, m, run_id, &tl);
 
   /* The wall-clock span of the run's samples, for the tables without a run id. */
   int64_t wall_from = INT64_MAX, wall_to = INT64_MIN;
@@ -390,6 +396,32 @@ int tb_store_export_mcap(tb_store *s, const char *run_id, const char *path, doub
       wall_from = x->t_real_ns[0] < wall_from ? x->t_real_ns[0] : wall_from;
       wall_to = x->t_real_ns[x->n - 1] > wall_to ? x->t_real_ns[x->n - 1] : wall_to;
     }
+  /* The truth's steps on the run's seq: each row is received after its step, so the
+   * station time of the last sample stamped before its receipt is at or after the step;
+   * the smallest difference over the run (a row received at once) is the offset. A burst
+   * of rows received together (a loaded recorder) then keeps its steps apart. */
+  if (has_table(s->db, "simulator_truth")) {
+    sqlite3_stmt *st = NULL;
+    int side = any_side(&tl);
+    bool first = true;
+    if (sqlite3_prepare_v2(s->db,
+                           "SELECT rx_realtime_ns, steps FROM simulator_truth"
+                           " WHERE rx_realtime_ns BETWEEN ?1 AND ?2",
+                           -1, &st, NULL) == SQLITE_OK) {
+      sqlite3_bind_int64(st, 1, wall_from);
+      sqlite3_bind_int64(st, 2, wall_to);
+      while (sqlite3_step(st) == SQLITE_ROW) {
+        double seq =
+            wall_ns_to_station(&tl, side, sqlite3_column_int64(st, 0)) * tl.rate_hz[side] * 1e-9;
+        int64_t off = llround(seq) - sqlite3_column_int64(st, 1);
+        if (first || off < tl.step_offset)
+          tl.step_offset = off;
+        first = false;
+      }
+    }
+    sqlite3_finalize(st);
+  }
+  ret = write_run_metadata(s, m, run_id, &tl);
   uint16_t schema_ids[N_SOURCES] = {0};
   for (size_t i = 0; i < N_SOURCES && ret == TB_OK; i++) {
     src[i].def = &defs[i];
