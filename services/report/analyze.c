@@ -69,6 +69,18 @@ static void sampling(const struct rep_opts *o, const struct rep_run *r, struct r
   }
 }
 
+/* Both stations must describe one vehicle (issue 16): a run whose sides diverged (one side
+ * 244.9 m, the other 570.5 m) must not pass on the average of the two. */
+static void sides_check(const struct rep_run *r, struct rep_results *res)
+{
+  const struct tb_store_series *a = &r->side[0], *b = &r->side[1];
+  struct tb_an_sides_limits lim;
+  tb_an_sides_limits_default(&lim);
+  res->sides_checked =
+      r->n_sides == 2 && tb_an_sides_agree(a->seq, a->distance_m, a->n, b->seq, b->distance_m, b->n,
+                                           &lim, &res->sides) == TB_OK;
+}
+
 static int load_test(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                      double *scratch, char *err, size_t len)
 {
@@ -448,6 +460,7 @@ int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_re
              r->side[0].n ? "left" : "right");
 
   sampling(o, r, res);
+  sides_check(r, res);
   struct tb_an_series sv;
   rep_series_view(&r->veh, &sv);
   if (tb_an_tracking(&sv, 0, r->veh.n, &res->tracking) < 0)
@@ -467,7 +480,7 @@ int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_re
     goto out;
   if (o->want[REP_RESPONSE] && (ret = response(o, r, res, scratch, err, len)) < 0)
     goto out;
-  res->pass = res->sampling_pass;
+  res->pass = res->sampling_pass && (!res->sides_checked || res->sides.agree);
   for (int a = 0; a < REP_N_ANALYSES; a++) {
     if (res->state[a] == REP_DONE && !res->an_pass[a])
       res->pass = false;

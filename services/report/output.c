@@ -46,6 +46,18 @@ static void text_sampling(FILE *f, const struct rep_run *r, const struct rep_res
         (unsigned long long)r->gap_rows[s], m->max_interval_s * 1e3);
   }
   fprintf(f, "  %s\n\n", verdict(res->sampling_pass));
+  if (res->sides_checked) {
+    const struct tb_an_sides *d = &res->sides;
+    fprintf(f, "Sides (one vehicle)\n");
+    fprintf(f,
+            "  left %zu cycles to %.3f m, right %zu cycles to %.3f m; %zu cycles on both, "
+            "largest distance apart %.3f m at cycle %llu (allowed %.3f m), cycle counts apart "
+            "%.0f (allowed %.0f)\n",
+            d->cycles[0], d->distance_end_m[0], d->cycles[1], d->distance_end_m[1], d->common,
+            d->worst_distance_m, (unsigned long long)d->worst_seq, d->allowed_distance_m,
+            fabs((double)d->cycles[0] - (double)d->cycles[1]), d->allowed_cycles);
+    fprintf(f, "  %s\n\n", verdict(d->agree));
+  }
   const struct tb_an_tracking *t = &res->tracking;
   fprintf(f, "Speed tracking (target - measured, vehicle)\n");
   fprintf(f, "  RMS %.4f rad/s, max %.4f rad/s at %.3f s", t->rms_rad_s, t->max_abs_rad_s,
@@ -322,6 +334,21 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
   jnum(params, "left_share", res->left_share);
   json_object_set_new(root, "params", params);
   json_object_set_new(root, "sampling", jsampling(r, res));
+  if (res->sides_checked) {
+    const struct tb_an_sides *d = &res->sides;
+    json_t *sd = json_object();
+    jint(sd, "cycles_left", d->cycles[0]);
+    jint(sd, "cycles_right", d->cycles[1]);
+    jint(sd, "cycles_common", d->common);
+    jnum(sd, "distance_end_left_m", d->distance_end_m[0]);
+    jnum(sd, "distance_end_right_m", d->distance_end_m[1]);
+    jnum(sd, "worst_distance_apart_m", d->worst_distance_m);
+    jint(sd, "worst_seq", d->worst_seq);
+    jnum(sd, "allowed_distance_m", d->allowed_distance_m);
+    jnum(sd, "allowed_cycles", d->allowed_cycles);
+    json_object_set_new(sd, "pass", json_boolean(d->agree));
+    json_object_set_new(root, "sides", sd);
+  }
 
   json_t *tr = json_object();
   jnum(tr, "mean_rad_s", res->tracking.mean_rad_s);

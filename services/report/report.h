@@ -98,6 +98,8 @@ struct rep_results {
   struct tb_an_sampling sampling[2];
   bool sampling_ok[2], sampling_pass;
   bool sampling_lockstep[2]; /* a lock-step run: the rate is not judged */
+  struct tb_an_sides sides;  /* the two stations on one vehicle (issue 16, sides.c) */
+  bool sides_checked;        /* both sides recorded and compared */
   struct tb_an_tracking tracking;
   double kmh_per_rad_s;
 

@@ -380,6 +380,47 @@ TB_MUST_CHECK int tb_an_sampling(const uint64_t *seq, const int64_t *t_ns, size_
 /** Mean of y over [i0, i1). @return TB_OK, TB_EINVAL, TB_ENOENT (empty). */
 TB_MUST_CHECK int tb_an_mean(const double *y, size_t i0, size_t i1, double *out);
 
+/* ---------------------------------------------------------------- the two sides agree */
+
+/**
+ * Limits for tb_an_sides_agree. The distance limit is the larger of max_distance_m and
+ * max_distance_rel × the distance travelled; the cycle limit the larger of max_cycles and
+ * max_cycles_rel × the larger count.
+ */
+struct tb_an_sides_limits {
+  double max_distance_m;   /**< default 1 m */
+  double max_distance_rel; /**< default 0.02 */
+  double max_cycles;       /**< default 100 (one lock-step grant) */
+  double max_cycles_rel;   /**< default 0.01 */
+};
+
+/** Defaults (issue 16): 1 m or 2 %, 100 cycles or 1 %. */
+void tb_an_sides_limits_default(struct tb_an_sides_limits *l);
+
+/** How far apart the two stations' records of one run are. */
+struct tb_an_sides {
+  size_t cycles[2];          /**< samples of the left and the right side */
+  size_t common;             /**< cycles (sequence numbers) present on both */
+  double distance_end_m[2];  /**< each side's last distance */
+  double worst_distance_m;   /**< largest |s_left − s_right| on the common cycles */
+  uint64_t worst_seq;        /**< where */
+  double travelled_m;        /**< largest distance from the start on either side */
+  double allowed_distance_m; /**< the limit that applied */
+  double allowed_cycles;     /**< the limit that applied to |cycles[0] − cycles[1]| */
+  bool distance_ok, cycles_ok, agree;
+};
+
+/**
+ * Do the left and the right station of a run describe one vehicle? Compares the distances
+ * on the cycles present on both (sequence numbers increasing on each side) and the cycle
+ * counts. A run whose halves diverged (issue 16: 244.9 m against 570.5 m, 187 792 against
+ * 180 135 cycles) does not agree. No allocation.
+ * @return TB_OK, TB_EINVAL (NULL) or TB_ENOENT (a side has no samples; out has the counts).
+ */
+TB_MUST_CHECK int tb_an_sides_agree(const uint64_t *seq_l, const double *dist_l, size_t n_l,
+                                    const uint64_t *seq_r, const double *dist_r, size_t n_r,
+                                    const struct tb_an_sides_limits *lim, struct tb_an_sides *out);
+
 #ifdef __cplusplus
 }
 #endif
