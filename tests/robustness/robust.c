@@ -403,7 +403,7 @@ static int run_scenario(const struct matrix *m, const struct mscn *ms, const str
       goto out;
   rig.alarms = 0;
   struct tb_stc_command start = {.kind = TB_STC_CMD_START, .mode = TB_STC_ROAD_LOAD};
-  snprintf(start.run_id, sizeof start.run_id, "robust-%s", ms->name);
+  snprintf(start.run_id, sizeof start.run_id, "robust-%.25s", ms->name); /* run id: 32 */
   tb_bsim_driver_run(rig.sim, true);
   if ((ret = command(&rig, start)) != TB_OK)
     goto out;
