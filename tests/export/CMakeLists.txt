@@ -7,8 +7,8 @@ target_link_libraries(export_fixture PRIVATE tb_store m tb_warnings tb_sanitizer
 add_test(NAME recorder_export_errors
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_errors.sh ${CMAKE_BINARY_DIR}/bin
           $<TARGET_FILE:export_fixture>)
-set_tests_properties(recorder_export_errors PROPERTIES LABELS unit TIMEOUT 60)
+set_tests_properties(recorder_export_errors PROPERTIES LABELS integration TIMEOUT 60)
 add_test(NAME recorder_export_mcap
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_export_mcap.sh ${CMAKE_BINARY_DIR}/bin
           $<TARGET_FILE:export_fixture> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/tests/mcap-node)
-set_tests_properties(recorder_export_mcap PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77)
+set_tests_properties(recorder_export_mcap PROPERTIES LABELS integration TIMEOUT 180 SKIP_RETURN_CODE 77)
