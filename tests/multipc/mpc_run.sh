@@ -13,16 +13,43 @@
 
 mpc_in() { # PC COMMAND...: the command on that PC with the bench's environment; in a
   # subshell: ( mpc_in PC ... ) or mpc_in PC ... & (it execs)
-  local ns
+  local ns pc=$1
   ns=$(mpc_ns "$1")
   shift
   # exec: run in the background, $! is then the program itself (ip netns exec and env
   # exec too), so that a signal to $! reaches it.
+  local sec=()
+  [ -z "${MPC_SEC:-}" ] || sec=(TB_SECURITY_DIR="$MPC_SEC/$pc")
   exec ip netns exec "$ns" env CYCLONEDDS_URI="file://$SRC/deploy/cyclonedds/multi-pc.xml" \
-    TB_BENCH_IF=bench0 "$@"
+    TB_BENCH_IF=bench0 "${sec[@]}" "$@"
 }
 
 mpc_stamp() { echo "$(date +%s.%N) $2" >> "$1/times"; }
+
+# DDS Security as on a real bench: each PC gets the bench's CA certificates and governance
+# and only the identities of the programs it runs (docs/deployment.md), from the bench set
+# in TB_SECURITY_DIR (the build's, tests/CMakeLists.txt). Sets MPC_SEC; nothing when
+# TB_INSECURE is set or there is no set.
+mpc_security() { # WORKDIR
+  local dir=${TB_SECURITY_DIR:-} pc id ids
+  if [ -n "${TB_INSECURE:-}" ] && [ "${TB_INSECURE}" != 0 ]; then return 0; fi
+  [ -n "$dir" ] && [ -f "$dir/governance.p7s" ] || return 0
+  MPC_SEC=$1/security
+  for pc in $MPC_PCS; do
+    mkdir -p "$MPC_SEC/$pc/identities"
+    cp -r "$dir/ca" "$dir/governance.p7s" "$MPC_SEC/$pc/"
+    case $pc in
+      bench) ids=simulator ;; left) ids=station-left ;; right) ids=station-right ;;
+      control) ids="master recorder operator" ;;
+    esac
+    for id in $ids; do cp -r "$dir/identities/$id" "$MPC_SEC/$pc/identities/"; done
+  done
+}
+
+# Every program of the run was secured: none printed Security's OFF warning or a refusal.
+mpc_secured() { # RUN_DIR
+  ! grep -l "DDS Security is OFF\|DDS Security refused\|DDS Security:" "$1"/*.log 2>/dev/null
+}
 
 mpc_run() {
   local name=$1 scenario=$2 hook=${3:-}

@@ -46,6 +46,12 @@ keep=1 # until every check has passed
 t_start=$(date +%s)
 mpc_net_up "$$"
 export NS_SW NS_BENCH NS_LEFT NS_RIGHT NS_CONTROL
+mpc_security "$MPC_WORK"
+if [ -n "${MPC_SEC:-}" ]; then
+  echo "DDS Security on: each PC has only its own identities ($(ls "$MPC_SEC/control/identities" | tr '\n' ' ')on control)"
+else
+  echo "DDS Security off (TB_INSECURE or no TB_SECURITY_DIR)"
+fi
 echo "PCs: $NS_BENCH, $NS_LEFT, $NS_RIGHT, $NS_CONTROL on a bridge in $NS_SW ($(($(date +%s) - t_start)) s)"
 fails=0
 run_checks() { python3 "$here/check_run.py" "$@" || fails=$((fails + 1)); }
@@ -55,9 +61,22 @@ report() { # DIR: the report of the run, as run-scenario makes it
     > "$1/report.json" 2> "$1/report.log" || true
 }
 
+# Where security is on, no program of the run was unsecured or refused.
+secured() {
+  local d=$MPC_WORK/$1
+  [ -n "${MPC_SEC:-}" ] || return 0
+  if mpc_secured "$d" > /dev/null; then
+    echo "ok   $1: every program secured with its PC's identity"
+  else
+    echo "FAIL $1: a program ran unsecured or was refused: $(mpc_secured "$d" | tr '\n' ' ')"
+    fails=$((fails + 1))
+  fi
+}
+
 # The master passed and so did the report.
 passed() {
   local d=$MPC_WORK/$1 rc
+  secured "$1"
   rc=$(cat "$d/master.rc")
   if [ "$rc" != 0 ]; then
     echo "FAIL $1: tb-master exit $rc"
@@ -159,6 +178,7 @@ else
   t0=$(date +%s)
   mpc_run cut-control "$scenario" "cut_for control 4"
   echo "control cut: $(cat "$MPC_WORK/cut-control/hook.log"), run in $(($(date +%s) - t0)) s"
+  secured cut-control
   run_checks end "$MPC_WORK/cut-control" left fault,estop ALARM_MASTER_LOST --master-fails ALARM_MASTER_LOST
   run_checks end "$MPC_WORK/cut-control" right fault,estop ALARM_MASTER_LOST
   run_checks complete "$MPC_WORK/cut-control"
@@ -179,6 +199,7 @@ else
   t0=$(date +%s)
   mpc_run cut-left "$scenario" "cut_for left 5"
   echo "left station cut: $(cat "$MPC_WORK/cut-left/hook.log"), run in $(($(date +%s) - t0)) s"
+  secured cut-left
   run_checks end "$MPC_WORK/cut-left" left fault,estop ALARM_MASTER_LOST --master-fails "left station"
   run_checks end "$MPC_WORK/cut-left" right configured,fault,estop '*'
   run_checks complete "$MPC_WORK/cut-left"
