@@ -40,6 +40,8 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
 include(cmake/trackbench.cmake)
 include(cmake/install.cmake)
+# Before deploy/: the units are configured with TB_CONFDIR.
+include(cmake/packaging.cmake)
 include(cmake/subdirs.cmake)
 
 add_subdirectory(idl)

@@ -7,8 +7,9 @@
 Installs BUILD_DIR (configured for PREFIX, /usr/local by default) into a fresh DESTDIR and
 checks, against the layout of docs/install.md and the source tree rather than against the
 install rules:
-  1. every program, unit, bench file (byte for byte), the calibration table and the
-     environment file are where docs/install.md says;
+  1. every program, unit, bench file (byte for byte), the calibration table, the
+     environment file and the host's configuration (SYSCONFDIR/trackbench: cyclonedds.xml,
+     station.yaml, security/) are where docs/install.md says;
   2. every absolute path a unit or the environment file names exists in the DESTDIR, below
      the prefix or SYSCONFDIR; nothing is left unconfigured (@VAR@);
   3. the environment file's defaults are the units' defaults, and every variable a unit's
@@ -37,7 +38,11 @@ PREFIX = PREFIX.rstrip("/") or "/"
 FAILS = []
 PROGRAMS = ["tb-benchsim", "tb-calib", "tb-ctlsim", "tb-master", "tb-recorder", "tb-report",
             "tb-station", "tb-vehicle", "tbctl"]
-UNITS = ["tb-recorder.service", "tb-station@.service"]
+UNITS = ["tb-benchsim.service", "tb-master@.service", "tb-recorder.service",
+         "tb-station@.service"]
+# The instances systemd-analyze verifies of each template.
+INSTANCES = {"tb-station@.service": ["left", "right"],
+             "tb-master@.service": ["paper-5.2-load-test"]}
 DATA_DIRS = ["benches", "calibration", "cyclonedds", "profiles", "scenarios", "stations",
              "vehicles"]
 # The layout of docs/install.md (GNUInstallDirs defaults; SYSCONFDIR is /etc for /usr).
@@ -46,8 +51,11 @@ UNITDIR = PREFIX + "/lib/systemd/system"
 DATADIR = PREFIX + "/share/trackbench"
 ETCDIR = "/etc" if PREFIX == "/usr" else PREFIX + "/etc"
 ENVFILE = ETCDIR + "/default/trackbench"
-# Variables the environment file sets that no unit line names: read by Cyclone's XML.
+CONFDIR = ETCDIR + "/trackbench"
+# Variables the environment file sets that no unit line names: read by Cyclone's XML, and
+# read by the programs themselves (DDS Security, common/topics).
 ENV_FOR_XML = {"TB_BENCH_IF"}
+ENV_FOR_PROGRAMS = {"TB_SECURITY_DIR", "TB_SECURITY_IDENTITY"}
 
 
 def check(cond, what):
@@ -154,6 +162,15 @@ def check_files(root):
           "example environment file %s/default/trackbench" % DATADIR)
     check(os.path.isfile(in_root(root, DATADIR + "/calibration/calib-back-to-back.yaml")),
           "calibration table %s/calibration/calib-back-to-back.yaml" % DATADIR)
+    for name, src in (("cyclonedds.xml", "cyclonedds/multi-pc.xml"),
+                      ("station.yaml", "stations/station.yaml")):
+        dst = in_root(root, CONFDIR + "/" + name)
+        check(os.path.isfile(dst) and open(dst, "rb").read() ==
+              open(os.path.join(SRC, "deploy", src), "rb").read(),
+              "host configuration %s/%s (deploy/%s)" % (CONFDIR, name, src))
+    sec = in_root(root, CONFDIR + "/security")
+    check(os.path.isdir(sec) and (os.stat(sec).st_mode & 0o777) == 0o750,
+          "the place for the security files, %s/security, mode 0750" % CONFDIR)
     n, bad = 0, []
     for d in DATA_DIRS:
         for dirpath, _, files in os.walk(os.path.join(SRC, "deploy", d)):
@@ -205,6 +222,9 @@ def check_contents(root, units):
         if k in ENV_FOR_XML:
             xml = open(in_root(root, DATADIR + "/cyclonedds/multi-pc.xml")).read()
             check("${" + k in xml, "environment file: %s is read by multi-pc.xml" % k)
+        elif k in ENV_FOR_PROGRAMS:
+            check(k in open(os.path.join(SRC, "common/topics/src/security.c")).read(),
+                  "environment file: %s is read by common/topics" % k)
         elif k != "CYCLONEDDS_URI":
             check(k in defaults, "environment file: %s is used by a unit" % k)
 
@@ -228,7 +248,7 @@ def check_verify(root, units):
         os.symlink(os.readlink("/lib"), in_root(root, "/lib"))
     names = []
     for u in units:
-        names += [u.replace("@.", "@%s." % side) for side in ("left", "right")] if "@." in u else [u]
+        names += [u.replace("@.", "@%s." % i) for i in INSTANCES[u]] if "@." in u else [u]
     # By name: this also proves that systemd finds them where they are installed.
     rc, out = verify(root, names)
     for line in out:
@@ -274,6 +294,13 @@ def stop_args(prog, root, work, tag):
     if prog == "tb-recorder":
         return ["--db", os.path.join(work, part + ".db"), "--domain", domain,
                 "--partition", part], "1 s:"
+    if prog == "tb-master":
+        return ["--scenario", in_root(root, DATADIR + "/scenarios/paper-5.2-load-test.yaml"),
+                "--domain", domain, "--partition", part], "tb-master: scenario"
+    if prog == "tb-benchsim":
+        return ["--bench", in_root(root, DATADIR + "/benches/vehicle.yaml"), "--bus",
+                "left=udpbus:%s-l" % part, "--bus", "right=udpbus:%s-r" % part, "--clock",
+                "realtime", "--domain", domain, "--partition", part], "real-time clock"
     return None, None
 
 
