@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "tb/station_core.h"
+#include "tb/station_peer.h"
 #include "tb/vehicle_file.h"
 
 #define DT      1e-3
@@ -307,12 +308,105 @@ static void test_peer_lost_stops(void **state)
   release();
 }
 
+/*
+ * Lock-step through tb_stc_peer: each side's readings reach the other late and in bursts (a
+ * seeded random delivery of 0..3 queued values per cycle); a cycle whose peer value is not in
+ * yet waits (WAIT: the test delivers more, as the control thread would hold). The samples of
+ * both sides are bit-identical to those of the direct exchange: arrival times do not enter
+ * the hull, so the run stays deterministic.
+ */
+#define LS_CYCLES 6000
+static struct tb_stc_sample direct[LS_CYCLES][2];
+
+struct msg {
+  uint64_t cycle;
+  double torque_nm, speed_rad_s;
+};
+
+static void test_lockstep_through_peer_link(void **state)
+{
+  (void)state;
+  const double one[2] = {1, 1};
+  const double te[2] = {7000.0, 9000.0};
+  prepare(&slope, TB_VEH_HULL);
+  start_both();
+  for (int i = 0; i < LS_CYCLES; i++) {
+    cycle(te, one, -1);
+    for (int k = 0; k < 2; k++)
+      direct[i][k] = sides[k].out.sample;
+  }
+  release();
+
+  prepare(&slope, TB_VEH_HULL);
+  static struct tb_stc_peer link[2]; /* link[k]: what side k holds of the other */
+  struct tb_stc_peer_cfg cfg = {.lockstep = true, .max_late_cycles = 0};
+  static struct msg queue[2][LS_CYCLES + 16]; /* queue[k]: side k's values on their way */
+  size_t head[2] = {0, 0}, tail[2] = {0, 0};
+  uint64_t rng = 0x5DEECE66DULL, cyc = 0;
+  long waits = 0;
+  for (int k = 0; k < 2; k++)
+    assert_int_equal(tb_stc_peer_init(&link[k], &cfg), TB_OK);
+  /* The cycles before the start, then the run: every cycle both sides send their readings. */
+  for (int i = -3; i < LS_CYCLES; i++, cyc++) {
+    if (i == 0)
+      for (int k = 0; k < 2; k++)
+        assert_int_equal(tb_stc_cmd_start(&sides[k].core, TB_STC_ROAD_LOAD, 0, 0, 0.0), TB_OK);
+    const double *tq = i < 0 ? (const double[2]){0, 0} : te;
+    double prev_t[2], prev_w[2];
+    bool valid = cyc > 0;
+    for (int k = 0; k < 2 && valid; k++) {
+      /* Random delivery of what is on its way to side k, then wait for cycle cyc - 1. */
+      rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
+      unsigned burst = (unsigned)(rng >> 62);
+      struct msg m;
+      while (burst-- && head[1 - k] < tail[1 - k]) {
+        m = queue[1 - k][head[1 - k]++];
+        assert_int_equal(tb_stc_peer_put(&link[k], m.cycle, m.torque_nm, m.speed_rad_s), TB_OK);
+      }
+      uint32_t age;
+      while (tb_stc_peer_get(&link[k], cyc - 1, &prev_t[1 - k], &prev_w[1 - k], &age) ==
+             TB_STC_PEER_WAIT) {
+        assert_true(head[1 - k] < tail[1 - k]); /* it was sent: it must come */
+        m = queue[1 - k][head[1 - k]++];
+        assert_int_equal(tb_stc_peer_put(&link[k], m.cycle, m.torque_nm, m.speed_rad_s), TB_OK);
+        waits++;
+      }
+    }
+    for (int k = 0; k < 2; k++) {
+      struct side *s = &sides[k];
+      s->meas_speed_rad_s = s->bench.w + 2e-3 * gauss(&s->bench);
+      s->meas_torque_nm = one[k] * tq[k] + 3.0 * gauss(&s->bench);
+      s->in.speed_rad_s = s->meas_speed_rad_s;
+      s->in.torque_nm = s->meas_torque_nm;
+      s->in.peer_valid = valid;
+      s->in.peer_torque_nm = valid ? prev_t[1 - k] : 0.0;
+      s->in.peer_speed_rad_s = valid ? prev_w[1 - k] : 0.0;
+      assert_int_equal(tb_stc_step(&s->core, &s->in, &s->out), TB_OK);
+      s->in.drive_enabled = s->out.drive == TB_STC_DRIVE_ENABLE;
+      queue[k][tail[k]++] = (struct msg){cyc, s->meas_torque_nm, s->meas_speed_rad_s};
+    }
+    for (int k = 0; k < 2; k++) {
+      struct side *s = &sides[k];
+      s->bench.u_applied = s->in.drive_enabled ? s->out.torque_cmd_nm : 0.0;
+      advance(&s->bench, tq[k]);
+      if (i >= 0)
+        assert_memory_equal(&s->out.sample, &direct[i][k], sizeof(struct tb_stc_sample));
+    }
+  }
+  print_message("  lock-step through the peer link: %d cycles bit-identical to the direct "
+                "exchange, %ld waits for a late value\n",
+                LS_CYCLES, waits);
+  assert_true(waits > 100); /* the delivery was late often enough to matter */
+  release();
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_slope_sides_agree),
       cmocka_unit_test(test_turn),
       cmocka_unit_test(test_peer_lost_stops),
+      cmocka_unit_test(test_lockstep_through_peer_link),
   };
   return cmocka_run_group_tests(tests, setup, NULL);
 }
