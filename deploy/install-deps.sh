@@ -15,7 +15,7 @@ packages=(
   libsystemd-dev
   gnuplot-nox libjansson-dev
   can-utils user-mode-linux iproute2 nftables
-  python3
+  python3 openssl
 )
 
 missing=()

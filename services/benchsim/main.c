@@ -92,6 +92,7 @@ static void usage(FILE *out)
           "  --quick-stop-ms MS    drive quick stop / fault reaction ramp (default 20)\n"
           "  --domain N            DDS domain of the truth topic (default 0)\n"
           "  --partition P         DDS partition (default " TB_DEFAULT_PARTITION ")\n"
+          "  --insecure            DDS without security: development only (also TB_INSECURE=1)\n"
           "  --no-dds              do not publish the truth topic (tb_bench_truth, 100 Hz)\n"
           "  --driver-start WHEN   run (default with DDS): the vehicle driver's scripts start\n"
           "                        when run control starts a run (script t = 0 is the run's\n"
@@ -140,6 +141,7 @@ static int parse_args(int argc, char **argv, struct options *o)
                                            {"quick-stop-ms", required_argument, NULL, 'Q'},
                                            {"help", no_argument, NULL, 'h'},
                                            TB_SVC_OPTION_VERSION,
+                                           TB_TOPIC_OPTION_INSECURE,
                                            {NULL, 0, NULL, 0}};
   uint64_t u;
   int c;
@@ -234,6 +236,7 @@ static int parse_args(int argc, char **argv, struct options *o)
       break;
     case 'h': usage(stdout); return 0;
     case TB_SVC_OPT_VERSION: return tb_svc_print_version(PROG);
+    case TB_TOPIC_OPT_INSECURE: tb_topic_set_insecure(); break;
     default: usage(stderr); return 2;
     }
   }

@@ -72,6 +72,7 @@ static void usage(FILE *out)
           "  --scenario FILE    scenario YAML (deploy/scenarios/)\n"
           "  --domain N         DDS domain id, 0..230 (default 0)\n"
           "  --partition NAME   DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --insecure         DDS without security: development only (also TB_INSECURE=1)\n"
           "  --run-id ID        base run id, at most 28 characters; run N of the scenario is\n"
           "                     ID-rN (default: the scenario name and the UTC time)\n"
           "  --calibration FILE electrical-inertia calibration table (tb-calib electrical\n"
@@ -746,6 +747,7 @@ int main(int argc, char **argv)
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"help", no_argument, NULL, 'h'},
                                            TB_SVC_OPTION_VERSION,
+                                           TB_TOPIC_OPTION_INSECURE,
                                            {NULL, 0, NULL, 0}};
   struct options opt = {.partition = TB_DEFAULT_PARTITION, .discover_s = 2.0};
   int c;
@@ -771,6 +773,7 @@ int main(int argc, char **argv)
       break;
     case 'h': usage(stdout); return 0;
     case TB_SVC_OPT_VERSION: return tb_svc_print_version("tb-master");
+    case TB_TOPIC_OPT_INSECURE: tb_topic_set_insecure(); break;
     default: usage(stderr); return 2;
     }
   }

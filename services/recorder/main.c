@@ -57,6 +57,7 @@ static void usage(FILE *out)
           "  --db FILE          database file (default trackbench.db)\n"
           "  --domain N         DDS domain id (default 0)\n"
           "  --partition NAME   DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --insecure         DDS without security: development only (also TB_INSECURE=1)\n"
           "  --commit-ms MS     commit interval, 1..10000 ms (default 100)\n"
           "  --duration-s S     stop after S seconds (default: run until SIGINT/SIGTERM)\n"
           "  --quiet            no progress lines\n"
@@ -470,6 +471,7 @@ int main(int argc, char **argv)
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"help", no_argument, NULL, 'h'},
                                            TB_SVC_OPTION_VERSION,
+                                           TB_TOPIC_OPTION_INSECURE,
                                            {NULL, 0, NULL, 0}};
   struct options opt = {
       .db_path = "trackbench.db", .partition = TB_DEFAULT_PARTITION, .commit_ms = 100};
@@ -499,6 +501,7 @@ int main(int argc, char **argv)
     case 'q': opt.quiet = 1; break;
     case 'h': usage(stdout); return 0;
     case TB_SVC_OPT_VERSION: return tb_svc_print_version("tb-recorder");
+    case TB_TOPIC_OPT_INSECURE: tb_topic_set_insecure(); break;
     default: usage(stderr); return 2;
     }
   }

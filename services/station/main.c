@@ -46,6 +46,7 @@ static void usage(FILE *out)
           "                      master; docs/lockstep.md)\n"
           "  --domain N          DDS domain (default 0)\n"
           "  --partition NAME    DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --insecure          DDS without security: development only (also TB_INSECURE=1)\n"
           "  --duration-s S      stop after S seconds of station time\n"
           "  --no-rt             do not lock memory or ask for SCHED_FIFO\n"
           "  --quiet             no progress lines\n"
@@ -450,6 +451,7 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
                                            {"allow-test-faults", no_argument, NULL, 'A'},
                                            {"lockstep-pace", required_argument, NULL, 'P'},
                                            TB_SVC_OPTION_VERSION,
+                                           TB_TOPIC_OPTION_INSECURE,
                                            {NULL, 0, NULL, 0}};
   int opt;
   bool side_given = false;
@@ -514,6 +516,7 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
       break;
     case 'h': usage(stdout); return 1;
     case TB_SVC_OPT_VERSION: (void)tb_svc_print_version("tb-station"); return 1;
+    case TB_TOPIC_OPT_INSECURE: tb_topic_set_insecure(); break;
     default: usage(stderr); return 2;
     }
   }

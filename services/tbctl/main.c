@@ -79,6 +79,7 @@ static void usage(FILE *out)
           "Options:\n"
           "  --domain N         DDS domain id, 0..230 (default 0)\n"
           "  --partition NAME   DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
+          "  --insecure         DDS without security: development only (also TB_INSECURE=1)\n"
           "  --timeout S        discovery / confirmation wait, 0.1..60 s (default 2)\n"
           "  --json             status as JSON on stdout\n"
           "  --count N          monitor: stop after N lines per station\n"
@@ -765,6 +766,7 @@ static int parse_options(int argc, char **argv, const char *optstring, struct op
                                      {"duration-s", required_argument, NULL, 'd'},
                                      {"help", no_argument, NULL, 'h'},
                                      TB_SVC_OPTION_VERSION,
+                                     TB_TOPIC_OPTION_INSECURE,
                                      {NULL, 0, NULL, 0}};
   int ch;
   while ((ch = getopt_long(argc, argv, optstring, lo, NULL)) != -1) {
@@ -801,6 +803,7 @@ static int parse_options(int argc, char **argv, const char *optstring, struct op
     case 'd': bad = num("--duration-s", optarg, 0.01, 86400, &opt->duration_s); break;
     case 'h': usage(stdout); return 0;
     case TB_SVC_OPT_VERSION: return tb_svc_print_version("tbctl");
+    case TB_TOPIC_OPT_INSECURE: tb_topic_set_insecure(); break;
     default: usage(stderr); return 2;
     }
     if (bad)

@@ -21,3 +21,8 @@ add_test(NAME bench_security_cost
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bench_security_cost.sh ${CMAKE_BINARY_DIR}/tests/sec_cost
           ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/security)
 set_tests_properties(bench_security_cost PROPERTIES LABELS bench TIMEOUT 120)
+
+# tb-security alone (openssl, no DDS) and the rule that every participant is made secured.
+add_test(NAME security_tool
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_tool.sh ${CMAKE_BINARY_DIR}/bin/tb-security ${PROJECT_SOURCE_DIR})
+set_tests_properties(security_tool PROPERTIES LABELS unit TIMEOUT 60)

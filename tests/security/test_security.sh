@@ -42,7 +42,7 @@ probe() {
   fi
 }
 
-t0=$(date +%s.%N)
+t0=$(date +%s%N)
 "$bin/tb-benchsim" --bench "$src/deploy/benches/vehicle.yaml" --bus left=udpbus:scL$$ \
   --bus right=udpbus:scR$$ --clock lockstep --quiet "${common[@]}" > "$work/benchsim.log" 2>&1 &
 sleep 0.5
@@ -63,7 +63,7 @@ sleep 1
 "$bin/tb-master" --scenario "$src/tests/master/bench.yaml" "${common[@]}" --run-id "sec-$$" \
   --discover-s 10 --json > "$work/v.json" 2> "$work/master.log"
 mrc=$?
-t_run=$(echo "$(date +%s.%N) - $t0" | bc)
+t_run=$(awk -v a="$t0" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }')
 check "the secured scenario passes (tb-master exit $mrc, $t_run s from start)" [ $mrc = 0 ]
 wait $pv $pn $pf
 rv=$(cat "$work/read-viewer") rn=$(cat "$work/read-none") rf=$(cat "$work/read-foreign")

@@ -91,9 +91,6 @@ dds_entity_t tb_topic_subscriber(dds_entity_t participant, const char *partition
   {                                                                                                \
     "insecure", no_argument, NULL, TB_TOPIC_OPT_INSECURE                                           \
   }
-/** Help text of --insecure, for a program's usage. */
-#define TB_TOPIC_INSECURE_HELP                                                                     \
-  "  --insecure    DDS without security (development only; also TB_INSECURE=1)\n"
 
 /** Ask for the insecure mode (the --insecure option). No allocation. */
 void tb_topic_set_insecure(void);
