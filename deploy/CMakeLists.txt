@@ -9,7 +9,7 @@ set(TB_FULL_DATADIR ${CMAKE_INSTALL_FULL_DATADIR}/trackbench)
 set(TB_SYSTEMD_UNITDIR lib/systemd/system CACHE STRING
     "Where the systemd units go (relative: below CMAKE_INSTALL_PREFIX)")
 
-foreach(dir cyclonedds vehicles profiles scenarios benches stations calibration)
+foreach(dir cyclonedds vehicles profiles scenarios benches stations calibration canopen fastdds)
   install(DIRECTORY ${dir} DESTINATION ${TB_DATADIR})
 endforeach()
 

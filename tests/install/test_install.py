@@ -36,15 +36,15 @@ sys.dont_write_bytecode = True
 CMAKE, BUILD, SRC, PREFIX = sys.argv[1:5]
 PREFIX = PREFIX.rstrip("/") or "/"
 FAILS = []
-PROGRAMS = ["tb-benchsim", "tb-calib", "tb-ctlsim", "tb-master", "tb-recorder", "tb-report",
-            "tb-station", "tb-vehicle", "tbctl"]
+PROGRAMS = ["tb-benchsim", "tb-calib", "tb-canlog", "tb-ctlsim", "tb-master", "tb-recorder",
+            "tb-report", "tb-station", "tb-vehicle", "tbctl"]
 UNITS = ["tb-benchsim.service", "tb-master@.service", "tb-recorder.service",
          "tb-station@.service"]
 # The instances systemd-analyze verifies of each template.
 INSTANCES = {"tb-station@.service": ["left", "right"],
              "tb-master@.service": ["paper-5.2-load-test"]}
-DATA_DIRS = ["benches", "calibration", "cyclonedds", "profiles", "scenarios", "stations",
-             "vehicles"]
+DATA_DIRS = ["benches", "calibration", "canopen", "cyclonedds", "fastdds", "profiles",
+             "scenarios", "stations", "vehicles"]
 # The layout of docs/install.md (GNUInstallDirs defaults; SYSCONFDIR is /etc for /usr).
 BINDIR = PREFIX + "/bin"
 UNITDIR = PREFIX + "/lib/systemd/system"
