@@ -37,6 +37,7 @@ struct options {
   int json;
   int check;
   int quiet;
+  int no_record; /* --no-record: a run need not be recorded */
 };
 
 struct master {
@@ -46,7 +47,7 @@ struct master {
   dds_entity_t participant, guard, waitset;
   dds_entity_t w_vehicle, w_profile, w_control, w_grant, w_claim, r_claim;
   tb_MasterClaim claim; /* this master's */
-  dds_entity_t r_status, r_samples, r_control;
+  dds_entity_t r_status, r_samples, r_control, r_recorder;
   uint32_t max_seq_seen;
   int seen[2];
   int paced[2]; /* a sample with a non-zero wake-up latency was seen: a real-time clock */
@@ -54,7 +55,8 @@ struct master {
   struct tb_scn_pace pace;
   struct tb_scn_status held[2]; /* paced: the status to feed at the next sync point */
   int have_held[2];
-  int freed; /* a grant of UINT64_MAX is in force */
+  int freed;          /* a grant of UINT64_MAX is in force */
+  int recorder_found; /* during discovery: a live recorder */
 };
 
 static void usage(FILE *out)
@@ -80,6 +82,10 @@ static void usage(FILE *out)
           "                     through it and its id as the vehicle's calibration_id\n"
           "  --discover-s S     wait up to S s for both stations before the first command,\n"
           "                     0..60 (default 2); the configure step waits longer\n"
+          "  --no-record        run without a recorder: by default a run does not start\n"
+          "                     without a live tb-recorder and fails when the recorder goes,\n"
+          "                     fails, reports a gap or lags (docs/run-protocol.md); for\n"
+          "                     development and tests that do not record, said at start\n"
           "  --check            load and validate the scenario, print it, touch no DDS\n"
           "  --json             the verdict (or, with --check, the scenario) as JSON on stdout\n"
           "  --quiet            no progress lines\n"
@@ -155,8 +161,8 @@ static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
   tb_svc_json_str(out, q->run_base);
   fprintf(out, ", \"bench\": ");
   tb_svc_json_str(out, s->bench_path);
-  fprintf(out, ", \"verdict\": \"%s\", \"signal\": %d, \"steps\": [",
-          tb_scn_seq_passed(q) ? "pass" : "fail", signo);
+  fprintf(out, ", \"verdict\": \"%s\", \"signal\": %d, \"record_required\": %s, \"steps\": [",
+          tb_scn_seq_passed(q) ? "pass" : "fail", signo, q->record_required ? "true" : "false");
   for (size_t i = 0; i < s->n_steps; i++) {
     const struct tb_scn_step *st = &s->steps[i];
     const struct tb_scn_step_result *r = &q->results[i];
@@ -195,8 +201,9 @@ static void print_verdict_json(const struct tb_scn_seq *q, int signo, FILE *out)
 static void print_verdict_text(const struct tb_scn_seq *q, FILE *out)
 {
   const struct tb_scn *s = q->scn;
-  fprintf(out, "tb-master: scenario %s (runs %s-rN): %s\n", s->name, q->run_base,
-          tb_scn_seq_passed(q) ? "PASS" : "FAIL");
+  fprintf(out, "tb-master: scenario %s (runs %s-rN): %s%s\n", s->name, q->run_base,
+          tb_scn_seq_passed(q) ? "PASS" : "FAIL",
+          q->record_required ? "" : " (--no-record: the record was not checked)");
   for (size_t i = 0; i < s->n_steps; i++) {
     const struct tb_scn_step_result *r = &q->results[i];
     fprintf(out, "  %2zu %-14s %-20s %-7s %s\n", i + 1, tb_scn_kind_name(s->steps[i].kind),
@@ -289,11 +296,18 @@ static int setup_dds(struct master *m)
   m->r_control = make_reader(m, sub, TB_TOPIC_RUN_CONTROL, 0, 0);
   /* read, not taken, and not on the waitset (a read condition on kept samples stays
    * triggered): looked at when deciding whether this master may run */
+  /* The recorders' status: read (the latest of each), polled in drain_all, not on the
+   * waitset (a read condition on kept samples stays triggered). */
+  dds_qos_t *rq = tb_topic_qos(TB_TOPIC_RECORDER_STATUS);
+  m->r_recorder =
+      dds_create_reader(sub, tb_topic_create(m->participant, TB_TOPIC_RECORDER_STATUS), rq, NULL);
+  dds_delete_qos(rq);
   dds_qos_t *cq = tb_topic_qos(TB_TOPIC_MASTER_CLAIM);
   m->r_claim =
       dds_create_reader(sub, tb_topic_create(m->participant, TB_TOPIC_MASTER_CLAIM), cq, NULL);
   dds_delete_qos(cq);
-  if (m->r_status < 0 || m->r_samples < 0 || m->r_control < 0 || m->r_claim < 0)
+  if (m->r_status < 0 || m->r_samples < 0 || m->r_control < 0 || m->r_claim < 0 ||
+      m->r_recorder < 0)
     goto fail;
   return TB_OK;
 fail:
@@ -310,6 +324,8 @@ static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
   out->samples_published = in->samples_published;
   snprintf(out->run_id, sizeof out->run_id, "%s", in->run_id);
   snprintf(out->message, sizeof out->message, "%s", in->message);
+  out->run_samples = in->run_samples;
+  out->history_samples = in->history_samples;
   out->n_alarms = (int)in->alarms._length;
   out->max_severity = TB_SCN_SEV_INFO;
   for (uint32_t i = 0; i < in->alarms._length; i++) {
@@ -318,6 +334,10 @@ static void status_to_scn(const tb_StationStatus *in, struct tb_scn_status *out)
         (unsigned)a->severity <= TB_SCN_SEV_ESTOP ? (enum tb_scn_sev)a->severity : TB_SCN_SEV_ESTOP;
     if (a->code == tb_ALARM_PARAM_REJECTED)
       out->param_rejected = 1;
+    if (a->code == tb_ALARM_RECORD_LOST) {
+      out->record_lost = 1;
+      snprintf(out->record_text, sizeof out->record_text, "%s", a->text);
+    }
     if (i == 0 || sev > out->max_severity) {
       out->max_severity = sev;
       snprintf(out->alarm_text, sizeof out->alarm_text, "ALARM_%s (%s): %s",
@@ -425,6 +445,56 @@ static int drain_control(struct master *m)
   return TB_OK;
 }
 
+/* Every live recorder's latest status, summed up for the sequencer: present when one is
+ * alive; an error when one reports it; per side, the recorder furthest along the run in
+ * progress. */
+static int drain_recorders(struct master *m)
+{
+  void *samples[TAKE_MAX] = {NULL};
+  dds_sample_info_t infos[TAKE_MAX];
+  int n = dds_read(m->r_recorder, samples, infos, TAKE_MAX, TAKE_MAX);
+  if (n < 0)
+    return TB_EIO;
+  struct tb_scn_recorder sum;
+  memset(&sum, 0, sizeof sum);
+  const char *run = m->seq ? m->seq->run_id : "";
+  int best[2] = {-1, -1};
+  for (int i = 0; i < n; i++) {
+    const tb_RecorderStatus *r = samples[i];
+    if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE)
+      continue;
+    if (!sum.present || (r->state == tb_RECORDER_ERROR && !sum.error))
+      snprintf(sum.id, sizeof sum.id, "%s", r->recorder_id);
+    sum.present = 1;
+    if (r->state == tb_RECORDER_ERROR && !sum.error) {
+      sum.error = 1;
+      snprintf(sum.text, sizeof sum.text, "%s", r->error[0] ? r->error : "(no reason given)");
+    }
+    for (int k = 0; k < 2; k++) {
+      const tb_RecorderStatus *b = best[k] >= 0 ? samples[best[k]] : NULL;
+      int mine = strcmp(r->side_run_id[k], run) == 0;
+      if (!b || (mine && (strcmp(b->side_run_id[k], run) != 0 ||
+                          r->committed_until_seq[k] > b->committed_until_seq[k])))
+        best[k] = i;
+    }
+  }
+  for (int k = 0; k < 2; k++)
+    if (best[k] >= 0) {
+      const tb_RecorderStatus *b = samples[best[k]];
+      snprintf(sum.run_id[k], sizeof sum.run_id[k], "%s", b->side_run_id[k]);
+      sum.committed_until_seq[k] = b->committed_until_seq[k];
+      sum.gaps[k] = b->side_gaps[k];
+      sum.missing[k] = b->side_missing[k];
+    }
+  if (n > 0)
+    dds_return_loan(m->r_recorder, samples, n);
+  if (m->seq)
+    tb_scn_seq_recorder(m->seq, &sum, tb_mono_ns());
+  else
+    m->recorder_found = sum.present;
+  return TB_OK;
+}
+
 static int drain_all(struct master *m)
 {
   int64_t now = tb_mono_ns();
@@ -435,6 +505,8 @@ static int drain_all(struct master *m)
     ret = drain_samples(m);
   if (ret == TB_OK)
     ret = drain_control(m);
+  if (ret == TB_OK)
+    ret = drain_recorders(m);
   return ret;
 }
 
@@ -588,7 +660,8 @@ static int run_master(const struct options *opt, const struct tb_scn *scn, struc
   int64_t t0 = tb_mono_ns(), t_end = t0 + (int64_t)(opt->discover_s * 1e9);
   int64_t t_claims = t0 + (opt->discover_s < 0.5 ? (int64_t)(opt->discover_s * 1e9) : 500000000);
   while (tb_svc_sig_signo(sig) == 0 && tb_mono_ns() < t_end &&
-         !(m.seen[0] && m.seen[1] && tb_mono_ns() >= t_claims)) {
+         !(m.seen[0] && m.seen[1] && (opt->no_record || m.recorder_found) &&
+           tb_mono_ns() >= t_claims)) {
     dds_attach_t trig[8];
     (void)dds_waitset_wait(m.waitset, trig, 8, DDS_MSECS(50));
     if (drain_all(&m) != TB_OK)
@@ -607,6 +680,10 @@ static int run_master(const struct options *opt, const struct tb_scn *scn, struc
     goto out_thread;
   }
   m.seq = &seq;
+  tb_scn_seq_require_record(&seq, !opt->no_record);
+  if (opt->no_record)
+    fprintf(stderr, "tb-master: --no-record: runs may go unrecorded, the record is not checked "
+                    "(development only)\n");
   /* The durable status read during discovery is fed again: read the latest per side. */
   {
     void *samples[TAKE_MAX] = {NULL};
@@ -743,6 +820,7 @@ int main(int argc, char **argv)
                                            {"discover-s", required_argument, NULL, 'd'},
                                            {"calibration", required_argument, NULL, 'C'},
                                            {"check", no_argument, NULL, 'c'},
+                                           {"no-record", no_argument, NULL, 'N'},
                                            {"json", no_argument, NULL, 'j'},
                                            {"quiet", no_argument, NULL, 'q'},
                                            {"help", no_argument, NULL, 'h'},
@@ -758,6 +836,7 @@ int main(int argc, char **argv)
     case 'r': opt.run_base = optarg; break;
     case 'C': opt.calibration = optarg; break;
     case 'c': opt.check = 1; break;
+    case 'N': opt.no_record = 1; break;
     case 'j': opt.json = 1; break;
     case 'q': opt.quiet = 1; break;
     case 'D': {

@@ -37,6 +37,13 @@ struct recorder {
   struct tb_store_ingest ingest; /* runs, resume points, gaps (common/store) */
   int64_t oldest_uncommitted_ns; /* CLOCK_MONOTONIC of the first row of the open batch */
   uint64_t rows_since_commit;
+  /* What the last commit made durable, per side: the acknowledgement that the stations and
+   * tb-master follow (tb::RecorderStatus.committed_until_seq). */
+  struct {
+    char run_id[TB_STORE_ID_MAX];
+    uint64_t until_seq;
+  } committed[2];
+  char error[160]; /* "" while storing works; then what failed, for tb::RecorderStatus */
 };
 
 static void usage(FILE *out)
@@ -52,6 +59,9 @@ static void usage(FILE *out)
           "database (WAL journal, one transaction per commit interval). Detects sequence\n"
           "gaps per station and reports them; the expected count is zero. A restarted\n"
           "recorder catches up from the stations' 10 s durable history without duplicates.\n"
+          "Its status (tb_recorder_status, after every commit) says what is committed per\n"
+          "side; when storing fails (a full disk) it publishes the error, with the path and\n"
+          "SQLite's reason, before it exits: earlier commits stay intact.\n"
           "\n"
           "Options:\n"
           "  --db FILE          database file (default trackbench.db)\n"
@@ -220,8 +230,20 @@ static int ensure_txn(struct recorder *r, bool *in_txn)
   return ret;
 }
 
-/* The recorder's own status (tb_recorder_status, 1 Hz): what it holds and how far behind
- * the stations it is, for tbctl status. */
+/* After a commit: every sample of each side's run below the tracker's next expected seq is
+ * now in the database, or in a gaps row. */
+static void note_commit(struct recorder *r)
+{
+  for (int k = 0; k < 2; k++) {
+    const struct tb_store_side_state *s = &r->ingest.side[k];
+    snprintf(r->committed[k].run_id, sizeof r->committed[k].run_id, "%s", s->run_id);
+    r->committed[k].until_seq = s->seq.started ? s->seq.next_seq : 0;
+  }
+}
+
+/* The recorder's own status (tb_recorder_status), after every commit and at 1 Hz: what it
+ * holds, how far behind the stations it is (tbctl status), what is committed (the stations'
+ * and tb-master's acknowledgement), and its error before it exits on one. */
 static void publish_status(struct recorder *r, bool in_txn)
 {
   static tb_RecorderStatus st;
@@ -241,6 +263,17 @@ static void publish_status(struct recorder *r, bool in_txn)
   st.gaps = r->ingest.gap_rows;
   st.commit_lag_ns = in_txn ? tb_mono_ns() - r->oldest_uncommitted_ns : 0;
   snprintf(st.db_path, sizeof st.db_path, "%.127s", r->opt->db_path);
+  st.state = r->error[0] ? tb_RECORDER_ERROR : tb_RECORDER_RECORDING;
+  snprintf(st.error, sizeof st.error, "%s", r->error);
+  for (int k = 0; k < 2; k++) {
+    snprintf(st.side_run_id[k], sizeof st.side_run_id[k], "%s", r->committed[k].run_id);
+    st.committed_until_seq[k] = r->committed[k].until_seq;
+    /* gaps of the run as this process found them (a restarted recorder counts anew; the
+     * gaps table has them all) */
+    bool same = strcmp(side[k].run_id, r->committed[k].run_id) == 0;
+    st.side_gaps[k] = same ? side[k].seq.gaps : 0;
+    st.side_missing[k] = same ? side[k].seq.missing : 0;
+  }
   dds_return_t rc = dds_write(r->status_writer, &st);
   if (rc != DDS_RETCODE_OK && !r->opt->quiet)
     fprintf(stderr, "tb-recorder: status: %s\n", dds_strretcode(rc));
@@ -274,6 +307,26 @@ static void ingest_event(void *arg, const struct tb_store_event *ev)
             ev->run_id, ev->from_seq);
     break;
   }
+}
+
+/* Storing failed: the reason with the database's path and SQLite's (and errno's) words, on
+ * stderr and in the status, which goes out before the recorder exits; the open batch is
+ * rolled back, every earlier commit stays. */
+static void fail_storing(struct recorder *r, int ret, const char *what, bool *in_txn)
+{
+  char why[128];
+  if (ret == TB_EIO)
+    tb_store_last_error(r->store, why, sizeof why);
+  else
+    snprintf(why, sizeof why, "%s", tb_strerror(ret));
+  snprintf(r->error, sizeof r->error, "%.60s: %.12s: %.80s", r->opt->db_path, what, why);
+  fprintf(stderr, "tb-recorder: storing failed: %s\n", r->error);
+  if (*in_txn && tb_store_rollback(r->store) != TB_OK)
+    fprintf(stderr, "tb-recorder: rollback failed\n");
+  *in_txn = false;
+  publish_status(r, false);
+  /* the error reaches tb-master and the stations before this writer goes */
+  (void)dds_wait_for_acks(r->status_writer, DDS_SECS(2));
 }
 
 static int store_batch(struct recorder *r, const tb_StationSampleBatch *b)
@@ -399,7 +452,7 @@ static int record(const struct options *opt, struct tb_svc_sig *sig)
             opt->partition, opt->db_path);
 
   const int64_t t0 = tb_mono_ns();
-  int64_t last_commit = t0, last_progress = t0;
+  int64_t last_commit = t0, last_progress = t0, last_status = t0;
   bool in_txn = false;
   exit_code = 0;
   while (tb_svc_sig_signo(sig) == 0) {
@@ -415,21 +468,31 @@ static int record(const struct options *opt, struct tb_svc_sig *sig)
       if (r.readers[t] > 0)
         ret = drain(&r, (enum tb_topic)t, &in_txn);
     int64_t now = tb_mono_ns();
-    if (ret == TB_OK && in_txn && now - last_commit >= (int64_t)opt->commit_ms * 1000000) {
-      ret = tb_store_commit(r.store);
+    if (ret != TB_OK) {
+      fail_storing(&r, ret, "insert", &in_txn);
+      exit_code = 1;
+      break;
+    }
+    bool committed = false;
+    if (in_txn && now - last_commit >= (int64_t)opt->commit_ms * 1000000) {
+      if ((ret = tb_store_commit(r.store)) != TB_OK) {
+        fail_storing(&r, ret, "commit", &in_txn);
+        exit_code = 1;
+        break;
+      }
       in_txn = false;
       last_commit = now;
       r.rows_since_commit = 0;
+      note_commit(&r);
+      committed = true;
     }
-    if (ret != TB_OK) {
-      fprintf(stderr, "tb-recorder: storing failed: %s\n", tb_strerror(ret));
-      exit_code = 1;
-      break;
+    if (committed || now - last_status >= 1000000000) {
+      publish_status(&r, in_txn);
+      last_status = now;
     }
     if (now - last_progress >= 1000000000) {
       if (!opt->quiet)
         progress(&r, (double)(now - t0) * 1e-9);
-      publish_status(&r, in_txn);
       last_progress = now;
     }
     if (opt->duration_s > 0 && (double)(now - t0) * 1e-9 >= opt->duration_s)
@@ -440,13 +503,19 @@ static int record(const struct options *opt, struct tb_svc_sig *sig)
   for (int t = 0; t < TB_TOPIC_COUNT && ret == TB_OK && exit_code == 0; t++)
     if (r.readers[t] > 0)
       ret = drain(&r, (enum tb_topic)t, &in_txn);
-  if (ret != TB_OK) {
-    fprintf(stderr, "tb-recorder: storing failed: %s\n", tb_strerror(ret));
+  if (ret != TB_OK && !r.error[0]) {
+    fail_storing(&r, ret, "insert", &in_txn);
     exit_code = 1;
   }
-  if (in_txn && tb_store_commit(r.store) != TB_OK) {
-    fprintf(stderr, "tb-recorder: final commit failed\n");
-    exit_code = 1;
+  if (in_txn) {
+    if ((ret = tb_store_commit(r.store)) != TB_OK) {
+      fail_storing(&r, ret, "final commit", &in_txn);
+      exit_code = 1;
+    } else {
+      in_txn = false;
+      note_commit(&r);
+      publish_status(&r, false);
+    }
   }
   progress(&r, (double)(tb_mono_ns() - t0) * 1e-9);
   tb_svc_sig_stop(sig);

@@ -48,6 +48,10 @@ static void usage(FILE *out)
           "  --partition NAME    DDS partition of the bench (default " TB_DEFAULT_PARTITION ")\n"
           "  --insecure          DDS without security: development only (also TB_INSECURE=1)\n"
           "  --duration-s S      stop after S seconds of station time\n"
+          "  --sample-history-batches N  sample batches kept for a restarted recorder,\n"
+          "                      10..100000 (default 1000: 10 s on the wall clock, 100 s of\n"
+          "                      station time in lock-step); samples that leave it before\n"
+          "                      the recorder committed them raise ALARM_RECORD_LOST\n"
           "  --no-rt             do not lock memory or ask for SCHED_FIFO\n"
           "  --quiet             no progress lines\n"
           "  --help, -h          this text\n"
@@ -86,6 +90,7 @@ static void config_defaults(struct station_config *c)
   c->rt = (struct tb_rt_cfg){.lock_memory = true, .priority = 80, .cpu = -1};
   c->partition = TB_DEFAULT_PARTITION;
   c->lockstep_paced = true;
+  c->sample_history_batches = TB_SAMPLE_HISTORY_S * TB_SAMPLE_BATCHES_PER_S;
 }
 
 /* ---- signals --------------------------------------------------------------------------- */
@@ -101,8 +106,8 @@ static void wake_guard(void *arg, int signo)
 /* ---- DDS: run control and parameters ---------------------------------------------------- */
 
 struct dds_side {
-  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, rd_grant, rd_estop, wr_status, wr_samples,
-      waitset;
+  dds_entity_t pp, rd_vehicle, rd_profile, rd_control, rd_grant, rd_estop, rd_recorder, wr_status,
+      wr_samples, waitset;
   uint32_t last_cmd_seq;
   /* Lock-step pacing: the last command handled (posted, rejected or ignored; a configure
    * waiting for its parameters is not), the grant waiting for a command, and the hold
@@ -119,6 +124,11 @@ struct dds_side {
   int next_slot;
   int configure_slot_posted; /* slot of the last CMD_CONFIGURE, -1 none */
   int64_t reject_t_ns;
+  /* ALARM_RECORD_LOST of run record_run (docs/station.md): raised once, kept for the run */
+  bool record_lost;
+  char record_run[33];
+  char record_text[96];
+  int64_t record_t_ns;
 };
 
 static int post(struct station *st, const struct station_cmd *cmd)
@@ -326,6 +336,56 @@ static void handle_grant(struct station *st, struct dds_side *d)
   sem_post(&st->grant_sem);
 }
 
+/* The record of this side's run (docs/station.md): what the recorders acknowledge (their
+ * status: committed, gaps) against what has left the writer's durable history. */
+static void check_record(struct station *st, struct dds_side *d)
+{
+  struct station_snapshot s;
+  station_snapshot_read(st, &s);
+  if (strcmp(d->record_run, s.run_id) != 0) { /* a new run: a new record */
+    d->record_lost = false;
+    copy_text(d->record_run, sizeof d->record_run, s.run_id);
+  }
+  if (d->record_lost || !s.run_id[0])
+    return;
+  struct tb_sth_ack ack = {0};
+  void *samples[16] = {NULL};
+  dds_sample_info_t infos[16];
+  int n = dds_read(d->rd_recorder, samples, infos, 16, 16);
+  int k = (int)st->cfg.side;
+  for (int i = 0; i < n; i++) {
+    const tb_RecorderStatus *r = samples[i];
+    if (!infos[i].valid_data)
+      continue;
+    bool alive = infos[i].instance_state == DDS_IST_ALIVE;
+    bool mine = strcmp(r->side_run_id[k], s.run_id) == 0;
+    if (!alive && !mine)
+      continue; /* a recorder gone before this run: not this run's */
+    ack.matched = 1;
+    if (!ack.recorder[0] || (mine && !ack.reported))
+      copy_text(ack.recorder, sizeof ack.recorder, r->recorder_id);
+    if (mine && (!ack.reported || r->committed_until_seq[k] > ack.committed_until)) {
+      ack.reported = 1;
+      ack.committed_until = r->committed_until_seq[k];
+      ack.gaps = r->side_gaps[k];
+      ack.missing = r->side_missing[k];
+      copy_text(ack.recorder, sizeof ack.recorder, r->recorder_id);
+    }
+  }
+  if (n > 0)
+    dds_return_loan(d->rd_recorder, samples, n);
+  pthread_mutex_lock(&st->hist_lock);
+  bool same_run = strcmp(st->hist.run_id, s.run_id) == 0;
+  int lost = same_run && tb_sth_record_lost(&st->hist, &ack, d->record_text, sizeof d->record_text);
+  pthread_mutex_unlock(&st->hist_lock);
+  if (lost) {
+    d->record_lost = true;
+    d->record_t_ns = tb_real_ns();
+    fprintf(stderr, "tb-station %s: ALARM_RECORD_LOST run %s: %s\n", st->cfg.side_name, s.run_id,
+            d->record_text);
+  }
+}
+
 static void publish_status(struct station *st, struct dds_side *d)
 {
   struct station_snapshot s;
@@ -363,6 +423,20 @@ static void publish_status(struct station *st, struct dds_side *d)
     fprintf(stderr, "tb-station: status: %s\n", tb_strerror(ret));
     return;
   }
+  /* ALARM_RECORD_LOST is the main thread's (check_record), not the control thread's */
+  uint32_t n = out.alarms._length;
+  if (d->record_lost && strcmp(d->record_run, s.run_id) == 0 && n < TB_WIRE_STATUS_ALARMS_MAX) {
+    alarms[n] = (tb_Alarm){
+        .code = tb_ALARM_RECORD_LOST, .severity = tb_SEV_WARN, .t_real_ns = d->record_t_ns};
+    copy_text(alarms[n].text, sizeof alarms[n].text, d->record_text);
+    out.alarms._length = out.alarms._maximum = n + 1;
+  }
+  pthread_mutex_lock(&st->hist_lock);
+  if (strcmp(st->hist.run_id, s.run_id) == 0) {
+    out.history_first_seq = tb_sth_first_seq(&st->hist);
+    out.history_samples = tb_sth_capacity(&st->hist);
+  }
+  pthread_mutex_unlock(&st->hist_lock);
   dds_return_t rc = dds_write(d->wr_status, &out);
   if (rc != DDS_RETCODE_OK)
     fprintf(stderr, "tb-station: status: %s\n", dds_strretcode(rc));
@@ -419,11 +493,20 @@ static int dds_setup(struct station *st, struct dds_side *d)
   if (gcond < 0 || dds_waitset_attach(d->waitset, gcond, 10) < 0 || st->wake_guard < 0 ||
       dds_waitset_attach(d->waitset, st->wake_guard, 11) < 0)
     return -1;
+  /* The recorders' status: their acknowledgement of this side's samples (check_record). */
+  dds_qos_t *rq = tb_topic_qos(TB_TOPIC_RECORDER_STATUS);
+  d->rd_recorder =
+      dds_create_reader(sub, tb_topic_create(d->pp, TB_TOPIC_RECORDER_STATUS), rq, NULL);
+  dds_delete_qos(rq);
+  if (d->rd_recorder < 0)
+    return -1;
   const enum tb_topic out_topics[] = {TB_TOPIC_STATION_STATUS, TB_TOPIC_STATION_SAMPLES};
   dds_entity_t *writers[] = {&d->wr_status, &d->wr_samples};
   for (int i = 0; i < 2; i++) {
     dds_qos_t *qos = tb_topic_qos(out_topics[i]);
     dds_entity_t t = tb_topic_create(d->pp, out_topics[i]);
+    if (out_topics[i] == TB_TOPIC_STATION_SAMPLES) /* the history a recorder catches up from */
+      dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, (int32_t)st->cfg.sample_history_batches);
     *writers[i] = dds_create_writer(pub, t, qos, NULL);
     dds_delete_qos(qos);
     if (*writers[i] < 0)
@@ -450,6 +533,7 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
                                            {"test-stall-writer-ms", required_argument, NULL, 'W'},
                                            {"allow-test-faults", no_argument, NULL, 'A'},
                                            {"lockstep-pace", required_argument, NULL, 'P'},
+                                           {"sample-history-batches", required_argument, NULL, 'H'},
                                            TB_SVC_OPTION_VERSION,
                                            TB_TOPIC_OPTION_INSECURE,
                                            {NULL, 0, NULL, 0}};
@@ -506,6 +590,13 @@ static int parse_options(int argc, char **argv, struct station_config *c, const 
       break;
     }
     case 'A': allow_test_faults = true; break;
+    case 'H': {
+      long v;
+      if (tb_cli_long("tb-station", "--sample-history-batches", optarg, 10, 100000, &v) != TB_OK)
+        return 2;
+      c->sample_history_batches = (uint32_t)v;
+      break;
+    }
     case 'P':
       if (strcmp(optarg, "master") == 0 || strcmp(optarg, "free") == 0)
         c->lockstep_paced = strcmp(optarg, "master") == 0;
@@ -554,6 +645,7 @@ int main(int argc, char **argv)
   dds_domainid_t domain = st.cfg.domain;
   uint32_t test_writer_stall_ms = st.cfg.test_writer_stall_ms;
   bool lockstep_paced = st.cfg.lockstep_paced;
+  uint32_t history_batches = st.cfg.sample_history_batches;
   char err[512] = "";
   if (config && station_config_load(&st.cfg, config, err, sizeof err) != TB_OK) {
     fprintf(stderr, "tb-station: %s\n", err);
@@ -568,6 +660,7 @@ int main(int argc, char **argv)
   st.cfg.domain = domain;
   st.cfg.test_writer_stall_ms = test_writer_stall_ms;
   st.cfg.lockstep_paced = lockstep_paced;
+  st.cfg.sample_history_batches = history_batches;
   if (can)
     snprintf(st.cfg.can_spec[side], sizeof st.cfg.can_spec[side], "%s", can);
   if (rate > 0)
@@ -577,6 +670,13 @@ int main(int argc, char **argv)
   if (no_rt)
     st.cfg.rt = (struct tb_rt_cfg){.lock_memory = false, .priority = 0, .cpu = -1};
 
+  st.hist_ring = calloc(st.cfg.sample_history_batches, sizeof *st.hist_ring);
+  if (!st.hist_ring || pthread_mutex_init(&st.hist_lock, NULL) != 0 ||
+      tb_sth_init(&st.hist, st.hist_ring, st.cfg.sample_history_batches) != TB_OK) {
+    fprintf(stderr, "tb-station: out of memory for the sample history\n");
+    free(st.hist_ring);
+    return 1;
+  }
   if (sem_init(&st.grant_sem, 0, 0) != 0 || sem_init(&st.writer_sem, 0, 0) != 0) {
     fprintf(stderr, "tb-station: sem_init: %s\n", strerror(errno));
     return 1;
@@ -646,6 +746,7 @@ int main(int argc, char **argv)
     bool hold_news = flushed != 0 && flushed != d.status_mark;
     if (hold_news || now - last_status >= TB_STATUS_PERIOD_NS) {
       d.status_mark = flushed;
+      check_record(&st, &d);
       publish_status(&st, &d);
       last_status = now;
       struct station_snapshot s;
@@ -688,5 +789,6 @@ out_can:
     tb_stc_vehicle_release(&st.vehicle[k]);
   tb_can_close(&st.can);
   free(st.sample_storage);
+  free(st.hist_ring);
   return tb_svc_sig_exit_code(&stop_sig, exit_code); /* 128 + signo after a stop signal */
 }

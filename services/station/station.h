@@ -21,6 +21,7 @@
 #include "tb/station_core.h"
 #include "tb/station_cycle.h"
 #include "tb/station_file.h"
+#include "tb/station_history.h"
 
 /** Copy text, truncated to cap - 1 bytes and always terminated. */
 static inline void copy_text(char *dst, size_t cap, const char *src)
@@ -57,6 +58,9 @@ struct station_config {
   /* Lock-step only: true (default, --lockstep-pace master) runs SYNC cycles only as far as
    * tb-master's tb::LockstepGrant allows (docs/lockstep.md); false (free) runs them at once. */
   bool lockstep_paced;
+  /* Batches the sample writer keeps for a restarted recorder (--sample-history-batches;
+   * default TB_SAMPLE_HISTORY_S * TB_SAMPLE_BATCHES_PER_S, 10 s on the wall clock). */
+  uint32_t sample_history_batches;
 };
 
 /** Commands from the main thread to the control thread. */
@@ -134,6 +138,11 @@ struct station {
   sem_t grant_sem, writer_sem;
   _Atomic uint64_t hold_mark, flushed_mark;
   dds_entity_t wake_guard;
+  /* The sample writer's durable history (writer thread → main thread, under hist_lock):
+   * what has left it, against the recorder's acknowledgement (ALARM_RECORD_LOST). */
+  pthread_mutex_t hist_lock;
+  struct tb_sth hist;
+  struct tb_sth_batch *hist_ring;
 };
 
 /* station_config.c */

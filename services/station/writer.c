@@ -28,6 +28,9 @@ static int flush(struct station_writer_args *w, tb_StationSampleBatch *b)
     return -1;
   }
   atomic_fetch_add(&w->st->samples_published, b->samples._length);
+  pthread_mutex_lock(&w->st->hist_lock);
+  tb_sth_written(&w->st->hist, b->run_id, b->samples._buffer[0].seq, b->samples._length);
+  pthread_mutex_unlock(&w->st->hist_lock);
   b->samples._length = 0;
   return 0;
 }

@@ -344,6 +344,14 @@ static void json_str(const char *s)
   tb_svc_json_str(stdout, s);
 }
 
+/* recording, error (it said why, and exits), or lost (no longer alive: its last status) */
+static const char *recorder_state(const struct ctl *c)
+{
+  if (!c->recorder_alive)
+    return "lost";
+  return c->recorder.state == tb_RECORDER_ERROR ? "error" : "recording";
+}
+
 static void status_json(const struct ctl *c, const struct endpoint_count *ec)
 {
   printf("{\"domain\": %d, \"partition\": ", (int)c->opt->domain);
@@ -360,7 +368,10 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
            NAME(MODE, s->mode));
     first = 0;
     json_str(s->run_id);
-    printf(", \"command_seq\": %u, \"message\": ", s->command_seq);
+    printf(", \"command_seq\": %u, \"run_samples\": %llu, \"history_samples\": %llu, "
+           "\"history_first_seq\": %llu, \"message\": ",
+           s->command_seq, (unsigned long long)s->run_samples,
+           (unsigned long long)s->history_samples, (unsigned long long)s->history_first_seq);
     json_str(s->message);
     printf(", \"alarms\": [");
     for (uint32_t i = 0; i < s->alarms._length; i++) {
@@ -424,6 +435,18 @@ static void status_json(const struct ctl *c, const struct endpoint_count *ec)
     json_str(r->run_id);
     printf(", \"db_path\": ");
     json_str(r->db_path);
+    printf(", \"state\": \"%s\", \"error\": ", recorder_state(c));
+    json_str(r->error);
+    printf(", \"side_run_id\": [");
+    json_str(r->side_run_id[0]);
+    printf(", ");
+    json_str(r->side_run_id[1]);
+    printf("], \"committed_until_seq\": [%llu, %llu], \"side_gaps\": [%llu, %llu], "
+           "\"side_missing\": [%llu, %llu]",
+           (unsigned long long)r->committed_until_seq[0],
+           (unsigned long long)r->committed_until_seq[1], (unsigned long long)r->side_gaps[0],
+           (unsigned long long)r->side_gaps[1], (unsigned long long)r->side_missing[0],
+           (unsigned long long)r->side_missing[1]);
     printf(", \"samples_stored\": [%llu, %llu], \"last_seq\": [%llu, %llu], \"gaps\": %llu, "
            "\"lag_s\": [%.3f, %.3f], \"commit_lag_s\": %.3f}}\n",
            (unsigned long long)r->samples_stored[0], (unsigned long long)r->samples_stored[1],
@@ -451,6 +474,10 @@ static void status_text(const struct ctl *c, const struct endpoint_count *ec)
     for (uint32_t i = 0; i < s->alarms._length; i++)
       printf("       alarm ALARM_%s (%s): %s\n", NAME(ALARM, s->alarms._buffer[i].code),
              NAME(SEVERITY, s->alarms._buffer[i].severity), s->alarms._buffer[i].text);
+    if (s->history_samples > 0)
+      printf("       sample history %llu samples, oldest held seq %llu of %llu\n",
+             (unsigned long long)s->history_samples, (unsigned long long)s->history_first_seq,
+             (unsigned long long)s->run_samples);
     printf("       loop %.0f Hz, %llu cycles, %llu overruns, wake-up p99 %.1f us max %.1f us, "
            "cycle max %.1f us, %llu samples, %llu ring overflows\n",
            s->control_rate_hz, (unsigned long long)s->cycles, (unsigned long long)s->overruns,
@@ -476,9 +503,9 @@ static void status_text(const struct ctl *c, const struct endpoint_count *ec)
     printf("bench held by: no master\n");
   if (c->have_recorder) {
     const tb_RecorderStatus *r = &c->recorder;
-    printf("recorder %s%s: run '%s' into %s, stored %llu / %llu samples, %llu gaps, lag "
+    printf("recorder %s %s%s%s: run '%s' into %s, stored %llu / %llu samples, %llu gaps, lag "
            "%.3f / %.3f s, commit lag %.3f s\n",
-           r->recorder_id, c->recorder_alive ? "" : " (NOT ALIVE: last known)", r->run_id,
+           r->recorder_id, recorder_state(c), r->error[0] ? ": " : "", r->error, r->run_id,
            r->db_path, (unsigned long long)r->samples_stored[0],
            (unsigned long long)r->samples_stored[1], (unsigned long long)r->gaps,
            (double)r->newest_sample_age_ns[0] * 1e-9, (double)r->newest_sample_age_ns[1] * 1e-9,

@@ -39,7 +39,7 @@ stop_stations() {
 master() { # master PARTITION [args]: runs tb-master, verdict JSON in $work/v.json
   local part=$1; shift
   "$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" \
-    --run-id "it-$$" --json "$@" > "$work/v.json" 2> "$work/master.log"
+    --run-id "it-$$" --json --no-record "$@" > "$work/v.json" 2> "$work/master.log"
 }
 
 jq_py() { python3 -c "import json,sys; v=json.load(open('$work/v.json')); $1"; }
@@ -87,7 +87,7 @@ check "reject: reason" jq_py "r=v['steps'][0]['reason']; assert 'right station r
 
 # 5. SIGINT to the master mid-run: both stations stopped, exit 130.
 start_stations "p5-$$"
-"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "p5-$$" --json \
+"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "p5-$$" --json --no-record \
   > "$work/v.json" 2> "$work/master.log" &
 mpid=$!
 for _ in $(seq 100); do grep -q -- "-> running" "$work/left.log" && break; sleep 0.1; done

@@ -18,7 +18,7 @@ for side in left right; do
   "$bin/tb-station" --side $side --can udpbus:$bus --rate-hz 1000 --clock lockstep --no-rt \
     "${common[@]}" > "$work/$side.log" 2>&1 &
 done
-"$bin/tb-master" --scenario "$src/tests/master/bench.yaml" "${common[@]}" --run-id "mb-$$" \
+"$bin/tb-master" --scenario "$src/tests/master/bench.yaml" "${common[@]}" --run-id "mb-$$" --no-record \
   --discover-s 10 --json > "$work/v.json" 2> "$work/master.log"
 rc=$?
 cat "$work/master.log"

@@ -17,14 +17,14 @@ check() { if "${@:2}"; then echo "ok: $1"; else echo "FAIL: $1"; fail=1; fi; }
 "$standin" --domain $domain --partition "$part" --side left > "$work/left.log" 2>&1 &
 "$standin" --domain $domain --partition "$part" --side right > "$work/right.log" 2>&1 &
 sleep 0.5
-"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --run-id first \
+"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --no-record --run-id first \
   > "$work/a.json" 2> "$work/a.log" &
 a=$!
 sleep 1.5
 "$bin/tbctl" --domain $domain --partition "$part" status > "$work/status.txt" 2>&1
 check "tbctl status shows the holder: $(grep 'bench held' "$work/status.txt")" \
   grep -q "bench held by tb-master .*:$a (scenario master-test)" "$work/status.txt"
-"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --run-id second \
+"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --no-record --run-id second \
   > "$work/b.json" 2> "$work/b.log"
 brc=$?
 wait $a
@@ -36,10 +36,10 @@ check "it sent nothing (no step of its own)" bash -c "! grep -q 'step 1/' '$work
 check "the first master passes undisturbed (exit $arc)" [ $arc -eq 0 ]
 
 # Two at once: the older claim (or, as old, the first name) holds; the other refuses.
-"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --run-id c1 \
+"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --no-record --run-id c1 \
   > /dev/null 2> "$work/c1.log" &
 c1=$!
-"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --run-id c2 \
+"$bin/tb-master" --scenario "$scenario" --domain $domain --partition "$part" --no-record --run-id c2 \
   > /dev/null 2> "$work/c2.log" &
 c2=$!
 wait $c1; r1=$?

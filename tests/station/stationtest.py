@@ -78,8 +78,12 @@ class Bench:
                                        "--quiet"] + self.dds())
 
     def master(self, scenario, run_id=None, name="master"):
+        """The record is part of the run where this bench started a recorder; the cases
+        that run without one say so to tb-master (--no-record)."""
         args = [os.path.join(self.bin, "tb-master"), "--scenario", self.path(scenario), "--json",
                 "--discover-s", "10", "--run-id", run_id or self.case[:20]] + self.dds()
+        if "recorder" not in self.procs:
+            args.append("--no-record")
         return self.spawn(name, args, stdout=subprocess.PIPE)
 
     def verdict(self, p, timeout=150):

@@ -97,6 +97,30 @@ void tb_scn_seq_status(struct tb_scn_seq *q, int side, const struct tb_scn_statu
   }
 }
 
+void tb_scn_seq_require_record(struct tb_scn_seq *q, int required)
+{
+  if (q)
+    q->record_required = required != 0;
+}
+
+void tb_scn_seq_recorder(struct tb_scn_seq *q, const struct tb_scn_recorder *r, int64_t now_ns)
+{
+  (void)now_ns;
+  if (!q || !r)
+    return;
+  if (r->present && !q->recorder.present)
+    say(q, "recorder %s %s", r->id, q->recorder_seen ? "is back" : "found");
+  else if (!r->present && q->recorder.present)
+    say(q, "recorder %s lost", q->recorder.id);
+  if (r->error && !q->recorder.error)
+    say(q, "recorder %s: %s", r->id, r->text);
+  char id[TB_SCN_ID_MAX + 1];
+  snprintf(id, sizeof id, "%s", r->present ? r->id : q->recorder.id);
+  q->recorder = *r;
+  snprintf(q->recorder.id, sizeof q->recorder.id, "%s", id); /* the lost one keeps its name */
+  q->recorder_seen |= r->present;
+}
+
 void tb_scn_seq_observe_command(struct tb_scn_seq *q, uint32_t command_seq)
 {
   if (q && (int32_t)(command_seq - q->seq) > 0)
@@ -219,6 +243,50 @@ static int station_problem(struct tb_scn_seq *q, int64_t now_ns, char *why, size
   return 0;
 }
 
+/* The record of the run in progress (tb_scn_seq_require_record): the reason, or 0. */
+static int record_problem(const struct tb_scn_seq *q, char *why, size_t len)
+{
+  const struct tb_scn_recorder *r = &q->recorder;
+  if (!r->present) {
+    snprintf(why, len,
+             q->recorder_seen ? "recorder %s lost (liveliness): the run is not recorded"
+                              : "no recorder%s: the run would not be recorded",
+             q->recorder_seen ? r->id : "");
+    return 1;
+  }
+  if (r->error) {
+    snprintf(why, len, "recorder %s failed: %.200s", r->id, r->text);
+    return 1;
+  }
+  for (int k = 0; k < 2; k++) {
+    const __typeof__(q->station[0]) *s = &q->station[k];
+    if (s->present && s->st.record_lost) {
+      snprintf(why, len, "%s station ALARM_RECORD_LOST: %.200s", side_name[k], s->st.record_text);
+      return 1;
+    }
+    int this_run = strcmp(r->run_id[k], q->run_id) == 0;
+    if (this_run && r->gaps[k] > 0) {
+      snprintf(why, len, "recorder %s: %llu samples of the %s side missing in %llu gaps of run %s",
+               r->id, (unsigned long long)r->missing[k], side_name[k],
+               (unsigned long long)r->gaps[k], q->run_id);
+      return 1;
+    }
+    /* Lag in samples, not time: the same rule in lock-step and on the wall clock. */
+    uint64_t have = this_run ? r->committed_until_seq[k] : 0;
+    uint64_t made = s->present && strcmp(s->st.run_id, q->run_id) == 0 ? s->st.run_samples : 0;
+    uint64_t window = s->st.history_samples;
+    if (window > 0 && made > have && made - have > window / 2) {
+      snprintf(why, len,
+               "recorder %s lags the %s station by %llu samples (committed %llu of %llu), more "
+               "than half its sample history of %llu",
+               r->id, side_name[k], (unsigned long long)(made - have), (unsigned long long)have,
+               (unsigned long long)made, (unsigned long long)window);
+      return 1;
+    }
+  }
+  return 0;
+}
+
 /* ---- steps ------------------------------------------------------------------------------ */
 
 static void next_step(struct tb_scn_seq *q, int64_t now_ns)
@@ -259,6 +327,16 @@ static void enter(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_command *c
   case TB_SCN_RUN:
     if (tb_scn_run_id(s, q->step, q->run_base, q->run_id, sizeof q->run_id) != TB_OK)
       snprintf(q->run_id, sizeof q->run_id, "%s", q->run_base);
+    if (q->record_required) {
+      /* No start without a record (a recorder seen earlier that went is refused the same). */
+      char why[TB_SCN_MSG_MAX];
+      const struct tb_scn_recorder *rec = &q->recorder;
+      if (!rec->present || rec->error) {
+        (void)record_problem(q, why, sizeof why);
+        fail(q, now_ns, cmd, "not started: %.230s", why);
+        return;
+      }
+    }
     for (int k = 0; k < 2; k++) {
       q->station[k].t_running_ns = 0;
       q->station[k].next_seq = 0;
@@ -533,6 +611,8 @@ int tb_scn_seq_step(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_command 
           q->results[q->step].t_start_ns = now_ns;
         fail(q, now_ns, cmd, "%s", q->abort_reason);
       } else if (q->phase != TB_SCN_PH_ENTER && station_problem(q, now_ns, why, sizeof why)) {
+        fail(q, now_ns, cmd, "%s", why);
+      } else if (q->record_required && in_run(q) && record_problem(q, why, sizeof why)) {
         fail(q, now_ns, cmd, "%s", why);
       } else {
         switch (q->phase) {

@@ -43,10 +43,23 @@ struct sim {
   char run_id[TB_SCN_ID_MAX + 1];
 };
 
+/* A simulated recorder: commits what the stations made, until told otherwise. */
+struct simrec {
+  int on;              /* publishes its status (every 100 ms) */
+  int freeze_after_ms; /* of the first run: commits nothing more (SIGSTOP) */
+  int error_after_ms;  /* reports RECORDER_ERROR */
+  int lost_after_ms;   /* its status goes (liveliness lost) */
+  int gap_after_ms;    /* reports a gap on the right side */
+  uint64_t committed[2];
+};
+
 struct world {
   struct tb_scn *scn;
   struct tb_scn_seq q;
   struct sim st[2];
+  struct simrec rec;
+  uint64_t history_samples; /* what each station's sample history holds */
+  int record_lost_after_ms; /* the left station raises ALARM_RECORD_LOST */
   int64_t now;
   struct tb_scn_command cmds[64];
   int n_cmds;
@@ -136,12 +149,48 @@ static void world_status(struct world *w, int k)
     st.max_severity = TB_SCN_SEV_WARN;
     snprintf(st.alarm_text, sizeof st.alarm_text, "tracking error");
   }
+  snprintf(st.run_id, sizeof st.run_id, "%s", s->run_id);
+  st.run_samples = s->seq;
+  st.history_samples = w->history_samples;
+  if (k == 0 && w->record_lost_after_ms && s->state == TB_SCN_ST_RUNNING &&
+      w->now - s->t_state_ns >= w->record_lost_after_ms * MS) {
+    st.n_alarms = 1;
+    st.max_severity = TB_SCN_SEV_WARN;
+    st.record_lost = 1;
+    snprintf(st.record_text, sizeof st.record_text, "seq 0..99 left the history uncommitted");
+  }
   if (s->state == TB_SCN_ST_FAULT) {
     st.n_alarms = 1;
     st.max_severity = TB_SCN_SEV_CONTROLLED_STOP;
     snprintf(st.alarm_text, sizeof st.alarm_text, "ALARM_DRIVE_FAULT: drive fault");
   }
   tb_scn_seq_status(&w->q, k, &st, w->now);
+}
+
+/* The simulated recorder's status; times count from the first run's start. */
+static void world_recorder(struct world *w, int64_t t_run)
+{
+  struct simrec *r = &w->rec;
+  int64_t ms = t_run ? (w->now - t_run) / MS : -1;
+  struct tb_scn_recorder out = {.present = 1};
+  snprintf(out.id, sizeof out.id, "r-1");
+  if (r->lost_after_ms && ms >= r->lost_after_ms)
+    out.present = 0;
+  if (r->error_after_ms && ms >= r->error_after_ms) {
+    out.error = 1;
+    snprintf(out.text, sizeof out.text, "run.db: commit: database or disk is full");
+  }
+  for (int k = 0; k < 2; k++) {
+    if (!(r->freeze_after_ms && ms >= r->freeze_after_ms))
+      r->committed[k] = w->st[k].seq;
+    snprintf(out.run_id[k], sizeof out.run_id[k], "%s", w->st[k].run_id);
+    out.committed_until_seq[k] = r->committed[k];
+  }
+  if (r->gap_after_ms && ms >= r->gap_after_ms) {
+    out.gaps[1] = 1;
+    out.missing[1] = 40;
+  }
+  tb_scn_seq_recorder(&w->q, &out, w->now);
 }
 
 /* Run until the sequencer ends or limit_s of simulated time passes. @return 1 if ended. */
@@ -174,6 +223,8 @@ static int world_run(struct world *w, double limit_s)
       if ((w->now / MS) % 100 == (k ? 50 : 0) && !silent)
         world_status(w, k);
     }
+    if (w->rec.on && (w->now / MS) % 100 == 20)
+      world_recorder(w, t_run[0]);
     struct tb_scn_command c;
     const char *progress;
     int going = tb_scn_seq_step(&w->q, w->now, &c, &progress);
@@ -264,6 +315,123 @@ static int first_cmd(const struct world *w, enum tb_scn_cmd_kind kind, int from)
     if (w->cmds[i].kind == kind)
       return i;
   return -1;
+}
+
+/* ---- the record is part of the run (tb_scn_seq_require_record) ---------------------- */
+
+static void record_world(struct world *w)
+{
+  world_init(w, load(scenario_text));
+  tb_scn_seq_require_record(&w->q, 1);
+  w->rec.on = 1;
+  w->history_samples = 2000; /* 2 s at 1 kHz: half of it is 1000 samples */
+}
+
+static void test_record_followed_passes(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  assert_true(world_run(&w, 60));
+  assert_true(tb_scn_seq_passed(&w.q));
+}
+
+static void test_no_recorder_no_start(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  w.rec.on = 0;
+  assert_true(world_run(&w, 30));
+  assert_false(tb_scn_seq_passed(&w.q));
+  assert_int_equal(w.q.results[0].result, TB_SCN_PASS); /* configure needs no record */
+  assert_int_equal(w.q.results[1].result, TB_SCN_PASS);
+  assert_int_equal(w.q.results[2].result, TB_SCN_FAIL);
+  assert_string_equal(w.q.results[2].reason, "not started: no recorder: the run would not be "
+                                             "recorded");
+  assert_int_equal(first_cmd(&w, TB_SCN_CMD_START, 0), -1); /* nothing started */
+  /* without the requirement the same bench passes */
+  world_init(&w, load(scenario_text));
+  assert_true(world_run(&w, 60));
+  assert_true(tb_scn_seq_passed(&w.q));
+}
+
+/* A recorder that stops committing (SIGSTOP) 300 ms into the run: the run fails once a
+ * station is more than half its history (1000 of 2000 samples) ahead of the record, on
+ * sample counts, before the 2 s run ends. */
+static void test_recorder_lag_fails(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  w.rec.freeze_after_ms = 300;
+  assert_true(world_run(&w, 30));
+  const struct tb_scn_step_result *r = &w.q.results[2];
+  assert_int_equal(r->result, TB_SCN_FAIL);
+  assert_non_null(strstr(r->reason, "recorder r-1 lags the "));
+  assert_non_null(strstr(r->reason, "more than half its sample history of 2000"));
+  /* lag above 1000 samples, seen at a station status (100 ms: 100 samples) and the recorder
+   * status (100 ms) after the freeze at about 300 samples: committed 200..400 */
+  unsigned long long lag = 0, have = 0, made = 0;
+  assert_non_null(strstr(r->reason, " station by "));
+  assert_int_equal(sscanf(strstr(r->reason, " by "), " by %llu samples (committed %llu of %llu)",
+                          &lag, &have, &made),
+                   3);
+  assert_in_range(lag, 1001, 1200);
+  assert_in_range(have, 200, 400);
+  assert_true(r->t_end_ns - w.q.t_running_ns < 2000 * MS);
+  assert_int_equal(w.cmds[w.n_cmds - 1].kind, TB_SCN_CMD_STOP);
+}
+
+static void test_recorder_error_fails(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  w.rec.error_after_ms = 500;
+  assert_true(world_run(&w, 30));
+  assert_int_equal(w.q.results[2].result, TB_SCN_FAIL);
+  assert_string_equal(w.q.results[2].reason,
+                      "recorder r-1 failed: run.db: commit: database or disk is full");
+}
+
+static void test_recorder_lost_fails(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  w.rec.lost_after_ms = 500;
+  assert_true(world_run(&w, 30));
+  assert_int_equal(w.q.results[2].result, TB_SCN_FAIL);
+  assert_string_equal(w.q.results[2].reason,
+                      "recorder r-1 lost (liveliness): the run is not recorded");
+  /* the next run does not start without it either: not run after the failure */
+  assert_int_equal(w.q.results[5].result, TB_SCN_NOT_RUN);
+}
+
+static void test_recorder_gap_fails(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  w.rec.gap_after_ms = 500;
+  assert_true(world_run(&w, 30));
+  assert_int_equal(w.q.results[2].result, TB_SCN_FAIL);
+  assert_string_equal(w.q.results[2].reason,
+                      "recorder r-1: 40 samples of the right side missing in 1 gaps of run "
+                      "unit-20261214T180000Z-r1");
+}
+
+static void test_station_record_lost_fails(void **state)
+{
+  (void)state;
+  static struct world w;
+  record_world(&w);
+  w.record_lost_after_ms = 500;
+  assert_true(world_run(&w, 30));
+  assert_int_equal(w.q.results[2].result, TB_SCN_FAIL);
+  assert_string_equal(w.q.results[2].reason, "left station ALARM_RECORD_LOST: seq 0..99 left the "
+                                             "history uncommitted");
 }
 
 static void test_rejected(void **state)
@@ -506,6 +674,13 @@ int main(void)
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_happy_path),
       cmocka_unit_test(test_rejected),
+      cmocka_unit_test(test_record_followed_passes),
+      cmocka_unit_test(test_no_recorder_no_start),
+      cmocka_unit_test(test_recorder_lag_fails),
+      cmocka_unit_test(test_recorder_error_fails),
+      cmocka_unit_test(test_recorder_lost_fails),
+      cmocka_unit_test(test_recorder_gap_fails),
+      cmocka_unit_test(test_station_record_lost_fails),
       cmocka_unit_test(test_slow_configure_is_no_rejection),
       cmocka_unit_test(test_duration_is_station_time),
       cmocka_unit_test(test_run_timeout_without_samples),

@@ -3,6 +3,7 @@
 #include <inttypes.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -236,6 +237,33 @@ int tb_store_commit(tb_store *s)
     return TB_EIO;
   s->in_txn = false;
   return TB_OK;
+}
+
+int tb_store_rollback(tb_store *s)
+{
+  if (!s || !s->in_txn)
+    return TB_OK;
+  s->in_txn = false;
+  /* SQLite may have rolled the transaction back itself (SQLITE_FULL, SQLITE_IOERR): then
+   * there is none to roll back, which is what was asked. */
+  if (sqlite3_get_autocommit(s->db))
+    return TB_OK;
+  return sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL) == SQLITE_OK ? TB_OK : TB_EIO;
+}
+
+void tb_store_last_error(const tb_store *s, char *out, size_t len)
+{
+  if (!out || len == 0)
+    return;
+  if (!s || !s->db) {
+    snprintf(out, len, "no database");
+    return;
+  }
+  int sys = sqlite3_system_errno(s->db);
+  if (sys != 0)
+    snprintf(out, len, "%s (errno %d: %s)", sqlite3_errmsg(s->db), sys, strerror(sys));
+  else
+    snprintf(out, len, "%s", sqlite3_errmsg(s->db));
 }
 
 /* A prepared statement: those of a read-only store are prepared when first used. NULL when

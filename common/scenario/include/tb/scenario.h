@@ -236,6 +236,24 @@ struct tb_scn_status {
   char message[TB_SCN_MSG_MAX];
   char alarm_text[TB_SCN_MSG_MAX]; /**< the most severe alarm, for the verdict */
   uint64_t samples_published;
+  uint64_t run_samples;     /**< samples of run_id handed to its writer so far */
+  uint64_t history_samples; /**< what its durable sample history holds when full, 0 unknown */
+  int record_lost;          /**< an ALARM_RECORD_LOST is active */
+  char record_text[TB_SCN_MSG_MAX]; /**< that alarm's text */
+};
+
+/**
+ * What the master sees of the recorders (tb::RecorderStatus, docs/recorder.md), summed up
+ * over every live one by tb-master: the most advanced for the record, any error.
+ */
+struct tb_scn_recorder {
+  int present;                   /**< a live recorder's status is in hand */
+  int error;                     /**< one reports RECORDER_ERROR */
+  char id[TB_SCN_ID_MAX + 1];    /**< the recorder's id (host and pid) */
+  char text[TB_SCN_MSG_MAX];     /**< the error, when error */
+  char run_id[2][TB_SCN_ID_MAX + 1]; /**< per side: the run it records */
+  uint64_t committed_until_seq[2];   /**< per side: 1 + the highest seq of run_id committed */
+  uint64_t gaps[2], missing[2];      /**< per side: gaps found in run_id, samples in them */
 };
 
 /** A command the master must publish now (tb::RunControl). */
@@ -307,6 +325,10 @@ struct tb_scn_seq {
   char progress[4 * TB_SCN_MSG_MAX]; /**< progress lines of the last call, '\n'-separated */
   struct tb_scn_step_result results[TB_SCN_MAX_STEPS];
   int verdict_pass;
+  /* The record is part of the run (tb_scn_seq_require_record): */
+  int record_required;
+  int recorder_seen; /**< a recorder has been present */
+  struct tb_scn_recorder recorder;
 };
 
 /**
@@ -328,6 +350,18 @@ void tb_scn_seq_status(struct tb_scn_seq *q, int side, const struct tb_scn_statu
  * command is numbered above it. Statuses do this by themselves. No allocation.
  */
 void tb_scn_seq_observe_command(struct tb_scn_seq *q, uint32_t command_seq);
+
+/**
+ * Make the record part of every run (tb-master does unless --no-record): a run does not
+ * start without a live recorder, and fails when the recorder goes, reports an error or a gap
+ * in the run, lags a station by more than half the station's sample history
+ * (history_samples, counted in samples: the same in lock-step and on the wall clock), or a
+ * station raises ALARM_RECORD_LOST. Off after tb_scn_seq_init. No allocation.
+ */
+void tb_scn_seq_require_record(struct tb_scn_seq *q, int required);
+
+/** The recorders as they are now (present 0: none is alive). No allocation. */
+void tb_scn_seq_recorder(struct tb_scn_seq *q, const struct tb_scn_recorder *r, int64_t now_ns);
 
 /** The station's status deadline was missed or its liveliness lost. */
 void tb_scn_seq_lost(struct tb_scn_seq *q, int side, int64_t now_ns);

@@ -114,6 +114,16 @@ void tb_store_close(tb_store **s);
 /** Begin / commit a batch transaction (inserts outside one run in autocommit). */
 TB_MUST_CHECK int tb_store_begin(tb_store *s);
 TB_MUST_CHECK int tb_store_commit(tb_store *s);
+/** Give up the open transaction (after a failed insert or commit): what was committed before
+ *  stays, nothing of the open batch does. NULL-safe; TB_OK when none was open. */
+TB_MUST_CHECK int tb_store_rollback(tb_store *s);
+
+/**
+ * Why the last call that failed on the database failed: SQLite's message and, where the
+ * operating system said why, errno's, e.g. "database or disk is full (errno 28: No space
+ * left on device)". Call it right after the failed call. No allocation; NULL-safe.
+ */
+void tb_store_last_error(const tb_store *s, char *out, size_t len);
 
 /**
  * Insert a batch of samples; rows already present (same run, side, seq) are ignored.
