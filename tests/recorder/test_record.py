@@ -98,12 +98,31 @@ def case_sigstop(b):
         me = b.side_status(s, st or {}) or {}
         b.check(a.get("severity") == "warn" and "left the history uncommitted" in a.get("text", ""),
                 "%s: %s (%s)" % (s, a.get("text"), a.get("severity")))
-        b.check(me.get("history_samples") == HISTORY_SAMPLES,
-                "%s: its history holds %s samples (50 batches of 100)" % (s, me.get("history_samples")))
-    os.kill(rec.pid, signal.SIGCONT)
-    # the recorder, going on, finds the hole and says so (gaps table, its status)
-    b.check(b.wait_rows("SELECT count(*) FROM gaps WHERE run_id = 'sn-r1'", n=1, deadline_s=60),
-            "the recorder reports the lost samples as a gap of the second run")
+        # 50 batches of about 100 (a batch ends at each 0.1 s grant; the first and an idle
+        # flush are shorter): the run's mean batch size times 50, within 5 %
+        hs = me.get("history_samples") or 0
+        b.check(0.95 * HISTORY_SAMPLES <= hs <= HISTORY_SAMPLES,
+                "%s: its history holds %s samples (50 batches of about 100)" % (s, hs))
+    # What left the history is what a restarted recorder cannot get back (Cyclone may still
+    # hold it for the stopped one while its reader stays matched): kill the stopped recorder
+    # and start another on the same database; it resumes the run and finds the hole.
+    os.kill(rec.pid, signal.SIGKILL)
+    b.stop("recorder")
+    b.recorder()
+    b.check(b.wait_rows("SELECT count(*) FROM gaps WHERE run_id = 'sn-r1'", n=2, deadline_s=60),
+            "the restarted recorder reports the lost samples as gaps, one per side")
+    gaps = b.query("SELECT side, from_seq, to_seq FROM gaps WHERE run_id = 'sn-r1' ORDER BY side")
+    for side, lo, hi in gaps:
+        text = (alarm(b.side_status(SIDES[side], st or {}), "ALARM_RECORD_LOST") or {}).get("text", "")
+        try:
+            a, z = [int(x) for x in text.split("seq ")[1].split(" ")[0].split("..")]
+        except (IndexError, ValueError):
+            a, z = -1, -1
+        # the gap starts where the record stopped (A, or a little later when a commit came
+        # after the status the station saw) and covers what left the history (to B at least)
+        b.check(a <= lo <= z and hi >= z,
+                "%s: the gap %d..%d holds seq %d..%d that the station said left uncommitted"
+                % (SIDES[side], lo, hi, a, z))
     rc, v = b.verdict(m, 200)
     b.check(rc == 0 and v.get("record_required") is False,
             "--no-record: the master did not judge the record (exit %d)" % rc)

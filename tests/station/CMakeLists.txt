@@ -24,6 +24,14 @@ if(TARGET tb-station AND TARGET tb-benchsim AND TARGET tb-master AND TARGET tb-r
                            RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
     endforeach()
   endif()
+  # Unknown enum values on the wire, refused with their number (issue 15 item 3).
+  add_executable(wire_enum_hostile wire_enum_hostile.c)
+  set_target_properties(wire_enum_hostile PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_link_libraries(wire_enum_hostile PRIVATE tb_topics tb_warnings tb_sanitizers)
+  add_test(NAME station_unknown_enums
+    COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_wire_enums.py ${CMAKE_BINARY_DIR}/bin
+            ${PROJECT_SOURCE_DIR} unknown-enums)
+  set_tests_properties(station_unknown_enums PROPERTIES LABELS integration TIMEOUT 120)
   add_executable(estop_race estop_race.c)
   set_target_properties(estop_race PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(estop_race PRIVATE tb_topics tb_warnings tb_sanitizers)

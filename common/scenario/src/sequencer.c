@@ -114,10 +114,18 @@ void tb_scn_seq_recorder(struct tb_scn_seq *q, const struct tb_scn_recorder *r, 
     say(q, "recorder %s lost", q->recorder.id);
   if (r->error && !q->recorder.error)
     say(q, "recorder %s: %s", r->id, r->text);
-  char id[TB_SCN_ID_MAX + 1];
+  char id[TB_SCN_ID_MAX + 1], text[TB_SCN_MSG_MAX];
   snprintf(id, sizeof id, "%s", r->present ? r->id : q->recorder.id);
+  /* A recorder that published its error and went (it exits on one) keeps its error: that is
+   * why it went. */
+  int keep_error = !r->present && q->recorder.error;
+  snprintf(text, sizeof text, "%s", q->recorder.text);
   q->recorder = *r;
   snprintf(q->recorder.id, sizeof q->recorder.id, "%s", id); /* the lost one keeps its name */
+  if (keep_error) {
+    q->recorder.error = 1;
+    snprintf(q->recorder.text, sizeof q->recorder.text, "%s", text);
+  }
   q->recorder_seen |= r->present;
 }
 
@@ -247,15 +255,15 @@ static int station_problem(struct tb_scn_seq *q, int64_t now_ns, char *why, size
 static int record_problem(const struct tb_scn_seq *q, char *why, size_t len)
 {
   const struct tb_scn_recorder *r = &q->recorder;
+  if (r->error) {
+    snprintf(why, len, "recorder %s failed: %.200s", r->id, r->text);
+    return 1;
+  }
   if (!r->present) {
     snprintf(why, len,
              q->recorder_seen ? "recorder %s lost (liveliness): the run is not recorded"
                               : "no recorder%s: the run would not be recorded",
              q->recorder_seen ? r->id : "");
-    return 1;
-  }
-  if (r->error) {
-    snprintf(why, len, "recorder %s failed: %.200s", r->id, r->text);
     return 1;
   }
   for (int k = 0; k < 2; k++) {

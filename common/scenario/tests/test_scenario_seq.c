@@ -393,6 +393,21 @@ static void test_recorder_error_fails(void **state)
   assert_int_equal(w.q.results[2].result, TB_SCN_FAIL);
   assert_string_equal(w.q.results[2].reason,
                       "recorder r-1 failed: run.db: commit: database or disk is full");
+  /* Its error and its going between two decisions (lock-step decides at sync points only):
+   * the verdict gives the error, why it went. */
+  record_world(&w);
+  for (int i = 0; i < 400 && w.q.phase != TB_SCN_PH_RUN; i++)
+    (void)world_run(&w, 0.01);
+  assert_int_equal(w.q.phase, TB_SCN_PH_RUN);
+  struct tb_scn_recorder r = {.present = 1, .error = 1};
+  snprintf(r.id, sizeof r.id, "r-2");
+  snprintf(r.text, sizeof r.text, "run.db: commit: database or disk is full");
+  tb_scn_seq_recorder(&w.q, &r, w.now);
+  tb_scn_seq_recorder(&w.q, &(struct tb_scn_recorder){.present = 0}, w.now);
+  w.rec.on = 0;
+  assert_true(world_run(&w, 30));
+  assert_string_equal(w.q.results[2].reason,
+                      "recorder r-2 failed: run.db: commit: database or disk is full");
 }
 
 static void test_recorder_lost_fails(void **state)
