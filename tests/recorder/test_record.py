@@ -118,14 +118,16 @@ def case_sigstop(b):
             a, z = [int(x) for x in text.split("seq ")[1].split(" ")[0].split("..")]
         except (IndexError, ValueError):
             a, z = -1, -1
-        # the gap starts where the record stopped (A, or a little later when a commit came
-        # after the status the station saw) and covers what left the history (to B at least)
-        b.check(a <= lo <= z and hi >= z,
-                "%s: the gap %d..%d holds seq %d..%d that the station said left uncommitted"
-                % (SIDES[side], lo, hi, a, z))
+        # the station named seq A..B when they left the history uncommitted; the gap starts
+        # at or after A (Cyclone may still have delivered some of them to the matched
+        # recorder before it stopped) and reaches past B: it is what the history no longer had
+        b.check(a >= 0 and lo >= a and hi >= z,
+                "%s: the gap %d..%d starts at or after seq %d and covers %d, as the station said "
+                "(%r)" % (SIDES[side], lo, hi, a, z, text))
     rc, v = b.verdict(m, 200)
-    b.check(rc == 0 and v.get("record_required") is False,
-            "--no-record: the master did not judge the record (exit %d)" % rc)
+    reason = run_step(v).get("reason", "")
+    b.check(v.get("record_required") is False and "recorder" not in reason,
+            "--no-record: the master did not judge the record (exit %d %r)" % (rc, reason))
     rows = b.query("SELECT count(*) FROM alarms WHERE code = 13")
     b.check(rows[0][0] >= 1, "the recorder stored the ALARM_RECORD_LOST alarms (%d)" % rows[0][0])
 

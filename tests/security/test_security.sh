@@ -60,7 +60,7 @@ pn=$!
 probe operator "$work/foreign" read 14 > "$work/read-foreign" &
 pf=$!
 sleep 1
-"$bin/tb-master" --scenario "$src/tests/master/bench.yaml" "${common[@]}" --run-id "sec-$$" \
+"$bin/tb-master" --scenario "$src/tests/master/bench.yaml" "${common[@]}" --run-id "sec-$$" --no-record \
   --discover-s 10 --json > "$work/v.json" 2> "$work/master.log"
 mrc=$?
 t_run=$(awk -v a="$t0" -v b="$(date +%s%N)" 'BEGIN { printf "%.1f", (b - a) / 1e9 }')

@@ -3,8 +3,9 @@
  * enums (issue 15 item 3) on a bench's domain and partition: `params SEQ` publishes vehicle
  * parameters with road_load_model 7 (and a profile) and a CMD_CONFIGURE numbered SEQ that
  * names them; `mode SEQ` a CMD_START whose sides ask for mode 9; `command SEQ` a run command
- * 9. Such a sample used to be dropped by the receiver's deserializer without a word. Test
- * helper of tests/station/test_wire_enums.py. */
+ * 9. Such a sample used to be dropped by the receiver's deserializer without a word. It
+ * joins with the master's identity (the only role that may publish parameters on a secured
+ * bench). Test helper of tests/station/test_wire_enums.py. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,7 +29,9 @@ int main(int argc, char **argv)
     fprintf(stderr, "usage: wire_enum_hostile DOMAIN PARTITION params|mode|command SEQ\n");
     return 2;
   }
-  dds_entity_t pp = dds_create_participant((dds_domainid_t)atoi(argv[1]), NULL, NULL);
+  /* a master's identity: on a secured bench only a master may publish vehicle parameters
+   * (a faulty or subverted one; the station must not trust it either) */
+  dds_entity_t pp = tb_topic_participant((dds_domainid_t)atoi(argv[1]), "master");
   dds_entity_t pub = tb_topic_publisher(pp, argv[2]);
   dds_entity_t w_rc = writer(pp, pub, TB_TOPIC_RUN_CONTROL);
   dds_entity_t w_vp = writer(pp, pub, TB_TOPIC_VEHICLE_PARAMS);
