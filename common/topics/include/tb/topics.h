@@ -22,7 +22,7 @@ enum tb_topic {
   TB_TOPIC_STATION_SAMPLES, /**< tb::StationSampleBatch, key side, durable history window */
   TB_TOPIC_STATION_STATUS,  /**< tb::StationStatus, key side, deadline + liveliness */
   TB_TOPIC_BENCH_TRUTH,     /**< tb::BenchTruth, key bench_id, the simulator's true state */
-  TB_TOPIC_RECORDER_STATUS, /**< tb::RecorderStatus, key recorder_id, 1 Hz */
+  TB_TOPIC_RECORDER_STATUS, /**< tb::RecorderStatus, key recorder_id, per commit */
   TB_TOPIC_LOCKSTEP_GRANT,  /**< tb::LockstepGrant, no key, tb-master's lock-step time grant */
   TB_TOPIC_ESTOP,           /**< tb::EStop, no key, every sample kept: never dropped */
   TB_TOPIC_MASTER_CLAIM,    /**< tb::MasterClaim, key holder: one scenario master at a time */
