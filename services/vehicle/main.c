@@ -19,6 +19,8 @@ static const char usage_text[] =
     "  tb-vehicle inertia [--json] [--slip RATIO] VEHICLE.yaml\n"
     "  tb-vehicle simulate --vehicle VEHICLE.yaml --profile PROFILE.yaml\n"
     "                      (--torque TORQUE.yaml | --torque-nm NM) [options]\n"
+    "  tb-vehicle steer --vehicle HULL.yaml --profile PROFILE.yaml\n"
+    "                   (--torque TORQUE.yaml | --torque-nm NM) [--split-nm D] [options]\n"
     "  tb-vehicle --help | -h | --version\n"
     "\n"
     "Tracked-vehicle physics of trackbench (Lv et al. 2019, corrected; docs/vehicle.md).\n"
@@ -44,6 +46,14 @@ static const char usage_text[] =
     "  --until-end         stop once the profile's end is passed\n"
     "  --output FILE       CSV to FILE (default stdout, none with --json)\n"
     "  --json              print a JSON summary instead of CSV on stdout\n"
+    "\n"
+    "steer: the coupled hull of a `model: hull` vehicle file (tb_hull): the torque (whole\n"
+    "  vehicle) split as T_L = T/2 - D/2, T_R = T/2 + D/2 (D > 0 turns left). CSV rows:\n"
+    "  time_s, distance_m, x_m, y_m, heading_rad, speed_m_s, yaw_rate_rad_s, pitch_rad,\n"
+    "  omega_left_rad_s, omega_right_rad_s, slip_left, slip_right, torque_left_nm,\n"
+    "  torque_right_nm. The options of simulate, and\n"
+    "  --split-nm D        right minus left sprocket torque, default 0 (-1e6..1e6)\n"
+    "  --json summary: the path's end, heading, yaw rate and turn radius v/r.\n"
     "\n"
     "Exit status: 0 success, 1 simulation failure, 2 bad arguments or input files.\n"
     "Errors in files name FILE:LINE: field and the allowed range.\n";
@@ -133,7 +143,7 @@ static int cmd_inertia(int argc, char **argv)
 
 struct sim_opts {
   const char *vehicle, *profile, *torque, *output;
-  double torque_nm, duration_s, dt_s, speed0_kmh, distance0_m;
+  double torque_nm, duration_s, dt_s, speed0_kmh, distance0_m, split_nm;
   long every;
   int has_torque_nm, json, until_end;
 };
@@ -152,6 +162,7 @@ static int sim_parse(int argc, char **argv, struct sim_opts *o)
                                        {"until-end", no_argument, NULL, 'u'},
                                        {"output", required_argument, NULL, 'o'},
                                        {"json", no_argument, NULL, 'j'},
+                                       {"split-nm", required_argument, NULL, 'x'},
                                        {"help", no_argument, NULL, 'h'},
                                        {NULL, 0, NULL, 0}};
   double every = 10;
@@ -175,6 +186,7 @@ static int sim_parse(int argc, char **argv, struct sim_opts *o)
     case 'u': o->until_end = 1; break;
     case 'o': o->output = optarg; break;
     case 'j': o->json = 1; break;
+    case 'x': bad = parse_double("--split-nm", optarg, -1e6, 1e6, &o->split_nm); break;
     case 'h': usage(stdout); exit(0);
     default: usage(stderr); return -1;
     }
@@ -311,6 +323,96 @@ fail_model:
   return status;
 }
 
+/* The coupled hull along the profile with the torque split between the sprockets. */
+static int cmd_steer(int argc, char **argv)
+{
+  static struct tb_veh_file vf;
+  static struct tb_veh_profile prof;
+  static struct tb_veh_torque_profile tq;
+  struct sim_opts o;
+  char err[512];
+  if (sim_parse(argc, argv, &o) < 0)
+    return EXIT_USAGE;
+  if (tb_veh_file_load_vehicle(o.vehicle, &vf, err, sizeof(err)) < 0 ||
+      tb_veh_file_load_profile(o.profile, &prof, NULL, 0, err, sizeof(err)) < 0 ||
+      (o.torque && tb_veh_file_load_torque(o.torque, &tq, err, sizeof(err)) < 0)) {
+    fprintf(stderr, "tb-vehicle: %s\n", err);
+    return EXIT_USAGE;
+  }
+  if (vf.model != TB_VEH_HULL) {
+    fprintf(stderr, "tb-vehicle steer: %s: model is per_side; steer needs model: hull\n",
+            o.vehicle);
+    return EXIT_USAGE;
+  }
+  if (!o.torque)
+    tb_veh_torque_constant(&tq, o.torque_nm);
+  struct tb_hull h;
+  int ret = tb_hull_init(&h, &vf.hull, &prof, o.distance0_m, o.speed0_kmh / 3.6, err, sizeof err);
+  if (ret < 0) {
+    fprintf(stderr, "tb-vehicle: %s with %s: %s\n", o.profile, o.vehicle, err);
+    return ret == TB_ERANGE ? EXIT_USAGE : 1;
+  }
+  int status = 1;
+  FILE *csv = o.output ? fopen(o.output, "w") : o.json ? NULL : stdout;
+  if (o.output && !csv) {
+    fprintf(stderr, "tb-vehicle: %s: cannot create: %s\n", o.output, strerror(errno));
+    goto fail_hull;
+  }
+  if (csv)
+    fprintf(csv, "time_s,distance_m,x_m,y_m,heading_rad,speed_m_s,yaw_rate_rad_s,pitch_rad,"
+                 "omega_left_rad_s,omega_right_rad_s,slip_left,slip_right,torque_left_nm,"
+                 "torque_right_nm\n");
+  long steps = (long)ceil(o.duration_s / o.dt_s - 1e-9);
+  size_t hint = 0;
+  struct tb_hull_out out;
+  tb_hull_peek(&h, &out);
+  double tl = 0, tr = 0;
+  for (long k = 0; k < steps; k++) {
+    double t = tb_veh_torque_at(&tq, (double)k * o.dt_s, &hint);
+    tl = 0.5 * (t - o.split_nm);
+    tr = 0.5 * (t + o.split_nm);
+    ret = tb_hull_step(&h, o.dt_s, tl, tr, &out);
+    if (ret < 0) {
+      fprintf(stderr, "tb-vehicle: step %ld failed: %s\n", k, tb_strerror(ret));
+      goto fail_csv;
+    }
+    if (csv && ((k + 1) % o.every == 0 || k + 1 == steps))
+      fprintf(csv, "%.6f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.3f,%.3f\n",
+              out.t_s, out.distance_m, out.x_m, out.y_m, out.heading_rad, out.speed_m_s,
+              out.yaw_rate_rad_s, out.pitch_rad, out.omega_rad_s[0], out.omega_rad_s[1],
+              out.slip[0], out.slip[1], tl, tr);
+  }
+  if (csv && (ferror(csv) || (csv != stdout && fclose(csv) != 0))) {
+    fprintf(stderr, "tb-vehicle: writing the CSV failed\n");
+    csv = NULL;
+    goto fail_hull;
+  }
+  csv = NULL;
+  if (o.json) {
+    printf("{\"vehicle\": ");
+    tb_svc_json_str(stdout, vf.name);
+    printf(", \"time_s\": %.17g, \"distance_m\": %.17g, \"x_m\": %.17g, \"y_m\": %.17g, "
+           "\"heading_rad\": %.17g, \"speed_m_s\": %.17g, \"yaw_rate_rad_s\": %.17g, ",
+           out.t_s, out.distance_m, out.x_m, out.y_m, out.heading_rad, out.speed_m_s,
+           out.yaw_rate_rad_s);
+    if (out.yaw_rate_rad_s != 0.0)
+      printf("\"turn_radius_m\": %.17g, ", out.speed_m_s / out.yaw_rate_rad_s);
+    else
+      printf("\"turn_radius_m\": null, ");
+    printf("\"omega_left_rad_s\": %.17g, \"omega_right_rad_s\": %.17g, \"slip_left\": %.17g, "
+           "\"slip_right\": %.17g, \"work_in_j\": %.17g, \"dissipated_j\": %.17g}\n",
+           out.omega_rad_s[0], out.omega_rad_s[1], out.slip[0], out.slip[1], out.work_in_j,
+           out.dissipated_j);
+  }
+  status = 0;
+fail_csv:
+  if (csv && csv != stdout)
+    fclose(csv);
+fail_hull:
+  tb_hull_fini(&h);
+  return status;
+}
+
 int main(int argc, char **argv)
 {
   if (argc < 2) {
@@ -328,6 +430,8 @@ int main(int argc, char **argv)
     return cmd_inertia(argc - 1, argv + 1);
   if (strcmp(argv[1], "simulate") == 0)
     return cmd_simulate(argc - 1, argv + 1);
+  if (strcmp(argv[1], "steer") == 0)
+    return cmd_steer(argc - 1, argv + 1);
   fprintf(stderr, "tb-vehicle: unknown command '%s'\n", argv[1]);
   usage(stderr);
   return EXIT_USAGE;

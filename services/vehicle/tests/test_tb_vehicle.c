@@ -168,6 +168,31 @@ static void test_simulate_constant_torque(void **state)
   remove(flat);
 }
 
+/* steer: the hull file turns left with more torque on the right sprocket, on a radius of
+ * tens of metres (test_veh_hull checks the radius against the analytic solution); a per-side
+ * vehicle file is refused. */
+static void test_steer(void **state)
+{
+  (void)state;
+  char flat[64];
+  temp_yaml(flat, "name: flat\nsegments:\n  - {length_m: 10000, grade_deg: 0}\n");
+  assert_int_equal(run("steer --json --vehicle deploy/vehicles/tracked-30t-hull.yaml --profile "
+                       "%s --torque-nm 6000 --split-nm 9000 --duration-s 40 --speed0-kmh 10",
+                       flat),
+                   0);
+  double radius = json_number("turn_radius_m");
+  assert_true(radius > 10.0 && radius < 200.0);
+  assert_true(json_number("yaw_rate_rad_s") > 0.0);
+  assert_true(json_number("omega_right_rad_s") > json_number("omega_left_rad_s"));
+  assert_true(json_number("heading_rad") > 1.0);
+  assert_int_equal(run("steer --vehicle deploy/vehicles/tracked-30t.yaml --profile %s "
+                       "--torque-nm 6000",
+                       flat),
+                   2);
+  assert_non_null(strstr(out, "steer needs model: hull"));
+  remove(flat);
+}
+
 static void test_bad_files(void **state)
 {
   (void)state;
@@ -221,6 +246,7 @@ int main(int argc, char **argv)
       cmocka_unit_test(test_inertia_json),
       cmocka_unit_test(test_simulate_paper_profile),
       cmocka_unit_test(test_simulate_constant_torque),
+      cmocka_unit_test(test_steer),
       cmocka_unit_test(test_bad_files),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
