@@ -26,6 +26,8 @@ wait_listening "$work/a.err" || exit 1
 "$sender" "$bus" $n > "$work/sent.txt" || exit 1
 wait $log || { echo "FAIL: tb-canlog exit $?: $(cat "$work/a.err")"; fail=1; }
 tail -1 "$work/a.err"
+grep -q "; lost 0, reordered 0, malformed 0, receive queue drops 0" "$work/a.err" \
+  || { echo "FAIL: tb-canlog lost frames"; fail=1; }
 head -3 "$work/a.log"
 log2asc -I "$work/a.log" can0 > "$work/a.asc" || { echo "FAIL: log2asc refused the log"; fail=1; }
 python3 - "$work/sent.txt" "$work/a.asc" <<'PY' || fail=1
@@ -64,6 +66,8 @@ st=$!
 wait $log || { echo "FAIL: tb-canlog exit $?"; fail=1; }
 kill $st $sim 2> /dev/null; wait $st $sim 2> /dev/null
 tail -1 "$work/b.err"
+grep -q "; lost 0, reordered 0, malformed 0, receive queue drops 0" "$work/b.err" \
+  || { echo "FAIL: tb-canlog lost frames of the bench's bus"; fail=1; }
 log2asc -I "$work/b.log" can0 > "$work/b.asc" || { echo "FAIL: log2asc refused the bench log"; fail=1; }
 python3 - "$work/b.asc" <<'PY' || fail=1
 import collections, sys
@@ -80,11 +84,14 @@ want = {0x000: "NMT", 0x080: "SYNC", 0x205: "RPDO1 drive 5", 0x185: "TPDO1 drive
         0x705: "heartbeat drive 5", 0x706: "heartbeat sensor 6", 0x6F0: "step marker"}
 missing = [f"{i:03X} ({w})" for i, w in want.items() if ids[i] == 0]
 assert not missing, "missing: " + ", ".join(missing)
-extra = sorted(set(ids) - set(want))
+# EMCY (0x080 + node) is on the list too, though not required: on a loaded machine a stall
+# of the station longer than the drive's heartbeat timeout makes the drive send one.
+extra = sorted(set(ids) - set(want) - {0x085, 0x086})
 assert not extra, "ids docs/can.md does not list: " + ", ".join(f"{i:03X}" for i in extra)
 assert ids[0x080] > 100, f"only {ids[0x080]} SYNCs"
-for t in (0x185, 0x186, 0x205):  # one of each per SYNC (the last period may be cut off)
-    assert abs(ids[t] - ids[0x080]) <= 1, f"{t:03X}: {ids[t]} against {ids[0x080]} SYNCs"
+for t in (0x185, 0x186, 0x205):  # one of each per SYNC (the capture's first and last
+    # periods may be cut off: 2 at most)
+    assert abs(ids[t] - ids[0x080]) <= 2, f"{t:03X}: {ids[t]} against {ids[0x080]} SYNCs"
 print("node ids 1, 5, 6 as docs/can.md gives them; one RPDO and two TPDOs per SYNC")
 PY
 [ $fail = 0 ] && echo "tb-canlog: can-utils reads every frame"
