@@ -32,6 +32,9 @@ for p in tb-benchsim tb-station tb-recorder tb-master tb-report tbctl; do
   [ -x "$BIN/$p" ] || { echo "FAIL: $BIN/$p not built"; exit 1; }
 done
 command -v sqlite3 >/dev/null || { echo "SKIP: no sqlite3"; exit 77; }
+# Secured with the build's bench set unless told otherwise (ctest sets it; by hand too).
+[ -n "${TB_SECURITY_DIR:-}" ] || [ ! -f "$BUILD/security/governance.p7s" ] ||
+  export TB_SECURITY_DIR=$BUILD/security
 
 scenario=$SRC/deploy/scenarios/paper-5.2-load-test.yaml
 run_id=paper-5.2-load-test-r1
@@ -91,6 +94,7 @@ passed() {
 wait_log() { # FILE TEXT: until TEXT is in FILE, at most 120 s
   local i=0
   until grep -q "$2" "$1" 2>/dev/null; do
+    [ ! -e "$MPC_OUT/master.rc" ] || { echo "the master ended before '$2'"; return 1; }
     sleep 0.05
     i=$((i + 1))
     [ $i -lt 2400 ] || { echo "no '$2' in $1 within 120 s"; return 1; }
