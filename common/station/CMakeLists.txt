@@ -14,6 +14,9 @@ tb_add_test(test_station_peer SOURCES tests/test_station_peer.c DEPS tb_station 
 # The durable sample history against the recorder's acknowledgement (ALARM_RECORD_LOST).
 tb_add_test(test_station_history SOURCES tests/test_station_history.c DEPS tb_station)
 tb_add_test(test_station_file SOURCES tests/test_station_file.c DEPS tb_station_file LABELS unit)
+# Stability margins of the loop each station file builds, over the robustness corners.
+tb_add_test(test_station_margins SOURCES tests/test_station_margins.c DEPS tb_station_file
+  LABELS unit)
 # The whole cycle against the bench simulator's core on an in-memory bus (every fault of
 # docs/station.md that the cycle maps or takes as input).
 tb_add_test(test_station_cycle SOURCES tests/test_station_cycle.c

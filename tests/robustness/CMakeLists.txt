@@ -1,14 +1,14 @@
 # SPDX-License-Identifier: Apache-2.0
 # The robustness matrix (issue 14, docs/testing.md): one test per case of matrix.yaml, each
 # running the short lock-step scenario variants in one process (tb_robust) with the station
-# file deploy/stations/station.yaml; label robustness.
+# file deploy/stations/robust.yaml; label robustness.
 if(TARGET tb_station_file AND TARGET tb_bsim AND TARGET tb_scenario)
   add_executable(tb_robust robust.c)
   set_target_properties(tb_robust PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(tb_robust PRIVATE tb_station_file tb_station tb_bsim tb_plant tb_scenario
                         tb_config tb_warnings tb_sanitizers m)
   set(matrix ${CMAKE_CURRENT_SOURCE_DIR}/matrix.yaml)
-  set(station ${PROJECT_SOURCE_DIR}/deploy/stations/station.yaml)
+  set(station ${PROJECT_SOURCE_DIR}/deploy/stations/robust.yaml)
   # The case names, read from the matrix at configure time (re-run when it changes).
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${matrix})
   file(READ ${matrix} text)

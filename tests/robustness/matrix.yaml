@@ -4,8 +4,10 @@
 # (docs/plant.md), put on both stations of each scenario's own bench file: the variant is
 # that bench file with `left:` and `right:` overrides beside its `stations: both:` block
 # (tb_robust --write-benches DIR writes them, for ./scripts/run-bench). One station file
-# (tb_robust --station) must hold across every case with no per-case tuning, with the
-# goals below. Factors are against the scenario benches (deploy/benches/scenario-*.yaml:
+# (tb_robust --station; ctest uses deploy/stations/robust.yaml) must hold across every case
+# with no per-case tuning, with the goals below. Where it does not yet, a case says so:
+# known: the figures it reaches (a run worse than them fails: a regression guard, the goals
+# are still printed), or expect_fail: why it cannot run (not judged). Factors are against the scenario benches (deploy/benches/scenario-*.yaml:
 # the eq. 39-40 station, warm at 40 °C and drifting, 2^20-count encoder, 10 N·m meter noise).
 goals:
   skip_s: 1.0              # the first second of a run is not judged (start transient)
@@ -20,47 +22,61 @@ scenarios:
   - {name: slope, file: ../../deploy/scenarios/paper-5.3-slope.yaml, duration_s: 24}
 cases:
   - {name: nominal, station: "{}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 1.76 %, at limit 0.74 %, chatter 9016 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.483 %, at limit 0.00 %, chatter 536 N·m"}}
   - {name: motor-gain-0.7, station: "{motor: {gain: 0.7}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 1.48 %, at limit 0.52 %, chatter 8921 N·m"}
+     known: {speed_rms_pct: 0.65, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.581 %, at limit 0.00 %, chatter 538 N·m"}}
   - {name: motor-gain-1.3, station: "{motor: {gain: 1.3}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.45 %, at limit 2.07 %, chatter 9612 N·m"}
+     known: {speed_rms_pct: 0.50, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.433 %, at limit 0.00 %, chatter 538 N·m"}}
   # Time constants x0.7 / x1.3: a2 by the factor squared, a1 by the factor (same damping).
   - {name: drive-lag-0.7, station: "{motor: {a2_s2: 0.00036407, a1_s: 0.005082}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 18.32 %, at limit 99.82 %, chatter 16594 N·m; alarm tracking error"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 650,
+             why: "robust.yaml, measured: speed RMS 0.488 %, at limit 0.00 %, chatter 568 N·m"}}
   - {name: drive-lag-1.3, station: "{motor: {a2_s2: 0.00125567, a1_s: 0.009438}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 22.37 %, at limit 0.54 %, chatter 8843 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.481 %, at limit 0.00 %, chatter 529 N·m"}}
   - {name: inertia-0.7, station: "{bench: {inertia_kgm2: 354.9}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 6.63 %, at limit 54.83 %, chatter 13754 N·m; alarm tracking error"}
+     known: {speed_rms_pct: 0.60, chatter_nm: 950,
+             why: "robust.yaml, measured: speed RMS 0.505 %, at limit 0.00 %, chatter 834 N·m"}}
   - {name: inertia-1.3, station: "{bench: {inertia_kgm2: 659.1}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.02 %, at limit 0.22 %, chatter 8837 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 700,
+             why: "robust.yaml, measured: speed RMS 0.460 %, at limit 0.00 %, chatter 630 N·m"}}
   # Viscous x0.4 and x2 of eq. 40's 24 N·m·s/rad, each with a Coulomb term (none nominal).
   - {name: friction-0.4, station: "{bench: {friction: {viscous_nms_rad: 9.6, coulomb_nm: 100}}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.41 %, at limit 0.75 %, chatter 9044 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.484 %, at limit 0.00 %, chatter 540 N·m"}}
   - {name: friction-2, station: "{bench: {friction: {viscous_nms_rad: 48, coulomb_nm: 400}}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.42 %, at limit 0.75 %, chatter 9390 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.485 %, at limit 0.00 %, chatter 539 N·m"}}
   # A hot bench: 100 °C from the start, motor gain 1.16, friction at its 0.4 clamp.
   - {name: thermal-hot, station: "{thermal: {initial_c: 100}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.66 %, at limit 1.01 %, chatter 9094 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.461 %, at limit 0.00 %, chatter 534 N·m"}}
   # The cardan shaft that deploy/benches/vehicle.yaml suggests, and +-30 % of it (the soft
   # end also the loosest: stiffness and damping x0.7, backlash x1.3; the stiff end reverse).
   - {name: shaft, station: "{shaft: {stiffness_nm_rad: 2.0e6, damping_nms_rad: 500, backlash_rad: 0.002}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 1.35 %, at limit 2.29 %, chatter 3035 N·m; alarm implausible sensor (stopped)"}
+     expect_fail: "robust.yaml: the shaft mode goes unstable, overtorque stop in every scenario"}
   - {name: shaft-soft, station: "{shaft: {stiffness_nm_rad: 1.4e6, damping_nms_rad: 350, backlash_rad: 0.0026}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 0.30 %, at limit 1.30 %, chatter 2229 N·m; alarm implausible sensor (stopped)"}
+     expect_fail: "robust.yaml: the shaft mode goes unstable, overtorque stop in every scenario"}
   - {name: shaft-stiff, station: "{shaft: {stiffness_nm_rad: 2.6e6, damping_nms_rad: 650, backlash_rad: 0.0014}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 0.36 %, at limit 1.54 %, chatter 3030 N·m; alarm implausible sensor (stopped)"}
+     expect_fail: "robust.yaml: the shaft mode goes unstable, overtorque stop in every scenario"}
   - {name: encoder-16bit, station: "{encoder: {counts_per_rev: 65536}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 65.52 %, at limit 73.66 %, chatter 34987 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 8150,
+             why: "robust.yaml, measured: speed RMS 0.497 %, at limit 0.00 %, chatter 7394 N·m"}}
   - {name: encoder-noise, station: "{encoder: {noise_sd_rad: 1.0e-4}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.14 %, at limit 0.00 %, chatter 0 N·m; alarm implausible sensor (stopped)"}
+     known: {speed_rms_pct: 3.60, limit_share_pct: 1.6, chatter_nm: 16900,
+             why: "robust.yaml, measured: speed RMS 3.236 %, at limit 1.37 %, chatter 15344 N·m"}}
   - {name: meter-noise-1.3, station: "{torque_meter: {noise_sd_nm: 13}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 1.52 %, at limit 0.78 %, chatter 9006 N·m"}
+     known: {speed_rms_pct: 0.55, chatter_nm: 600,
+             why: "robust.yaml, measured: speed RMS 0.483 %, at limit 0.00 %, chatter 534 N·m"}}
   - {name: meter-gain-1pct, station: "{torque_meter: {gain_error: 0.01}}",
-     expect_fail: "station.yaml of 42956d3: worst speed RMS 2.31 %, at limit 0.77 %, chatter 9032 N·m"}
+     known: {speed_rms_pct: 0.55,
+             why: "robust.yaml, measured: speed RMS 0.482 %, at limit 0.00 %, chatter 496 N·m"}}
   # Every worst end at once (each chosen from the margins table of docs/control.md).
   - name: all-worst
-    expect_fail: "station.yaml of 42956d3: worst speed RMS 2.12 %, at limit 0.00 %, chatter 0 N·m; alarm implausible sensor (stopped)"
+    expect_fail: "robust.yaml: the shaft mode goes unstable, overtorque stop in every scenario"
     station: >-
       {motor: {gain: 1.3, a2_s2: 0.00125567, a1_s: 0.009438},
        bench: {inertia_kgm2: 354.9, friction: {viscous_nms_rad: 9.6, coulomb_nm: 100}},

@@ -31,7 +31,10 @@ struct goals {
 struct mcase {
   char name[NAME_MAX_];
   char station[STATION_MAX]; /* bench-file station keys, flow YAML */
-  char expect_fail[256];     /* "" or why the case is known to fail */
+  char expect_fail[256];     /* "" or why the case is known to fail (not judged) */
+  bool has_known;            /* known: the figures it is known to reach short of the goals */
+  struct goals known;        /* (skip_s unused): a case worse than these fails */
+  char known_why[256];
 };
 
 struct mscn {
@@ -102,13 +105,33 @@ static int load_matrix(const char *path, struct matrix *m)
   m->n_cases = tb_cfg_len(seq);
   for (size_t i = 0; i < m->n_cases; i++) {
     const tb_cfg_node *n = tb_cfg_at(seq, i);
-    static const char *const ckeys[] = {"name", "station", "expect_fail", NULL};
+    static const char *const ckeys[] = {"name", "station", "expect_fail", "known", NULL};
     const char *name, *st, *xf;
     if ((ret = tb_cfg_check_keys(doc, n, ckeys)) < 0 ||
         (ret = tb_cfg_get_string(doc, n, "name", NAME_MAX_ - 1, &name)) < 0 ||
         (ret = tb_cfg_get_string(doc, n, "station", STATION_MAX - 1, &st)) < 0 ||
         (ret = tb_cfg_opt_string(doc, n, "expect_fail", 255, "", &xf)) < 0)
       goto fail;
+    const tb_cfg_node *kn = NULL;
+    if ((ret = tb_cfg_opt_map(doc, n, "known", &kn)) < 0)
+      goto fail;
+    m->cases[i].has_known = kn != NULL;
+    if (kn) {
+      static const char *const kkeys[] = {"speed_rms_pct", "limit_share_pct", "chatter_nm", "why",
+                                          NULL};
+      const char *why;
+      struct goals *k = &m->cases[i].known;
+      if ((ret = tb_cfg_check_keys(doc, kn, kkeys)) < 0 ||
+          (ret = tb_cfg_opt_double(doc, kn, "speed_rms_pct", 0, 100, m->goals.speed_rms_pct,
+                                   &k->speed_rms_pct)) < 0 ||
+          (ret = tb_cfg_opt_double(doc, kn, "limit_share_pct", 0, 100, m->goals.limit_share_pct,
+                                   &k->limit_share_pct)) < 0 ||
+          (ret = tb_cfg_opt_double(doc, kn, "chatter_nm", 0, 1e6, m->goals.chatter_nm,
+                                   &k->chatter_nm)) < 0 ||
+          (ret = tb_cfg_get_string(doc, kn, "why", 255, &why)) < 0)
+        goto fail;
+      snprintf(m->cases[i].known_why, sizeof m->cases[i].known_why, "%s", why);
+    }
     snprintf(m->cases[i].name, sizeof m->cases[i].name, "%s", name);
     snprintf(m->cases[i].station, sizeof m->cases[i].station, "%s", st);
     snprintf(m->cases[i].expect_fail, sizeof m->cases[i].expect_fail, "%s", xf);
@@ -520,8 +543,9 @@ static void usage(FILE *f)
              "scenarios in this process (both station cycles and the bench simulator's core on\n"
              "an in-memory bus) and judges each against the matrix's goals: no alarm, the\n"
              "stations running to the end, speed tracking RMS (against the true sprocket speed),\n"
-             "command at its limit, command chatter. Exit 0 when every scenario meets them (or\n"
-             "the case is marked expect_fail and fails), 1 when one does not, 2 on bad input.\n"
+             "command at its limit, command chatter. Exit 0 when every scenario meets them, or\n"
+             "the case's known: figures (a known shortfall), or the case is marked expect_fail;\n"
+             "1 when one does not, 2 on bad input.\n"
              "  --write-benches DIR  also write each scenario's variant bench file there\n"
              "  --list               print the case names\n");
 }
@@ -586,7 +610,11 @@ int main(int argc, char **argv)
   printf("case %s (station file %s), goals: speed RMS <= %.2f %%, at limit <= %.2f %%, chatter "
          "<= %.0f N·m, no alarm, after the first %.1f s\n",
          mc->name, station_path, g->speed_rms_pct, g->limit_share_pct, g->chatter_nm, g->skip_s);
-  bool all_ok = true;
+  bool all_ok = true, all_known = true;
+  const struct goals *k = mc->has_known ? &mc->known : g;
+  if (mc->has_known)
+    printf("known shortfall (%s): speed RMS <= %.2f %%, at limit <= %.2f %%, chatter <= %.0f N·m\n",
+           mc->known_why, k->speed_rms_pct, k->limit_share_pct, k->chatter_nm);
   for (size_t i = 0; i < m.n_scn; i++) {
     if (only && strcmp(only, m.scn[i].name) != 0)
       continue;
@@ -601,18 +629,32 @@ int main(int argc, char **argv)
     bool ok = ret == TB_OK && f.alarms == 0 && f.stayed_running &&
               f.speed_rms_pct <= g->speed_rms_pct && f.limit_share_pct <= g->limit_share_pct &&
               f.chatter_nm <= g->chatter_nm;
+    bool known_ok = ret == TB_OK && f.alarms == 0 && f.stayed_running &&
+                    f.speed_rms_pct <= k->speed_rms_pct &&
+                    f.limit_share_pct <= k->limit_share_pct && f.chatter_nm <= k->chatter_nm;
     printf("  %-10s %-16s speed RMS %7.3f %% (mean %5.2f rad/s)  at limit %6.2f %%  chatter %8.1f "
            "N·m  command RMS %8.1f N·m  alarms: %s%s  %s\n",
            m.scn[i].name, mc->name, f.speed_rms_pct, f.mean_speed_rad_s, f.limit_share_pct,
            f.chatter_nm, f.cmd_rms_nm, alarms, f.stayed_running ? "" : " (stopped)",
-           ret != TB_OK ? tb_strerror(ret) : ok ? "ok" : "FAIL");
+           ret != TB_OK ? tb_strerror(ret)
+           : ok         ? "ok"
+           : known_ok   ? "short of the goals, within the known figures"
+                        : "FAIL");
     all_ok = all_ok && ok;
+    all_known = all_known && known_ok;
   }
   if (mc->expect_fail[0]) {
     printf("%s: expected to fail (%s): %s\n", mc->name, mc->expect_fail,
            all_ok ? "XPASS, it passes now: remove the mark" : "XFAIL");
     return 0;
   }
-  printf("%s: %s\n", mc->name, all_ok ? "passed" : "FAILED");
+  if (mc->has_known && !all_ok) {
+    printf("%s: %s\n", mc->name,
+           all_known ? "short of the goals, as known (passes)" : "FAILED (worse than known)");
+    return all_known ? 0 : 1;
+  }
+  printf("%s: %s\n", mc->name,
+         all_ok ? (mc->has_known ? "passed (meets the goals: remove its known: figures)" : "passed")
+                : "FAILED");
   return all_ok ? 0 : 1;
 }

@@ -573,6 +573,72 @@ static void test_dob_with_speed_filter(void **state)
   assert_non_null(strstr(msg, "speed_filter_tau_s"));
 }
 
+/* The margins of a frequency response against an analytic loop: L(s) = 1/(s (s + 1)²) crosses
+ * −180° at 1 rad/s with |L| = 1/2 (gain margin 20 log10 2 = 6.02 dB) and |L| = 1 at the root
+ * of w (1 + w²) = 1, w = 0.6823 rad/s, where ∠L = −90° − 2 atan(w) (phase margin 21.4°).
+ * Tolerances: the 4000-point grid's linear interpolation, well below 0.05 dB and 0.1°. */
+static int analytic_resp(void *ctx, double w, double *re, double *im)
+{
+  (void)ctx;
+  /* 1/(jw (1 + jw)²) */
+  const double ar = 1.0 - w * w, ai = 2.0 * w; /* (1 + jw)² */
+  const double dr = -w * ai, di = w * ar;       /* jw (1 + jw)² */
+  const double m2 = dr * dr + di * di;
+  *re = dr / m2;
+  *im = -di / m2;
+  return TB_OK;
+}
+
+static void test_margins_analytic(void **state)
+{
+  (void)state;
+  struct tb_ctl_margins m;
+  assert_int_equal(tb_ctl_margins_compute(analytic_resp, NULL, 0.01, 100.0, 4000, &m), TB_OK);
+  const double wc = 0.6823278; /* w³ + w − 1 = 0 */
+  const double pm = 180.0 - 90.0 - 2.0 * atan(wc) * 180.0 / M_PI;
+  print_message("margins: GM %.3f dB at %.4f rad/s, PM %.3f deg at %.4f rad/s (analytic 6.021, "
+                "%.3f at %.4f)\n",
+                m.gain_margin_db, m.gain_crossover_rad_s, m.phase_margin_deg,
+                m.phase_crossover_rad_s, pm, wc);
+  assert_true(fabs(m.gain_margin_db - 20.0 * log10(2.0)) < 0.05);
+  assert_true(fabs(m.gain_crossover_rad_s - 1.0) < 0.01);
+  assert_true(fabs(m.phase_margin_deg - pm) < 0.1);
+  assert_true(fabs(m.phase_crossover_rad_s - wc) < 0.01);
+  assert_int_equal(tb_ctl_margins_compute(analytic_resp, NULL, 1.0, 1.0, 4000, &m), TB_EINVAL);
+  assert_int_equal(tb_ctl_margins_compute(NULL, NULL, 0.1, 1.0, 4000, &m), TB_EINVAL);
+}
+
+/* The road-load loop's response on the simplest case it can be checked by hand: P control
+ * (kp, no DOB, no feedforward) of a bare inertia J1 (no drive lag, nothing on the shaft),
+ * so that L = kp/(J1 jω) times the two holds' (1 − e^{−jωT})/(jωT): crossover at kp/J1 =
+ * 100 rad/s, phase margin 90° less the holds' ωT (5.73°) and their magnitude's shift of the
+ * crossover (|hold| = sinc(ωT/2)): 84.27° within 0.2°. The sign is that of negative feedback
+ * (L real and positive where the holds do not turn it). */
+static void test_road_loop_response_by_hand(void **state)
+{
+  (void)state;
+  struct tb_ctl_road_loop l = {.ctl = tb_ctl_2dof_defaults(1e-3), .vehicle_inertia_kgm2 = 1361.8};
+  l.ctl.kp = 50700.0;
+  l.ctl.ki = 0.0;
+  l.ctl.dob_enable = 0;
+  l.ctl.ff = TB_CTL_FF_NONE;
+  l.ctl.torque_ff = 0;
+  const struct tb_ctl_bench_plant p = {.gain = 1.0, .bench_inertia_kgm2 = 507.0};
+  double re, im;
+  assert_int_equal(tb_ctl_road_loop_response(&l, &p, 10.0, &re, &im), TB_OK);
+  const double wt = 10.0 * 1e-3, sinc = sin(wt / 2) / (wt / 2);
+  const double mag = 50700.0 / (507.0 * 10.0) * sinc * sinc, ph = -M_PI / 2 - wt;
+  assert_true(fabs(re - mag * cos(ph)) < 1e-9 * mag && fabs(im - mag * sin(ph)) < 1e-9 * mag);
+  struct tb_ctl_margins m;
+  assert_int_equal(tb_ctl_road_loop_margins(&l, &p, &m), TB_OK);
+  print_message("road loop, P on a bare inertia: PM %.2f deg at %.1f rad/s\n", m.phase_margin_deg,
+                m.phase_crossover_rad_s);
+  assert_true(fabs(m.phase_crossover_rad_s - 100.0) < 0.5);
+  assert_true(fabs(m.phase_margin_deg - (90.0 - 0.1 * 180.0 / M_PI)) < 0.2);
+  l.ctl.ff = TB_CTL_FF_SHAPED;
+  assert_int_equal(tb_ctl_road_loop_response(&l, &p, 10.0, &re, &im), TB_EINVAL);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -588,6 +654,8 @@ int main(void)
       cmocka_unit_test(test_drive_comp_makes_the_drive_critically_damped),
       cmocka_unit_test(test_dob_measured_input),
       cmocka_unit_test(test_dob_with_speed_filter),
+      cmocka_unit_test(test_margins_analytic),
+      cmocka_unit_test(test_road_loop_response_by_hand),
       cmocka_unit_test(test_drive_comp_limited),
       cmocka_unit_test(test_2dof_amend),
   };

@@ -436,6 +436,70 @@ void tb_ctl_drive_comp_reset(struct tb_ctl_drive_comp *dc, double u);
  */
 void tb_ctl_drive_comp_model(const struct tb_ctl_drive_comp_cfg *cfg, struct tb_ctl_model *m);
 
+/* ---------------------------------------------------------------------------------------
+ * Stability margins of the station's road-load loop (issue 14, docs/control.md), broken at
+ * the drive's input: L(e^{jωT}) such that the closed loop is 1 + L. The controller is
+ * evaluated exactly as it runs (every Tustin block is its continuous tf at the warped
+ * s = (2/T)(z − 1)/(z + 1); the PI's backward-Euler integral, the vehicle model's explicit
+ * Euler step and the DOB's command delay as z-terms). The plant is the continuous two-mass
+ * bench behind the zero-order hold, sampled at the period: its frequency response times the
+ * hold's (1 − e^{−jωT})/(jωT), with a second such factor on the encoder's speed (a
+ * difference of two angles); aliasing is left out, which holds for the modes here (at most
+ * 60 Hz against the 500 Hz Nyquist frequency at 1 kHz). Backlash, saturation, the clutch
+ * and the engine's torque curve are not in it: the robustness matrix (tests/robustness)
+ * simulates those. Nothing here allocates; not meant for the cycle.
+ */
+struct tb_ctl_bench_plant {
+  double gain;                   /**< drive's command-to-torque gain (1 nominal) */
+  double a2_s2, a1_s;            /**< the drive's lag (eq. 39) */
+  double bench_inertia_kgm2;     /**< J1: motor, reducer and bench, > 0 */
+  double bench_damping_nms;      /**< B1, >= 0 */
+  double shaft_stiffness_nm_rad; /**< 0: rigid shaft */
+  double shaft_damping_nms_rad;  /**< with a compliant shaft */
+  double load_inertia_kgm2;      /**< J2: sprocket side (sprocket, and the drivetrain through
+                                      the engaged gear), >= 0 */
+  double load_damping_nms;       /**< B2 (may be < 0: an engine on a rising torque curve) */
+};
+
+/** The road-load loop as the station core runs it. */
+struct tb_ctl_road_loop {
+  struct tb_ctl_2dof_cfg ctl;        /**< the loop, its DOB model as the core sets it */
+  struct tb_ctl_drive_comp_cfg comp; /**< drive-lag compensation (tau_s 0: off) */
+  double vehicle_inertia_kgm2;       /**< the J_e share the station simulates, > 0 */
+};
+
+/**
+ * L(e^{jωT}) of the loop on a plant at w_rad_s (0 < w < π/T).
+ * @return TB_OK or TB_EINVAL (NULL, a bad frequency, the shaped feedforward, which is not
+ *         modelled here).
+ */
+TB_MUST_CHECK int tb_ctl_road_loop_response(const struct tb_ctl_road_loop *loop,
+                                            const struct tb_ctl_bench_plant *plant, double w_rad_s,
+                                            double *re, double *im);
+
+struct tb_ctl_margins {
+  double phase_margin_deg;      /**< smallest 180° − |∠L| where |L| = 1 */
+  double phase_crossover_rad_s; /**< where (NAN: |L| never crosses 1) */
+  double gain_margin_db;        /**< smallest |20 log10 |L|| where L crosses the negative real
+                                     axis (upward and downward margins alike) */
+  double gain_crossover_rad_s;  /**< where (NAN: no crossing) */
+};
+
+/**
+ * Margins of a frequency response L(w) given by resp on n log-spaced frequencies from
+ * w_min to w_max (crossings interpolated linearly between neighbours). A margin that does
+ * not occur is INFINITY. @return TB_OK or TB_EINVAL (bad range, n < 16, resp failed).
+ */
+TB_MUST_CHECK int tb_ctl_margins_compute(int (*resp)(void *ctx, double w_rad_s, double *re,
+                                                     double *im),
+                                         void *ctx, double w_min_rad_s, double w_max_rad_s,
+                                         unsigned n, struct tb_ctl_margins *out);
+
+/** The margins of a road-load loop on a plant from 0.05 rad/s to 0.999 π/T, 4000 points. */
+TB_MUST_CHECK int tb_ctl_road_loop_margins(const struct tb_ctl_road_loop *loop,
+                                           const struct tb_ctl_bench_plant *plant,
+                                           struct tb_ctl_margins *out);
+
 #ifdef __cplusplus
 }
 #endif

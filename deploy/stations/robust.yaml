@@ -1,0 +1,49 @@
+# SPDX-License-Identifier: Apache-2.0
+# A load station tuned for robustness (issue 14, docs/control.md "Robustness"): the
+# station.yaml defaults except the control section. The drive-lag inversion is off (its
+# gain of 83 at high frequency made the command mostly chatter and went unstable with the
+# drive's lag 30 % faster); the measured driving torque is fed forward statically; the speed
+# goes through a 3 ms second-order filter (the DOB takes it into its model); the DOB's
+# nominal inertia is 500 kg·m², near the lightest the bench shows (372 kg·m²: the bench
+# -30 % with the drivetrain out of gear; up to 1850 in first gear), since a DOB tolerates a
+# bench heavier than its model far better than a lighter one. Measured on tests/robustness/matrix.yaml: docs/control.md.
+control_rate_hz: 1000        # 100..5000; refused above 60 % CAN bus load (docs/can.md)
+clock: realtime              # realtime | lockstep (tests, with tb-benchsim --clock lockstep)
+can:
+  left: udpbus:tb-left       # socketcan:can0 on a real bench
+  right: udpbus:tb-right
+  bitrate_bps: 1000000
+nodes: {master: 1, drive: 5, sensor: 6}
+heartbeat_ms: {master: 50, drive: 50, sensor: 50, timeout: 200}
+drive:
+  rated_torque_nm: 5000      # 0x6076, motor side: one per mille is 5 N·m
+  gear_ratio: 1.0            # motor : sprocket (the simulated bench has no reducer)
+rated_speed_rad_s: 60        # sprocket side; overspeed warns above, stops at 1.1x, trips at 1.2x
+physical_inertia_kgm2: 0     # vehicle inertia physically on this shaft (its sprocket, ...)
+control:
+  dob_q_tau_s: 0.003         # disturbance-observer filter time constant (docs/control.md)
+  kp: 8000                   # PI on the speed error, N·m per rad/s
+  ki: 30000                  # N·m per rad
+  nominal_inertia_kgm2: 500  # DOB nominal inertia: at or below the lightest bench the loop
+                             # may meet (the bench's 507, -30 %, with the drivetrain out of gear)
+  rate_limit_nm_s: 1.0e7     # command slew limit (1e6 limit-cycles with the clutch spike)
+  drive_lag: {a2_s2: 0.000743, a1_s: 0.00726}  # the drive's torque lag (paper eq. 39)
+  drive_comp_tau_s: 0        # off: the inversion does not survive the drive's lag +-30 %
+  torque_ff: true            # feed the measured driving torque forward (the DOB then
+                             # estimates only the rest)
+  torque_ff_lead_s: 0        # static in every mode (the lead was sized with the inversion on)
+  torque_ff_lead_pole_s: 0.002
+  road_torque_ff_lead_s: 0   # road-load mode: static
+  speed_filter_tau_s: 0.003  # the encoder's speed through 1/(3 ms s + 1)^2 (0: none)
+limits:
+  command_torque_nm: 40000   # controller output, sprocket side (the motor's limit)
+  torque_nm: 45000           # measured torque: controlled stop above, e-stop at 1.25x
+  tracking_rad_s: 3.0        # tracking error: warn above half, stop after 0.5 s above
+  overrun_stop_count: 10     # missed control periods (1..64) within overrun_window_s:
+  overrun_window_s: 1.0      # controlled stop (one overrun warns)
+  inertia_min_kgm2: 500      # inertia mode: set points taken (the calibrated 1000..30000
+  inertia_max_kgm2: 40000    # with a margin); a start outside is refused, PARAM_REJECTED
+realtime:
+  lock_memory: true          # mlockall; a warning where not permitted
+  priority: 80               # SCHED_FIFO of the control thread; 0 leaves it time-shared
+  cpu: -1                    # pin the control thread to this CPU; -1 leaves it free
