@@ -414,6 +414,7 @@ static int drain_samples(struct master *m)
         tb_scn_pace_sample(&m->pace, (int)b->side, b->run_id, x->seq);
         tb_scn_seq_sample(m->seq, (int)b->side, b->run_id, x->seq, x->target_speed_rad_s,
                           x->speed_meas_rad_s, x->distance_m);
+        tb_scn_seq_command(m->seq, (int)b->side, b->run_id, x->seq, x->torque_cmd_nm);
       }
     }
     dds_return_loan(m->r_samples, samples, n);

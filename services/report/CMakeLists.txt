@@ -3,7 +3,8 @@
 # jansson writes the --json output (found in the top CMakeLists.txt); the recorder's database
 # is read through tb_store's reader (common/store), which owns its schema.
 tb_add_program(tb-report SOURCES main.c options.c rundata.c analyze.c output.c plot.c scenario.c
-  DEPS tb_analysis tb_cli tb_svc tb_store tb_error PkgConfig::JANSSON m)
+  truth.c command.c
+  DEPS tb_analysis tb_vehicle tb_cli tb_svc tb_store tb_error PkgConfig::JANSSON m)
 # --scenario needs tb_scenario (common/scenario); a TB_ONLY build without it still builds
 # tb-report, whose --scenario then says so.
 if(TARGET tb_scenario)

@@ -480,7 +480,13 @@ int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_re
     goto out;
   if (o->want[REP_RESPONSE] && (ret = response(o, r, res, scratch, err, len)) < 0)
     goto out;
+  rep_truth_analyze(o, r, res);
+  rep_command_analyze(o, r, res);
   res->pass = res->sampling_pass && (!res->sides_checked || res->sides.agree);
+  if (res->truth.evaluated && !res->truth.pass)
+    res->pass = false;
+  if (res->command.evaluated && !res->command.pass && o->command_verdict_fail)
+    res->pass = false;
   for (int a = 0; a < REP_N_ANALYSES; a++) {
     if (res->state[a] == REP_DONE && !res->an_pass[a])
       res->pass = false;

@@ -59,6 +59,16 @@ static const char usage_text[] =
     "                             bands against expected Table 2 values (5)\n"
     "  --max-rate-error-pct P     samples against duration x rate, real time (0.1; missed\n"
     "                             control periods, overruns, count against it)\n"
+    "  --max-truth-load-error-pct P   simulator truth: true driving torque against\n"
+    "                             J_e alpha_true + T_road(true state) (0.5)\n"
+    "  --max-truth-speed-error-pct P  simulator truth: RMS of the true speed against a\n"
+    "                             reference vehicle driven by the true torque (0.5)\n"
+    "  --max-command-limit-pct P  torque command at its limit, share of cycles (0.1)\n"
+    "  --max-command-chatter-nm T RMS of the command minus its low-pass (500)\n"
+    "  --command-verdict fail|warn  whether the command's limits fail the run (warn)\n"
+    "  --command-limit-nm T       the command's limit at the sprocket (40000)\n"
+    "  --command-skip-s S         the command is judged after this (1)\n"
+    "  --command-fc-hz F          cut-off of the chatter's low-pass (20)\n"
     "\n"
     "Settings:\n"
     "  --fit-window-s S       sliding LSQ window of the acceleration estimate (0.2)\n"
@@ -112,6 +122,14 @@ void rep_opts_defaults(struct rep_opts *o)
   o->event_delta = 0.05;
   o->resp_max_s = 0.5;
   o->hist_bin_s = 0.005;
+  o->command_limit_nm = 40000.0;      /* deploy/stations/station.yaml limits.command_torque_nm */
+  o->max_command_limit_share = 0.001; /* issue 14: at the limit in at most 0.1 % of cycles */
+  o->max_chatter_nm = 500.0;          /* issue 14: RMS of command − its 20 Hz low-pass */
+  o->command_skip_s = 1.0;            /* after the first second of the run */
+  o->command_fc_hz = 20.0;
+  o->command_verdict_fail = false; /* a warning until the loop is smooth (issue 14 item 2) */
+  o->max_truth_load_dev = 0.005;   /* issue 14: the truthful load error below 0.5 % */
+  o->max_truth_speed_dev = 0.005;
 }
 
 /* A number through tb_cli, with tb-report's messages (not a number; below or above). */
@@ -236,6 +254,7 @@ enum {
   O_SHIFT,
   O_SHIFT_RANGE,
   O_STEP_T,
+  O_CMD_VERDICT,
   O_NUM_FIRST /* numeric settings from here on, in the table below */
 };
 
@@ -272,6 +291,13 @@ static const struct num_opt num_opts[] = {
     NUM("event-delta", event_delta, 1e-6, 1000, 1),
     NUM("resp-max-s", resp_max_s, 1e-4, 60, 1),
     NUM("hist-bin-s", hist_bin_s, 1e-5, 10, 1),
+    NUM("command-limit-nm", command_limit_nm, 1, 1e7, 1),
+    NUM("max-command-limit-pct", max_command_limit_share, 0, 100, 0.01),
+    NUM("max-command-chatter-nm", max_chatter_nm, 0, 1e7, 1),
+    NUM("command-skip-s", command_skip_s, 0, 3600, 1),
+    NUM("command-fc-hz", command_fc_hz, 0.01, 1000, 1),
+    NUM("max-truth-load-error-pct", max_truth_load_dev, 0, 100, 0.01),
+    NUM("max-truth-speed-error-pct", max_truth_speed_dev, 0, 100, 0.01),
 };
 #define N_NUM (sizeof num_opts / sizeof num_opts[0])
 
@@ -308,6 +334,7 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
       {"shift", required_argument, NULL, O_SHIFT},
       {"shift-range", required_argument, NULL, O_SHIFT_RANGE},
       {"step-time", required_argument, NULL, O_STEP_T},
+      {"command-verdict", required_argument, NULL, O_CMD_VERDICT},
       TB_SVC_OPTION_VERSION,
   };
   enum { N_BASE = sizeof base / sizeof base[0] };
@@ -404,6 +431,13 @@ int rep_opts_parse(struct rep_opts *o, int argc, char **argv)
     case O_STEP_T:
       if (number("step-time", optarg, 0, 1e6, &o->step_time_s) < 0)
         return -1;
+      break;
+    case O_CMD_VERDICT:
+      if (strcmp(optarg, "fail") != 0 && strcmp(optarg, "warn") != 0) {
+        fprintf(stderr, "tb-report: --command-verdict: '%s' is not fail or warn\n", optarg);
+        return -1;
+      }
+      o->command_verdict_fail = strcmp(optarg, "fail") == 0;
       break;
     default:
       if (c >= O_NUM_FIRST && c < O_NUM_FIRST + (int)N_NUM) {

@@ -201,6 +201,54 @@ static void text_response(FILE *f, const struct rep_opts *o, const struct rep_re
   fprintf(f, "  %s\n\n", verdict(res->an_pass[REP_RESPONSE]));
 }
 
+/* The simulator's truth (docs/report.md): what the paper's figure cannot show. */
+static void text_truth(FILE *f, const struct rep_opts *o, const struct rep_results *res)
+{
+  const struct rep_truth *x = &res->truth;
+  fprintf(f, "Simulator truth (simulator_truth: tb-benchsim's true state; a real bench has none)\n");
+  if (!x->evaluated) {
+    fprintf(f, "  not evaluated: %s\n\n", x->reason);
+    return;
+  }
+  fprintf(f, "  %zu truth rows; the run's cycle 0 is simulator step %lld (true against measured "
+             "speed %.5f rad/s RMS)\n",
+          x->rows, (long long)x->c0_steps, x->align_rms_rad_s);
+  fprintf(f, "  Load, %s %.3f .. %.3f s: true driving torque %.2f Nm (true shaft torque %.2f Nm)\n",
+          x->window_name, x->window.t0_s, x->window.t1_s, x->drive_nm, x->shaft_nm);
+  fprintf(f, "    against J_e·α_true + T_road(true) = %.2f × %.5f + %.2f = %.2f Nm: %+.3f %%\n",
+          x->inertia_kgm2, x->alpha_rad_s2, x->road_nm, x->theoretical_nm,
+          100.0 * x->load_deviation);
+  fprintf(f, "    work: driving %.1f J against ½J_e·Δω² + road %.1f J: %+.3f %%\n", x->work_drive_j,
+          x->work_road_j, 100.0 * x->energy_deviation);
+  fprintf(f, "  Speed against a reference vehicle driven by the true torque, 0 .. %.3f s: RMS "
+             "%.4f rad/s (%.3f %% of the mean %.3f rad/s), max %.4f rad/s\n",
+          x->t_end_s, x->speed_rms_rad_s, 100.0 * x->speed_error_rms, x->speed_mean_rad_s,
+          x->speed_max_rad_s);
+  fprintf(f, "  limits %.2f %% (load), %.2f %% (speed): %s\n\n", 100.0 * o->max_truth_load_dev,
+          100.0 * o->max_truth_speed_dev, verdict(x->pass));
+}
+
+static void text_command(FILE *f, const struct rep_opts *o, const struct rep_results *res)
+{
+  static const char *const name[2] = {"left", "right"};
+  const struct rep_command *c = &res->command;
+  if (!c->evaluated)
+    return;
+  fprintf(f, "Torque command (after %.1f s; limit %.0f Nm; chatter: RMS of command − its %.0f Hz "
+             "low-pass)\n",
+          o->command_skip_s, o->command_limit_nm, o->command_fc_hz);
+  for (int k = 0; k < 2; k++) {
+    const struct rep_command_side *cs = &c->side[k];
+    if (cs->evaluated)
+      fprintf(f, "  %-5s  at the limit %.3f %% of %llu cycles, chatter %.1f Nm, RMS %.1f Nm\n",
+              name[k], 100.0 * cs->limit_share, (unsigned long long)cs->judged, cs->chatter_nm,
+              cs->rms_nm);
+  }
+  fprintf(f, "  limits %.2f %% at the limit, %.0f Nm chatter: %s%s\n\n",
+          100.0 * o->max_command_limit_share, o->max_chatter_nm, c->pass ? "PASS" : "FAIL",
+          !c->pass && !o->command_verdict_fail ? " (a warning: --command-verdict warn)" : "");
+}
+
 void rep_print_text(FILE *f, const struct rep_opts *o, const struct rep_run *r,
                     const struct rep_results *res)
 {
@@ -231,6 +279,8 @@ void rep_print_text(FILE *f, const struct rep_opts *o, const struct rep_run *r,
     case REP_N_ANALYSES: break;
     }
   }
+  text_command(f, o, res);
+  text_truth(f, o, res);
   fprintf(f, "Result: %s\n", verdict(res->pass));
 }
 
@@ -487,6 +537,69 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       json_object_set_new(x, "continuous", cont);
     }
     json_object_set_new(root, "response_time", x);
+  }
+  {
+    const struct rep_command *c = &res->command;
+    json_t *x = json_object();
+    json_object_set_new(x, "status", json_string(c->evaluated ? "evaluated" : "not_evaluated"));
+    json_object_set_new(x, "pass", json_boolean(c->pass));
+    json_object_set_new(x, "verdict", json_string(o->command_verdict_fail ? "fail" : "warn"));
+    jnum(x, "limit_share_pct", 100.0 * c->limit_share);
+    jnum(x, "chatter_nm", c->chatter_nm);
+    jnum(x, "max_limit_share_pct", 100.0 * o->max_command_limit_share);
+    jnum(x, "max_chatter_nm", o->max_chatter_nm);
+    jnum(x, "limit_nm", o->command_limit_nm);
+    jnum(x, "skip_s", o->command_skip_s);
+    jnum(x, "lowpass_hz", o->command_fc_hz);
+    static const char *const side_key[2] = {"left", "right"};
+    for (int k = 0; k < 2; k++) {
+      const struct rep_command_side *cs = &c->side[k];
+      if (!cs->evaluated)
+        continue;
+      json_t *y = json_object();
+      jint(y, "cycles", cs->judged);
+      jint(y, "at_limit", cs->at_limit);
+      jnum(y, "limit_share_pct", 100.0 * cs->limit_share);
+      jnum(y, "chatter_nm", cs->chatter_nm);
+      jnum(y, "rms_nm", cs->rms_nm);
+      json_object_set_new(x, side_key[k], y);
+    }
+    json_object_set_new(root, "command", x);
+  }
+  {
+    const struct rep_truth *t = &res->truth;
+    json_t *x = json_object();
+    json_object_set_new(x, "status", json_string(t->evaluated ? "evaluated" : "not_evaluated"));
+    if (!t->evaluated)
+      json_object_set_new(x, "reason", json_string(t->reason));
+    json_object_set_new(x, "source", json_string("simulator"));
+    json_object_set_new(x, "pass", json_boolean(!t->evaluated || t->pass));
+    jint(x, "rows", t->rows);
+    if (t->evaluated) {
+      json_object_set_new(x, "run_start_step", json_integer((json_int_t)t->c0_steps));
+      jnum(x, "align_rms_rad_s", t->align_rms_rad_s);
+      json_object_set_new(x, "window", jwindow(t->window));
+      json_object_set_new(x, "window_kind", json_string(t->window_name));
+      jnum(x, "load_error_pct", 100.0 * fabs(t->load_deviation));
+      jnum(x, "load_deviation_pct", 100.0 * t->load_deviation);
+      jnum(x, "drive_torque_nm", t->drive_nm);
+      jnum(x, "shaft_torque_nm", t->shaft_nm);
+      jnum(x, "inertia_kgm2", t->inertia_kgm2);
+      jnum(x, "accel_rad_s2", t->alpha_rad_s2);
+      jnum(x, "road_torque_nm", t->road_nm);
+      jnum(x, "theoretical_torque_nm", t->theoretical_nm);
+      jnum(x, "work_drive_j", t->work_drive_j);
+      jnum(x, "work_road_j", t->work_road_j);
+      jnum(x, "energy_error_pct", 100.0 * t->energy_deviation);
+      jnum(x, "speed_error_rms_pct", 100.0 * t->speed_error_rms);
+      jnum(x, "speed_error_rms_rad_s", t->speed_rms_rad_s);
+      jnum(x, "speed_error_max_rad_s", t->speed_max_rad_s);
+      jnum(x, "speed_mean_rad_s", t->speed_mean_rad_s);
+      jnum(x, "run_end_s", t->t_end_s);
+    }
+    jnum(x, "max_load_error_pct", 100.0 * o->max_truth_load_dev);
+    jnum(x, "max_speed_error_pct", 100.0 * o->max_truth_speed_dev);
+    json_object_set_new(root, "truth", x);
   }
   json_object_set_new(root, "pass", json_boolean(res->pass));
   /* one line, ", " and ": " separators, keys in insertion order, 10 significant digits */

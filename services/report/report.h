@@ -72,6 +72,13 @@ struct rep_opts {
   /* analysis settings */
   double fit_window_s, min_accel, min_band_s, shift_tol_kmh, shift_window_s, step_min_rad_s,
       step_window_s, resp_fit_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;
+
+  /* the torque command (issue 14): limit, share of cycles at it, chatter above fc */
+  double command_limit_nm, max_command_limit_share, max_chatter_nm, command_skip_s,
+      command_fc_hz;
+  bool command_verdict_fail; /* --command-verdict fail: a command over its limits fails */
+  /* the simulator's truth: load deviation and reference-vehicle speed error (fractions) */
+  double max_truth_load_dev, max_truth_speed_dev;
 };
 
 /** One recorded run: its runs row, both sides' samples on station time (tb_store_series,
@@ -87,6 +94,38 @@ struct rep_run {
                                  a copy of one side if only one */
   double *veh_torque_side[2]; /* each side's measured torque at veh's cycles, for plots */
   int n_sides;
+  struct tb_store_truth truth;      /* simulator_truth rows around the run (n = 0: none) */
+  char *params_json, *profile_json; /* the run's, for the truth's reference vehicle */
+  int64_t ended_realtime_ns;        /* its STOP's issue time, -1 when unknown */
+};
+
+/** The truthful figures (truth.c, docs/report.md "The simulator's truth"). */
+struct rep_truth {
+  bool evaluated, pass;
+  char reason[160]; /* why not evaluated */
+  size_t rows;      /* truth rows read around the run */
+  int64_t c0_steps; /* simulator step of the run's cycle 0 */
+  double t_end_s;   /* the run's end on station time (its STOP) */
+  double align_rms_rad_s;
+  char window_name[48];
+  struct tb_an_window window;
+  double inertia_kgm2, alpha_rad_s2, drive_nm, shaft_nm, road_nm, theoretical_nm;
+  double load_deviation; /* (T_drive,true − T_th) / |T_th| */
+  double work_drive_j, work_road_j, energy_deviation;
+  double speed_rms_rad_s, speed_mean_rad_s, speed_max_rad_s, speed_error_rms; /* fraction */
+};
+
+struct rep_command_side {
+  bool evaluated;
+  uint64_t judged, at_limit;
+  double limit_share, chatter_nm, rms_nm;
+};
+
+/** The torque command judged (command.c): worst side. */
+struct rep_command {
+  bool evaluated, pass;
+  struct rep_command_side side[2];
+  double limit_share, chatter_nm;
 };
 
 enum rep_state { REP_NOT_RUN = 0, REP_DONE, REP_SKIPPED };
@@ -131,6 +170,9 @@ struct rep_results {
   double accel_err_rms; /* RMS of α_r − α_t over the run: differentiator noise + errors */
   uint32_t hist[REP_HIST_BINS];
   double hist_bin_s;
+
+  struct rep_truth truth;
+  struct rep_command command;
 };
 
 /* options.c */
@@ -155,6 +197,16 @@ int rep_list_runs(const char *db_path, bool json, FILE *out, char *err, size_t l
 /* analyze.c: returns 0, or -1 on bad input (message in err) */
 int rep_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res,
                 char *err, size_t len);
+
+/* truth.c: the truth rows and the run's parameters (0, or -1 with the reason in err); the
+ * truthful figures; rep_truth_free is called by rep_run_free */
+int rep_truth_load(tb_store *st, struct rep_run *r, char *err, size_t len);
+void rep_truth_free(struct rep_run *r);
+void rep_truth_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res);
+
+/* command.c */
+void rep_command_analyze(const struct rep_opts *o, const struct rep_run *r,
+                         struct rep_results *res);
 
 /* output.c */
 void rep_print_text(FILE *f, const struct rep_opts *o, const struct rep_run *r,

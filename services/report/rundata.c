@@ -17,6 +17,7 @@ void rep_run_free(struct rep_run *r)
   free(r->veh_torque_side[0]);
   free(r->veh_torque_side[1]);
   r->veh_torque_side[0] = r->veh_torque_side[1] = NULL;
+  rep_truth_free(r);
 }
 
 void rep_series_view(const struct tb_store_series *s, struct tb_an_series *v)
@@ -132,6 +133,7 @@ static int load_side(tb_store *st, struct rep_run *r, int side, char *err, size_
 int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, char *err, size_t len)
 {
   memset(r, 0, sizeof *r);
+  r->ended_realtime_ns = -1;
   r->rate_hz[0] = r->rate_hz[1] = NAN;
   tb_store *st = NULL;
   int ret = -1;
@@ -170,6 +172,10 @@ int rep_run_load(struct rep_run *r, const char *db_path, const char *run_id, cha
   if (r->veh.n < 2) {
     tb_svc_fail(err, len, -1, "%s: run '%s': fewer than 2 cycles recorded on both sides", db_path,
                 r->run_id);
+    goto out;
+  }
+  if (rep_truth_load(st, r, why, sizeof why) < 0) {
+    tb_svc_fail(err, len, -1, "%s: run '%s': %s", db_path, r->run_id, why);
     goto out;
   }
   ret = 0;

@@ -206,7 +206,9 @@ static int load_criteria(tb_cfg_doc *doc, const tb_cfg_node *step, struct tb_scn
   static const char *const keys[] = {
       "max_alarm_severity",  "running_within_s",    "stopped_within_s",
       "min_sample_fraction", "max_missing_samples", "max_speed_error_rad_s",
-      "speed_error_skip_s",  "min_distance_m",      NULL};
+      "speed_error_skip_s",  "min_distance_m",      "max_command_limit_pct",
+      "max_command_chatter_nm", "command_limit_nm", "command_skip_s", "command_verdict", NULL};
+  static const char *const verdict_names[] = {"warn", "fail", NULL};
   *c = (struct tb_scn_criteria){.max_alarm_severity = TB_SCN_SEV_WARN,
                                 .running_within_s = 3.0,
                                 .stopped_within_s = 15.0,
@@ -214,7 +216,13 @@ static int load_criteria(tb_cfg_doc *doc, const tb_cfg_node *step, struct tb_scn
                                 .max_missing_samples = 0,
                                 .max_speed_error_rad_s = -1.0,
                                 .speed_error_skip_s = 0.0,
-                                .min_distance_m = -1.0};
+                                .min_distance_m = -1.0,
+                                .max_command_limit_pct = 0.1,
+                                .max_command_chatter_nm = 500.0,
+                                .command_limit_nm = 40000.0,
+                                .command_skip_s = 1.0,
+                                .command_fc_hz = 20.0,
+                                .command_verdict_fail = 0};
   const tb_cfg_node *m;
   int ret, sev = (int)c->max_alarm_severity;
   if ((ret = tb_cfg_opt_map(doc, step, "criteria", &m)) < 0 || !m)
@@ -234,7 +242,17 @@ static int load_criteria(tb_cfg_doc *doc, const tb_cfg_node *step, struct tb_scn
       (ret = tb_cfg_opt_double(doc, m, "speed_error_skip_s", 0, 3600, c->speed_error_skip_s,
                                &c->speed_error_skip_s)) < 0 ||
       (ret = tb_cfg_opt_double(doc, m, "min_distance_m", 0, 1e6, c->min_distance_m,
-                               &c->min_distance_m)) < 0)
+                               &c->min_distance_m)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, m, "max_command_limit_pct", 0, 100, c->max_command_limit_pct,
+                               &c->max_command_limit_pct)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, m, "max_command_chatter_nm", 0, 1e7,
+                               c->max_command_chatter_nm, &c->max_command_chatter_nm)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, m, "command_limit_nm", 1, 1e7, c->command_limit_nm,
+                               &c->command_limit_nm)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, m, "command_skip_s", 0, 3600, c->command_skip_s,
+                               &c->command_skip_s)) < 0 ||
+      (ret = tb_cfg_opt_enum(doc, m, "command_verdict", verdict_names, c->command_verdict_fail,
+                             &c->command_verdict_fail)) < 0)
     return ret;
   if (sev > TB_SCN_SEV_CONTROLLED_STOP)
     return tb_cfg_fail(doc, tb_cfg_find(m, "max_alarm_severity"),

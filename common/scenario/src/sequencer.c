@@ -175,6 +175,19 @@ void tb_scn_seq_sample(struct tb_scn_seq *q, int side, const char *run_id, uint6
     rs->max_speed_error_rad_s = e;
 }
 
+void tb_scn_seq_command(struct tb_scn_seq *q, int side, const char *run_id, uint64_t seq_no,
+                        double torque_cmd_nm)
+{
+  if (!q || !run_id || side < 0 || side > 1 || !in_run(q) || strcmp(run_id, q->run_id) != 0)
+    return;
+  const __typeof__(q->station[0]) *s = &q->station[side];
+  if (seq_no + 1 != s->next_seq || (q->t_stop_ns != 0 && seq_no >= s->stop_seq))
+    return; /* a repeat, or the stop ramp */
+  tb_scn_cmd_add(&q->results[q->step].side[side].cmd, &q->scn->steps[q->step].crit,
+                 q->scn->control_rate_hz, (double)seq_no / q->scn->control_rate_hz,
+                 torque_cmd_nm);
+}
+
 /* ---- failure and the controlled stop of both sides ------------------------------------ */
 
 static void issue(struct tb_scn_seq *q, enum tb_scn_cmd_kind kind, struct tb_scn_command *cmd)
@@ -488,6 +501,41 @@ static void watch_run(struct tb_scn_seq *q, int64_t now_ns, struct tb_scn_comman
       st->name, by_distance ? "distance" : "duration", wall_s, t_s, min_distance(q), cmd->seq);
 }
 
+/* The torque command of a finished run (issue 14): its figures go into detail; beyond the
+ * limits it fails the run (command_verdict: fail) or is a warning in detail (warn). */
+static int judge_command(struct tb_scn_seq *q, char *why, size_t len, char *detail, size_t dlen)
+{
+  const struct tb_scn_criteria *c = &q->scn->steps[q->step].crit;
+  const struct tb_scn_step_result *r = &q->results[q->step];
+  size_t used = strlen(detail);
+  for (int k = 0; k < 2; k++) {
+    const struct tb_scn_cmd_stats *cs = &r->side[k].cmd;
+    if (cs->judged == 0)
+      continue;
+    double pct = tb_scn_cmd_limit_pct(cs), chatter = tb_scn_cmd_chatter_nm(cs);
+    if (used < dlen)
+      used += (size_t)snprintf(detail + used, dlen - used,
+                               ", %s command at its limit %.3f %%, chatter %.0f N·m", side_name[k],
+                               pct, chatter);
+    int over = (c->max_command_limit_pct >= 0 && pct > c->max_command_limit_pct) ||
+                (c->max_command_chatter_nm >= 0 && chatter > c->max_command_chatter_nm);
+    if (!over)
+      continue;
+    if (c->command_verdict_fail) {
+      snprintf(why, len,
+               "%s station: torque command at its limit %.3f %% of cycles (allowed %.3g %%), "
+               "chatter %.0f N·m (allowed %.0f N·m)",
+               side_name[k], pct, c->max_command_limit_pct, chatter, c->max_command_chatter_nm);
+      return 0;
+    }
+    if (used < dlen)
+      used += (size_t)snprintf(detail + used, dlen - used,
+                               " (WARNING: beyond %.3g %% / %.0f N·m; command_verdict: warn)",
+                               c->max_command_limit_pct, c->max_command_chatter_nm);
+  }
+  return 1;
+}
+
 /* Criteria of a finished run; 0 and a reason when one fails. */
 static int judge(struct tb_scn_seq *q, char *why, size_t len, char *detail, size_t dlen)
 {
@@ -537,6 +585,8 @@ static int judge(struct tb_scn_seq *q, char *why, size_t len, char *detail, size
       ok = 0;
     }
   }
+  if (ok)
+    ok = judge_command(q, why, len, detail, dlen);
   return ok;
 }
 

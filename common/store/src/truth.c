@@ -185,3 +185,43 @@ out_txn:
   sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL);
   return ret;
 }
+
+/* A column of the run's row as a heap string (NULL when NULL). */
+static char *dup_col(sqlite3_stmt *st, int col)
+{
+  const unsigned char *txt = sqlite3_column_text(st, col);
+  return txt ? strdup((const char *)txt) : NULL;
+}
+
+int tb_store_run_json(tb_store *s, const char *run_id, char **params_json, char **profile_json,
+                      int64_t *ended_realtime_ns)
+{
+  if (!s || !run_id || !params_json || !profile_json || !ended_realtime_ns)
+    return TB_EINVAL;
+  *params_json = *profile_json = NULL;
+  *ended_realtime_ns = -1;
+  sqlite3_stmt *st = NULL;
+  if (sqlite3_prepare_v2(s->db,
+                         "SELECT params_json, profile_json, ended_realtime_ns FROM runs"
+                         " WHERE run_id = ?1",
+                         -1, &st, NULL) != SQLITE_OK)
+    return TB_EIO;
+  sqlite3_bind_text(st, 1, run_id, -1, SQLITE_TRANSIENT);
+  int rc = sqlite3_step(st);
+  int ret = rc == SQLITE_ROW || rc == SQLITE_DONE ? TB_OK : TB_EIO;
+  if (rc == SQLITE_ROW) {
+    *params_json = dup_col(st, 0);
+    *profile_json = dup_col(st, 1);
+    if (sqlite3_column_type(st, 2) != SQLITE_NULL)
+      *ended_realtime_ns = sqlite3_column_int64(st, 2);
+    if ((sqlite3_column_type(st, 0) != SQLITE_NULL && !*params_json) ||
+        (sqlite3_column_type(st, 1) != SQLITE_NULL && !*profile_json)) {
+      free(*params_json);
+      free(*profile_json);
+      *params_json = *profile_json = NULL;
+      ret = TB_ENOMEM;
+    }
+  }
+  sqlite3_finalize(st);
+  return ret;
+}

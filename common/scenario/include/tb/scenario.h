@@ -105,6 +105,14 @@ struct tb_scn_criteria {
   double max_speed_error_rad_s; /**< max |target − measured| speed (default: not checked) */
   double speed_error_skip_s;    /**< ignore the first seconds of a run for that (0) */
   double min_distance_m;        /**< distance reached at the end (default: not checked) */
+  /* The torque command (issue 14), judged after command_skip_s (1 s) as tb-report does: */
+  double max_command_limit_pct;  /**< cycles at ±command_limit_nm, % (0.1; < 0: not checked) */
+  double max_command_chatter_nm; /**< RMS of command − its low-pass (500; < 0: not checked) */
+  double command_limit_nm;       /**< the station's command limit (40000) */
+  double command_skip_s;         /**< not judged in the run's first seconds (1) */
+  double command_fc_hz;          /**< the low-pass's cut-off (20) */
+  int command_verdict_fail;      /**< 1: beyond the limits fails the run; 0 (default): a
+                                      warning in the verdict, until the loop is smooth */
 };
 
 struct tb_scn_step {
@@ -267,6 +275,25 @@ struct tb_scn_command {
 
 enum tb_scn_result { TB_SCN_PENDING, TB_SCN_PASS, TB_SCN_FAIL, TB_SCN_NOT_RUN };
 
+/** A station's torque command in a run (tb_scn_cmd_add); zeroed at the run's start. */
+struct tb_scn_cmd_stats {
+  uint64_t judged, at_limit; /**< cycles judged, cycles at the limit */
+  double sum_sq;             /**< Σ (command − low-pass)² over the cycles judged */
+  double x1, x2, y1, y2;     /**< the low-pass's state */
+  int primed;
+};
+
+/**
+ * Add one cycle's command (N·m at the sprocket) at station time t_s of a run at rate_hz,
+ * with crit's limit, skip and cut-off. Cycle-safe, no allocation.
+ */
+void tb_scn_cmd_add(struct tb_scn_cmd_stats *c, const struct tb_scn_criteria *crit,
+                    double rate_hz, double t_s, double cmd_nm);
+/** RMS of command − low-pass over the cycles judged, N·m (0 before any). */
+double tb_scn_cmd_chatter_nm(const struct tb_scn_cmd_stats *c);
+/** Share of the cycles judged at the limit, % (0 before any). */
+double tb_scn_cmd_limit_pct(const struct tb_scn_cmd_stats *c);
+
 /** Figures of one run step, per side, for progress and the verdict. */
 struct tb_scn_run_stats {
   uint64_t samples;  /**< samples received for the run */
@@ -276,6 +303,7 @@ struct tb_scn_run_stats {
   double distance_m; /**< last distance received */
   enum tb_scn_sev max_severity;
   double running_s; /**< time between both RUNNING and CMD_STOP */
+  struct tb_scn_cmd_stats cmd; /**< the torque command (tb_scn_seq_command) */
 };
 
 struct tb_scn_step_result {
@@ -379,6 +407,13 @@ void tb_scn_seq_lockstep(struct tb_scn_seq *q, int side, int lockstep);
  */
 void tb_scn_seq_sample(struct tb_scn_seq *q, int side, const char *run_id, uint64_t seq_no,
                        double target_speed_rad_s, double speed_meas_rad_s, double distance_m);
+
+/**
+ * The torque command of the sample just given to tb_scn_seq_sample (same side, run and
+ * seq_no; a repeat or a sample after CMD_STOP is not counted). No allocation.
+ */
+void tb_scn_seq_command(struct tb_scn_seq *q, int side, const char *run_id, uint64_t seq_no,
+                        double torque_cmd_nm);
 
 /** Stop at once (a signal, an operator): controlled stop of both stations, then fail. */
 void tb_scn_seq_abort(struct tb_scn_seq *q, const char *reason, int64_t now_ns);

@@ -393,6 +393,17 @@ struct tb_store_truth {
 TB_MUST_CHECK int tb_store_read_truth(tb_store *s, int64_t rx_from_ns, int64_t rx_to_ns,
                                       struct tb_store_truth *out, char *err, size_t err_len);
 
+/**
+ * The parameters and the slope profile in force for a run, as the runs table holds them
+ * (params_json: the tb::VehicleParams fields by name; profile_json: [[length_m, grade_rad],
+ * ...]), as heap strings the caller frees; NULL where the run or the column has none;
+ * *ended_realtime_ns: when its STOP or e-stop was issued, -1 while unknown. For the truth's
+ * reference vehicle (tb-report). Allocates.
+ * @return TB_OK, TB_EINVAL, TB_ENOMEM, TB_EIO.
+ */
+TB_MUST_CHECK int tb_store_run_json(tb_store *s, const char *run_id, char **params_json,
+                                    char **profile_json, int64_t *ended_realtime_ns);
+
 /** Free the arrays; NULL-safe, clears *t. */
 void tb_store_truth_free(struct tb_store_truth *t);
 
