@@ -12,7 +12,7 @@ stations:
     torque_meter: {noise_sd_nm: 10.0, lsb_nm: 1.0}
 vehicle:
   drive: torque
-  sprocket: {inertia_kgm2: 15, friction: {viscous_nms_rad: 2, coulomb_nm: 50}}
+  sprocket: {inertia_kgm2: 8.9, friction: {viscous_nms_rad: 2, coulomb_nm: 50}}
   sources:
     left:  {kind: bandrand, mean_nm: 3000, rms_nm: 1000, f_min_hz: 0.05, bandwidth_hz: 2,
             n_sines: 64, seed: 11, fade_in_s: 1.0}

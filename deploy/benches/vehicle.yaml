@@ -29,7 +29,7 @@ vehicle:
   drive: engine
   driver: throttle
   sprocket:
-    inertia_kgm2: 15
+    inertia_kgm2: 8.9          # the drive wheel (sprocket with hub) of tracked-30t.yaml, in J_e
     friction: {viscous_nms_rad: 2, coulomb_nm: 50}
   engine:
     inertia_kgm2: 3

@@ -13,7 +13,7 @@ drive:
   rated_torque_nm: 5000      # 0x6076, motor side: one per mille is 5 N·m
   gear_ratio: 1.0            # motor : sprocket (the simulated bench has no reducer)
 rated_speed_rad_s: 60        # sprocket side; overspeed warns above, stops at 1.1x, trips at 1.2x
-physical_inertia_kgm2: 0     # vehicle inertia physically on this shaft (its sprocket, ...)
+physical_inertia_kgm2: 8.9   # vehicle inertia physically on this shaft: its sprocket (docs/plant.md)
 control:
   dob_q_tau_s: 0.003         # disturbance-observer filter time constant (docs/control.md)
   kp: 8000                   # PI on the speed error, N·m per rad/s

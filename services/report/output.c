@@ -220,9 +220,10 @@ static void text_truth(FILE *f, const struct rep_opts *o, const struct rep_resul
           100.0 * x->load_deviation);
   fprintf(f, "    work: driving %.1f J against ½J_e·Δω² + road %.1f J: %+.3f %%\n", x->work_drive_j,
           x->work_road_j, 100.0 * x->energy_deviation);
-  fprintf(f, "  Speed against a reference vehicle driven by the true torque, 0 .. %.3f s: RMS "
-             "%.4f rad/s (%.3f %% of the mean %.3f rad/s), max %.4f rad/s\n",
-          x->t_end_s, x->speed_rms_rad_s, 100.0 * x->speed_error_rms, x->speed_mean_rad_s,
+  fprintf(f, "  Speed against a reference vehicle driven by the true torque (from the true state "
+             "every %.1f s), %.1f .. %.3f s: RMS %.4f rad/s (%.3f %% of the mean %.3f rad/s), max "
+             "%.4f rad/s\n",
+          o->truth_horizon_s, o->truth_skip_s, x->t_end_s, x->speed_rms_rad_s, 100.0 * x->speed_error_rms, x->speed_mean_rad_s,
           x->speed_max_rad_s);
   fprintf(f, "  limits %.2f %% (load), %.2f %% (speed): %s\n\n", 100.0 * o->max_truth_load_dev,
           100.0 * o->max_truth_speed_dev, verdict(x->pass));
@@ -596,6 +597,7 @@ void rep_print_json(FILE *f, const struct rep_opts *o, const struct rep_run *r,
       jnum(x, "speed_error_max_rad_s", t->speed_max_rad_s);
       jnum(x, "speed_mean_rad_s", t->speed_mean_rad_s);
       jnum(x, "run_end_s", t->t_end_s);
+      jnum(x, "horizon_s", o->truth_horizon_s);
     }
     jnum(x, "max_load_error_pct", 100.0 * o->max_truth_load_dev);
     jnum(x, "max_speed_error_pct", 100.0 * o->max_truth_speed_dev);

@@ -79,6 +79,8 @@ struct rep_opts {
   bool command_verdict_fail; /* --command-verdict fail: a command over its limits fails */
   /* the simulator's truth: load deviation and reference-vehicle speed error (fractions) */
   double max_truth_load_dev, max_truth_speed_dev;
+  double truth_horizon_s; /* the reference vehicle restarts from the true state this often */
+  double truth_skip_s;    /* the speed error counts after this (the run's start) */
 };
 
 /** One recorded run: its runs row, both sides' samples on station time (tb_store_series,

@@ -340,13 +340,23 @@ void rep_truth_analyze(const struct rep_opts *o, const struct rep_run *r, struct
     snprintf(x->reason, sizeof x->reason, "reference vehicle: %s", why);
     goto out;
   }
-  double e2 = 0, sw = 0, emax = 0;
+  double e2 = 0, sw = 0, emax = 0, t_restart = 0.0;
   size_t ne = 0;
   for (size_t i = 1; i < n; i++) {
     double dt = rw[i].t_s - rw[i - 1].t_s;
+    /* Every horizon the reference starts again from the true speed and distance: driven
+     * open-loop (the driver's torque as a function of time, not of the reference's speed), a
+     * vehicle holding its speed on a grade drifts without bound from any tiny difference. */
+    if (rw[i - 1].t_s - t_restart >= o->truth_horizon_s - 1e-9) {
+      t_restart = rw[i - 1].t_s;
+      if (tb_veh_model_reset(&vm, rw[i - 1].s_m, rw[i - 1].w_rad_s) != TB_OK)
+        break;
+    }
     struct tb_veh_out vo;
     if (dt <= 0.0 || tb_veh_model_step(&vm, dt, rw[i].drive_nm, &vo) != TB_OK)
       break;
+    if (rw[i].t_s < o->truth_skip_s)
+      continue; /* the run's start: the stations take the bench over */
     double e = rw[i].w_rad_s - vo.omega_rad_s;
     e2 += e * e;
     sw += fabs(rw[i].w_rad_s);

@@ -73,7 +73,7 @@ struct sensor_state {
 struct held {
   double cmd_nm[TB_PLANT_SIDES], spike_nm[TB_PLANT_SIDES], drive_in_nm[TB_PLANT_SIDES];
   double throttle, step_source_nm[TB_PLANT_SIDES];
-  double shifting, gear;
+  double shifting, gear, pedal;
 };
 
 struct tb_plant {
@@ -119,6 +119,11 @@ struct tb_plant {
   double shift_t0_s;
   double last_shift_end_s;
   double driver_integral;
+  /* The driver's clutch pedal (either driver): pressed when the vehicle is braked to rest in
+   * gear and the engine lugs, released again when the driver moves off. 1 engaged. */
+  double pedal;
+  bool declutch;
+  double declutch_t0_s;
   struct sensor_state torque_sensor[TB_PLANT_SIDES], encoder_sensor[TB_PLANT_SIDES];
   double stored0_j;
   struct held last_held;
@@ -193,7 +198,7 @@ int tb_plant_cfg_default(struct tb_plant_cfg *cfg, enum tb_plant_rig rig)
   struct tb_plant_vehicle *v = &cfg->vehicle;
   v->drive = TB_PLANT_DRIVE_ENGINE;
   v->driver = TB_PLANT_DRIVER_THROTTLE;
-  v->sprocket_inertia_kgm2 = 15.0;
+  v->sprocket_inertia_kgm2 = 8.9; /* the drive wheel of deploy/vehicles/tracked-30t.yaml */
   v->sprocket_friction = (struct tb_plant_friction){
       .viscous_nms_rad = 2.0, .coulomb_nm = 50.0, .coulomb_eps_rad_s = 0.01};
   v->engine_inertia_kgm2 = 3.0;
@@ -731,6 +736,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
        * (full capacity at 60 % of idle, none at 45 %), as a driver or an automated clutch
        * does; otherwise stopping the vehicle in gear would stall the engine for good. */
       cap *= clampd((we - 0.45 * v->idle_speed_rad_s) * p->inv_stall_band, 0.0, 1.0);
+      cap *= p->pedal; /* the driver's clutch pedal (drive_logic) */
       thr = p->throttle_cmd * cap; /* the driver lifts off while the clutch is open */
       const double idle_thr = v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we);
       thr = idle_thr > thr ? idle_thr : thr;
@@ -1056,6 +1062,7 @@ int tb_plant_create(tb_plant **out, const struct tb_plant_cfg *cfg,
   initial_state(p);
   tb_sig_rng_seed(&p->rng, cfg->seed);
   p->gear = p->gear_target = (int)cfg->vehicle.initial_gear;
+  p->pedal = 1.0; /* engaged; the driver presses it when braked to rest (drive_logic) */
   /* The run starts with the clutch engaging, as a driver lets it out: no full-capacity
    * lurch when the engine idles and the vehicle stands. */
   p->shifting = cfg->rig == TB_PLANT_RIG_VEHICLE && cfg->vehicle.drive == TB_PLANT_DRIVE_ENGINE;
@@ -1259,6 +1266,28 @@ static void drive_logic(struct tb_plant *p, double dt_s, const struct tb_plant_i
         want = p->gear - 1;
     }
   }
+  /* The clutch pedal. Braked to rest in gear (the sprockets below a crawl, 1 rad/s, the
+   * engine dragged below 80 % of its idle speed), the driver declutches, as every driver
+   * does, and the idle governor brings the engine back to idle; without it the engine sat at
+   * 33.3 rad/s against the anti-stall clutch for good. Moving off (a throttle demand, the
+   * engine back near idle, 0.5 s on) the pedal comes up over engage_s: a launch. The pedal
+   * moves over release_s and engage_s, held over each step. */
+  {
+    double ws =
+        0.5 * (p->y[p->grp[p->body[B_LOAD_L].grp].i_w] + p->y[p->grp[p->body[B_LOAD_R].grp].i_w]);
+    double we = p->y[p->grp[p->body[B_ENGINE].grp].i_w];
+    if (!p->declutch && !p->shifting && fabs(ws) < 1.0 && we < 0.8 * v->idle_speed_rad_s) {
+      p->declutch = true;
+      p->declutch_t0_s = t;
+    } else if (p->declutch && t - p->declutch_t0_s > 0.5 && p->throttle_cmd > 0.02 &&
+               we > 0.95 * v->idle_speed_rad_s) {
+      p->declutch = false;
+    }
+    if (p->declutch)
+      p->pedal = fmax(0.0, p->pedal - dt_s / fmax(v->shift_release_s, 1e-3));
+    else
+      p->pedal = fmin(1.0, p->pedal + dt_s / fmax(v->shift_engage_s, 1e-3));
+  }
   if (!p->shifting && want != p->gear) {
     p->shifting = true;
     p->gear_target = want;
@@ -1280,6 +1309,7 @@ static void held_get(const struct tb_plant *p, struct held *h)
   h->throttle = p->throttle_cmd;
   h->shifting = p->shifting;
   h->gear = p->gear;
+  h->pedal = p->pedal;
 }
 
 static void add_event(double *ev, size_t *n, double t)

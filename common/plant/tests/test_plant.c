@@ -677,6 +677,7 @@ static void test_torque_sources(void **state)
   struct tb_plant_cfg cfg;
   assert_int_equal(tb_plant_cfg_default(&cfg, TB_PLANT_RIG_VEHICLE), 0);
   cfg.vehicle.drive = TB_PLANT_DRIVE_TORQUE;
+  cfg.vehicle.sprocket_inertia_kgm2 = 15.0;
   for (int s = 0; s < 2; s++) {
     no_friction(&cfg.station[s].bench_friction);
     no_friction(&cfg.vehicle.sprocket_friction);
@@ -692,6 +693,8 @@ static void test_torque_sources(void **state)
   run(p, &in, 2.5, &out);
   /* Left: 1044 N*m on 507 + 15 kg*m^2 for 2 s is exactly 4 rad/s. Step at a step boundary. */
   assert_true(fabs(out.truth[0].load_speed_rad_s - 4.0) < 1e-5);
+  /* The truth's driving torque is the source's (no sprocket friction here). */
+  assert_true(fabs(out.truth[0].drive_torque_nm - 1044.0) < 1e-9);
   /* Right: the speed is the integral of the source over J. */
   struct tb_sig_bandrand sig;
   assert_int_equal(tb_sig_bandrand_init(&sig, &cfg.vehicle.source[1].bandrand), 0);
