@@ -5,6 +5,7 @@
 # the wall clock: repeated cycle overruns and a sample ring overflow.
 """Usage: test_station.py BIN_DIR SOURCE_DIR CASE  (docs/station.md, Tests)"""
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -100,7 +101,11 @@ def case_road_load(b):
             "both sides recorded through 4 s")
     # tracked-30t.yaml: m = 30 t, f = 0.05, R = 0.2857 m, rho C_D A = 1.2258 * 1.0 * 6.5, half each
     m, g, f, r_m, rho_cda = 30000.0, 9.81, 0.05, 0.2857, 1.2258 * 1.0 * 6.5
-    j_share = 2723.6 / 2  # J_e (eq. 34) split by left_share 0.5, nothing physical on the shaft
+    # J_e (eq. 34) split by left_share 0.5, less the vehicle's own inertia physically on the
+    # shaft (its sprocket: physical_inertia_kgm2 of the station file, docs/plant.md)
+    with open(b.path("deploy/stations/station.yaml")) as fh:
+        phys = float(re.search(r"^physical_inertia_kgm2:\s*([0-9.eE+-]+)", fh.read(), re.M).group(1))
+    j_share = 2723.6 / 2 - phys
     for k, side in enumerate(("left", "right")):
         rows = samples(b, k, "rl-r1", 0, 4000, cols="seq, speed_meas_rad_s, target_speed_rad_s, "
                        "target_accel_rad_s2, torque_meas_nm, road_torque_nm, distance_m")
