@@ -13,11 +13,8 @@
 # stopped_within_s 40 (CHOSEN): the controlled stop ramps the model's speed at the station's
 # stop_decel (2 rad/s^2), 29 s from band 6's 57 rad/s; counted in station time (lock-step
 # pacing, docs/lockstep.md), so the default 15 s no longer passes by the wall clock's speed.
-# The 3 s idle pause before runs 2..6 (CHOSEN): after a stop the stations hold the shaft at
-# rest in gear, and the simulated engine settles at 33.3 rad/s where its torque equals the
-# anti-stall clutch's drag (a plant defect, issue 14); in READY the shaft is free and the
-# engine recovers to idle. Before lock-step pacing the wall-clock gap between runs did this
-# by chance (band 2 failed in 1 of 2 runs).
+# Between runs the stations stop the vehicle and hold it in gear: the bench's driver
+# declutches and the engine idles (docs/plant.md), so each run starts from idle.
 name: paper-5.4-acceleration
 description: 30 t vehicle, six acceleration runs over the speed bands of Table 2
 vehicle: ../vehicles/tracked-30t.yaml
@@ -31,23 +28,18 @@ steps:
   - {kind: run, name: band-1, mode: road_load, duration_s: 20, criteria: {speed_error_skip_s: 1, stopped_within_s: 40}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
-  - {kind: pause, name: idle-2, duration_s: 3}
   - {kind: run, name: band-2, mode: road_load, duration_s: 20, criteria: {speed_error_skip_s: 1, stopped_within_s: 40}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
-  - {kind: pause, name: idle-3, duration_s: 3}
   - {kind: run, name: band-3, mode: road_load, duration_s: 25, criteria: {speed_error_skip_s: 1, stopped_within_s: 40}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
-  - {kind: pause, name: idle-4, duration_s: 3}
   - {kind: run, name: band-4, mode: road_load, duration_s: 30, criteria: {speed_error_skip_s: 1, stopped_within_s: 40}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
-  - {kind: pause, name: idle-5, duration_s: 3}
   - {kind: run, name: band-5, mode: road_load, duration_s: 40, criteria: {speed_error_skip_s: 1, stopped_within_s: 40}}
   - {kind: configure, profile: flat-10km}
   - {kind: wait_ready, timeout_s: 10}
-  - {kind: pause, name: idle-6, duration_s: 3}
   - {kind: run, name: band-6, mode: road_load, duration_s: 60, criteria: {speed_error_skip_s: 1, stopped_within_s: 40}}
   - {kind: stop}
 report:

@@ -18,3 +18,8 @@ add_dependencies(test_tb_report tb-report)
 if(TARGET tb_scenario)
   target_compile_definitions(test_tb_report PRIVATE TB_REPORT_HAVE_SCENARIO)
 endif()
+# The truthful load error catches a torque meter reading 1 % high (issue 14): two short
+# lock-step §5.2 runs end to end.
+add_test(NAME report_truth_meter_gain
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_truth_gain.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(report_truth_meter_gain PROPERTIES TIMEOUT 240 LABELS integration)
