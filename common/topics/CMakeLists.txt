@@ -19,3 +19,4 @@ endif()
 set_source_files_properties(src/security.c PROPERTIES COMPILE_DEFINITIONS
   "TB_DDS_SECURITY_LIBDIR=\"${tb_sec_libdir}\";TB_SECURITY_DEFAULT_DIR=\"${CMAKE_INSTALL_FULL_SYSCONFDIR}/trackbench/security\"")
 tb_add_test(test_topics SOURCES tests/test_topics.c DEPS tb_topics TIMEOUT 60)
+tb_add_test(test_topic_security SOURCES tests/test_security.c DEPS tb_topics TIMEOUT 60)
