@@ -506,7 +506,7 @@ static int dds_setup(struct station *st, struct dds_side *d)
     dds_qos_t *qos = tb_topic_qos(out_topics[i]);
     dds_entity_t t = tb_topic_create(d->pp, out_topics[i]);
     if (out_topics[i] == TB_TOPIC_STATION_SAMPLES) /* the history a recorder catches up from */
-      dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, (int32_t)st->cfg.sample_history_batches);
+      tb_topic_qos_set_history(qos, DDS_HISTORY_KEEP_LAST, (int32_t)st->cfg.sample_history_batches);
     *writers[i] = dds_create_writer(pub, t, qos, NULL);
     dds_delete_qos(qos);
     if (*writers[i] < 0)

@@ -105,6 +105,11 @@ dds_qos_t *tb_topic_qos(enum tb_topic topic)
     break;
   case TB_TOPIC_COUNT: break;
   }
+  /* The durability service's history follows the history (tb_topic_qos_set_history). */
+  dds_history_kind_t hist;
+  int32_t depth = 1;
+  if (dds_qget_history(qos, &hist, &depth))
+    tb_topic_qos_set_history(qos, hist, depth);
   return qos;
 }
 
@@ -141,4 +146,19 @@ dds_entity_t tb_topic_publisher(dds_entity_t participant, const char *partition)
 dds_entity_t tb_topic_subscriber(dds_entity_t participant, const char *partition)
 {
   return in_partition(participant, partition, false);
+}
+
+void tb_topic_qos_set_history(dds_qos_t *qos, dds_history_kind_t kind, int32_t depth)
+{
+  if (!qos)
+    return;
+  dds_qset_history(qos, kind, depth);
+  /* What a late-joining or restarted reader gets of a transient-local writer is the
+   * durability service's history, not the writer's history: its default, KEEP_LAST 1, left
+   * a restarted recorder one sample batch of the stations' 10 s history (DDS 1.4 2.2.3.5;
+   * Cyclone's writer history cache keeps durability_service.history for late joiners). */
+  dds_durability_kind_t dur;
+  if (dds_qget_durability(qos, &dur) && dur == DDS_DURABILITY_TRANSIENT_LOCAL)
+    dds_qset_durability_service(qos, 0, kind, depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED);
 }

@@ -261,6 +261,56 @@ static void test_foreign_run_control_received(void **state)
   dds_delete(sub);
 }
 
+/* A recorder that joins late or restarts gets the stations' whole sample history, not only
+ * the last batch (the durability service's default history, KEEP_LAST 1, gave 1 of 300). */
+static void test_late_reader_gets_sample_history(void **state)
+{
+  (void)state;
+  dds_entity_t topic = tb_topic_create(participant, TB_TOPIC_STATION_SAMPLES);
+  dds_qos_t *qos = tb_topic_qos(TB_TOPIC_STATION_SAMPLES);
+  dds_entity_t w = dds_create_writer(participant, topic, qos, NULL);
+  assert_true(w > 0);
+  enum { N = 300 }; /* batches, below the history of TB_SAMPLE_HISTORY_S seconds */
+  assert_true(N < TB_SAMPLE_HISTORY_S * TB_SAMPLE_BATCHES_PER_S);
+  static tb_StationSample one;
+  tb_StationSampleBatch b = {.side = tb_SIDE_LEFT};
+  b.samples._buffer = &one;
+  b.samples._length = b.samples._maximum = 1;
+  for (uint32_t i = 0; i < N; i++) {
+    one.seq = i;
+    assert_int_equal(dds_write(w, &b), DDS_RETCODE_OK);
+  }
+  /* The late reader on a participant of its own, as a recorder process has. */
+  dds_domainid_t domain;
+  assert_int_equal(dds_get_domainid(participant, &domain), DDS_RETCODE_OK);
+  dds_entity_t pp2 = dds_create_participant(domain, NULL, NULL);
+  dds_entity_t topic2 = tb_topic_create(pp2, TB_TOPIC_STATION_SAMPLES);
+  dds_entity_t r = dds_create_reader(pp2, topic2, qos, NULL);
+  assert_true(pp2 > 0 && r > 0);
+  uint32_t got = 0, next = 0;
+  for (int tries = 0; tries < 300 && got < N; tries++) {
+    tb_StationSampleBatch in;
+    memset(&in, 0, sizeof in);
+    void *ptr = &in;
+    dds_sample_info_t si;
+    while (dds_take(r, &ptr, &si, 1, 1) == 1) {
+      if (si.valid_data && in.samples._length == 1) {
+        assert_int_equal(in.samples._buffer[0].seq, next); /* in order, none skipped */
+        next++;
+        got++;
+      }
+      tb_StationSampleBatch_free(&in, DDS_FREE_CONTENTS);
+      memset(&in, 0, sizeof in);
+    }
+    if (got < N)
+      dds_sleepfor(DDS_MSECS(10));
+  }
+  assert_int_equal(got, N);
+  dds_delete_qos(qos);
+  dds_delete(w);
+  dds_delete(pp2);
+}
+
 int main(void)
 {
   const struct CMUnitTest tests[] = {
@@ -268,6 +318,7 @@ int main(void)
       cmocka_unit_test(test_every_topic_writes_xcdr1),
       cmocka_unit_test(test_vehicle_params_durable_round_trip),
       cmocka_unit_test(test_sample_batch_round_trip),
+      cmocka_unit_test(test_late_reader_gets_sample_history),
       cmocka_unit_test(test_foreign_writer_matches_every_reader),
       cmocka_unit_test(test_foreign_run_control_received),
   };

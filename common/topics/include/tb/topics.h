@@ -57,6 +57,14 @@ const dds_topic_descriptor_t *tb_topic_descriptor(enum tb_topic topic);
 dds_qos_t *tb_topic_qos(enum tb_topic topic);
 
 /**
+ * Set a QoS's history (DDS_HISTORY_KEEP_LAST with depth, or KEEP_ALL) and, where the QoS is
+ * transient-local, its durability service's history to the same: that, not the history,
+ * is what a late-joining or restarted reader gets of a writer (its default is KEEP_LAST 1).
+ * Use it instead of dds_qset_history on a writer's QoS. Does not allocate; not cycle-safe.
+ */
+void tb_topic_qos_set_history(dds_qos_t *qos, dds_history_kind_t kind, int32_t depth);
+
+/**
  * Create (or find) the topic on a participant with its QoS.
  * @return the topic entity (> 0) or a negative DDS return code.
  */
