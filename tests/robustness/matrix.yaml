@@ -72,8 +72,8 @@ cases:
      known: {speed_rms_pct: 0.55, chatter_nm: 600,
              why: "robust.yaml, measured: speed RMS 0.483 %, at limit 0.00 %, chatter 534 N·m"}}
   - {name: meter-gain-1pct, station: "{torque_meter: {gain_error: 0.01}}",
-     known: {speed_rms_pct: 0.55,
-             why: "robust.yaml, measured: speed RMS 0.482 %, at limit 0.00 %, chatter 496 N·m"}}
+     known: {speed_rms_pct: 0.55, chatter_nm: 550,
+             why: "robust.yaml, measured: speed RMS 0.483 %, at limit 0.00 %, chatter 502 N·m (496 before the bench's sprocket became the vehicle file's 8.9 kg·m², was 15)"}}
   # Every worst end at once (each chosen from the margins table of docs/control.md).
   - name: all-worst
     expect_fail: "robust.yaml: the shaft mode goes unstable, overtorque stop in every scenario"

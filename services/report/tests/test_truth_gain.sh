@@ -10,7 +10,14 @@
 set -euo pipefail
 src=$1 build=$2
 tmp=$(mktemp -d /tmp/tb-truth-gain-XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
+show() { # the logs of a failed run
+  for n in nominal gain; do
+    for f in master.log report.log; do
+      [ -f "$tmp/out-$n/$f" ] && { echo "---- $n/$f"; tail -n 15 "$tmp/out-$n/$f"; }
+    done
+  done
+}
+trap 'rc=$?; [ $rc -eq 0 ] || show; rm -rf "$tmp"' EXIT
 
 variant() { # name gain_error
   sed -e "s|torque_meter: {noise_sd_nm: 10.0, lsb_nm: 1.0}|torque_meter: {noise_sd_nm: 10.0, lsb_nm: 1.0, gain_error: $2}|" \
