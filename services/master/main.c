@@ -656,10 +656,14 @@ static int run_master(const struct options *opt, const struct tb_scn *scn, struc
   if (publish_claim(&m, scn) != TB_OK)
     goto out_thread;
   /* Discovery: both stations' status (durable) and any run control in force, so that the
-   * first command_seq is above everything the stations have taken; and at least 0.5 s (within
-   * --discover-s) for the claims of masters started at the same moment. */
+   * first command_seq is above everything the stations have taken; and at least 2 s (within
+   * --discover-s) for the claims of masters started at the same moment: on the secured bench
+   * the other master's handshake took longer than 0.5 s in 2 of 4 runs of
+   * master_one_at_a_time, and both masters ran. */
+  const double claim_window_s = 2.0;
   int64_t t0 = tb_mono_ns(), t_end = t0 + (int64_t)(opt->discover_s * 1e9);
-  int64_t t_claims = t0 + (opt->discover_s < 0.5 ? (int64_t)(opt->discover_s * 1e9) : 500000000);
+  int64_t t_claims =
+      t0 + (int64_t)((opt->discover_s < claim_window_s ? opt->discover_s : claim_window_s) * 1e9);
   while (tb_svc_sig_signo(sig) == 0 && tb_mono_ns() < t_end &&
          !(m.seen[0] && m.seen[1] && (opt->no_record || m.recorder_found) &&
            tb_mono_ns() >= t_claims)) {
