@@ -5,6 +5,7 @@
  * SEQ` publishes a tb_estop and, in the same instant, a CMD_START numbered SEQ on run control
  * (with one run-control instance the start overwrote the e-stop). Test helper of
  * tests/station/test_station.py (case estop-race). */
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,6 +13,61 @@
 #include <dds/dds.h>
 
 #include "tb/topics.h"
+
+/* Whether the writer w has matched a reader of the participant whose GUID is key. */
+static bool matches_participant(dds_entity_t w, const dds_guid_t *key)
+{
+  dds_instance_handle_t h[32];
+  dds_return_t n = dds_get_matched_subscriptions(w, h, 32);
+  for (dds_return_t i = 0; i < n; i++) {
+    dds_builtintopic_endpoint_t *ep = dds_get_matched_subscription_data(w, h[i]);
+    bool same = ep && memcmp(&ep->participant_key, key, sizeof *key) == 0;
+    dds_builtintopic_free_endpoint(ep);
+    if (same)
+      return true;
+  }
+  return false;
+}
+
+/* Wait (up to 10 s) until both writers have matched the readers of both stations: the
+ * stations' participants are those that write their status (any other reader, a master, a
+ * tbctl, a recorder, must not count: "2 readers matched" could be the master and one
+ * station). @return true when matched. */
+static bool await_stations(dds_entity_t pp, const char *partition, dds_entity_t w_rc,
+                           dds_entity_t w_es)
+{
+  dds_entity_t sub = tb_topic_subscriber(pp, partition);
+  dds_qos_t *q = tb_topic_qos(TB_TOPIC_STATION_STATUS);
+  dds_entity_t r = dds_create_reader(sub, tb_topic_create(pp, TB_TOPIC_STATION_STATUS), q, NULL);
+  dds_delete_qos(q);
+  dds_guid_t key[2];
+  bool have[2] = {false, false};
+  for (int i = 0; i < 1000; i++) {
+    tb_StationStatus st;
+    memset(&st, 0, sizeof st);
+    void *ptr = &st;
+    dds_sample_info_t si;
+    while (r > 0 && dds_take(r, &ptr, &si, 1, 1) == 1) {
+      if (si.valid_data && (st.side == tb_SIDE_LEFT || st.side == tb_SIDE_RIGHT)) {
+        dds_builtintopic_endpoint_t *ep =
+            dds_get_matched_publication_data(r, si.publication_handle);
+        if (ep) {
+          key[st.side] = ep->participant_key;
+          have[st.side] = true;
+        }
+        dds_builtintopic_free_endpoint(ep);
+      }
+      tb_StationStatus_free(&st, DDS_FREE_CONTENTS);
+      memset(&st, 0, sizeof st);
+    }
+    if (have[0] && have[1] && matches_participant(w_rc, &key[0]) &&
+        matches_participant(w_rc, &key[1]) && matches_participant(w_es, &key[0]) &&
+        matches_participant(w_es, &key[1]))
+      return true;
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return false;
+}
 
 static dds_entity_t writer(dds_entity_t pp, dds_entity_t pub, enum tb_topic t)
 {
@@ -35,14 +91,11 @@ int main(int argc, char **argv)
     fprintf(stderr, "estop_race: DDS set-up failed\n");
     return 1;
   }
-  /* Both stations matched, so that nothing is sent before anyone listens. */
-  for (int i = 0; i < 500; i++) {
-    dds_publication_matched_status_t m1, m2;
-    dds_get_publication_matched_status(w_rc, &m1);
-    dds_get_publication_matched_status(w_es, &m2);
-    if (m1.current_count >= 2 && m2.current_count >= 2)
-      break;
-    dds_sleepfor(DDS_MSECS(10));
+  /* Both stations matched, so that nothing is sent before they listen. */
+  if (!await_stations(pp, argv[2], w_rc, w_es)) {
+    fprintf(stderr, "estop_race: the stations' readers did not match within 10 s\n");
+    dds_delete(pp);
+    return 1;
   }
   tb_RunControl rc;
   memset(&rc, 0, sizeof rc);
