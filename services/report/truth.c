@@ -337,7 +337,7 @@ void rep_truth_analyze(const struct rep_opts *o, const struct rep_run *r, struct
   struct tb_veh_model vm;
   char why[160] = "";
   if (tb_veh_model_init(&vm, &p, &prof, 1.0, 0.0, rw[0].w_rad_s, why, sizeof why) != TB_OK) {
-    snprintf(x->reason, sizeof x->reason, "reference vehicle: %s", why);
+    snprintf(x->reason, sizeof x->reason, "reference vehicle: %.120s", why);
     goto out;
   }
   double e2 = 0, sw = 0, emax = 0, t_restart = 0.0;
