@@ -462,15 +462,21 @@ static int drain_recorders(struct master *m)
   int best[2] = {-1, -1};
   for (int i = 0; i < n; i++) {
     const tb_RecorderStatus *r = samples[i];
-    if (!infos[i].valid_data || infos[i].instance_state != DDS_IST_ALIVE)
+    if (!infos[i].valid_data)
       continue;
-    if (!sum.present || (r->state == tb_RECORDER_ERROR && !sum.error))
-      snprintf(sum.id, sizeof sum.id, "%s", r->recorder_id);
-    sum.present = 1;
+    /* An error counts even when its recorder has gone since (it exits after publishing it):
+     * read after the recorder's exit, its instance is no longer alive, and skipping it made
+     * the verdict "lost" instead of the reason (recorder_record_disk-full). */
     if (r->state == tb_RECORDER_ERROR && !sum.error) {
       sum.error = 1;
+      snprintf(sum.id, sizeof sum.id, "%s", r->recorder_id);
       snprintf(sum.text, sizeof sum.text, "%s", r->error[0] ? r->error : "(no reason given)");
     }
+    if (infos[i].instance_state != DDS_IST_ALIVE)
+      continue;
+    if (!sum.present && !sum.error)
+      snprintf(sum.id, sizeof sum.id, "%s", r->recorder_id);
+    sum.present = 1;
     for (int k = 0; k < 2; k++) {
       const tb_RecorderStatus *b = best[k] >= 0 ? samples[best[k]] : NULL;
       int mine = strcmp(r->side_run_id[k], run) == 0;
