@@ -6,29 +6,6 @@
 
 #include "report.h"
 
-/* 2nd-order Butterworth low-pass (bilinear, pre-warped), forward then backward: zero phase,
- * so that x − y holds only what lies above the cut-off (the same filter as
- * tests/robustness/robust.c, so that both print the same chatter). Written by hand: no
- * filter library is a dependency, and it is twelve lines. */
-static void lowpass_zero_phase(const double *x, double *y, size_t n, double fc_hz, double dt_s)
-{
-  const double k = tan(M_PI * fc_hz * dt_s), q = M_SQRT2;
-  const double norm = 1.0 / (1.0 + q * k + k * k);
-  const double b0 = k * k * norm, b1 = 2.0 * b0, b2 = b0;
-  const double a1 = 2.0 * (k * k - 1.0) * norm, a2 = (1.0 - q * k + k * k) * norm;
-  for (int pass = 0; pass < 2; pass++) {
-    const double *in = pass == 0 ? x : y;
-    double x1 = in[pass == 0 ? 0 : n - 1], x2 = x1, y1 = x1, y2 = x1;
-    for (size_t j = 0; j < n; j++) {
-      size_t i = pass == 0 ? j : n - 1 - j;
-      double xi = in[i];
-      double yi = b0 * xi + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-      x2 = x1, x1 = xi, y2 = y1, y1 = yi;
-      y[i] = yi;
-    }
-  }
-}
-
 void rep_command_analyze(const struct rep_opts *o, const struct rep_run *r,
                          struct rep_results *res)
 {
@@ -43,7 +20,7 @@ void rep_command_analyze(const struct rep_opts *o, const struct rep_run *r,
     double *lp = malloc(s->n * sizeof *lp);
     if (!lp)
       continue;
-    lowpass_zero_phase(s->torque_cmd_nm, lp, s->n, o->command_fc_hz, 1.0 / s->rate_hz);
+    tb_an_lowpass_zero_phase(s->torque_cmd_nm, lp, s->n, o->command_fc_hz, 1.0 / s->rate_hz);
     double c2 = 0, u2 = 0;
     for (size_t i = 0; i < s->n; i++) {
       if (s->t_s[i] < o->command_skip_s)

@@ -5,7 +5,7 @@
 if(TARGET tb_station_file AND TARGET tb_bsim AND TARGET tb_scenario)
   add_executable(tb_robust robust.c)
   set_target_properties(tb_robust PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  target_link_libraries(tb_robust PRIVATE tb_station_file tb_station tb_bsim tb_plant tb_scenario
+  target_link_libraries(tb_robust PRIVATE tb_station_file tb_station tb_bsim tb_plant tb_scenario tb_analysis
                         tb_config tb_warnings tb_sanitizers m)
   set(matrix ${CMAKE_CURRENT_SOURCE_DIR}/matrix.yaml)
   set(station ${PROJECT_SOURCE_DIR}/deploy/stations/robust.yaml)

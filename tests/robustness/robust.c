@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "tb/analysis.h"
 #include "tb/bsim.h"
 #include "tb/config.h"
 #include "tb/plant_bench.h"
@@ -278,27 +279,6 @@ static int command(struct rig *r, struct tb_stc_command c)
   return period(r, cmds, 1);
 }
 
-/* 2nd-order Butterworth low-pass (bilinear, pre-warped), run forward then backward: zero
- * phase, so that command − low-pass holds only what is above the cut-off. */
-static void lowpass_zero_phase(const double *x, double *y, size_t n, double fc_hz, double dt_s)
-{
-  const double k = tan(M_PI * fc_hz * dt_s), q = M_SQRT2;
-  const double norm = 1.0 / (1.0 + q * k + k * k);
-  const double b0 = k * k * norm, b1 = 2.0 * b0, b2 = b0;
-  const double a1 = 2.0 * (k * k - 1.0) * norm, a2 = (1.0 - q * k + k * k) * norm;
-  for (int pass = 0; pass < 2; pass++) {
-    const double *in = pass == 0 ? x : y;
-    double x1 = in[pass == 0 ? 0 : n - 1], x2 = x1, y1 = x1, y2 = x1;
-    for (size_t j = 0; j < n; j++) {
-      size_t i = pass == 0 ? j : n - 1 - j;
-      double xi = in[i];
-      double yi = b0 * xi + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
-      x2 = x1, x1 = xi, y2 = y1, y1 = yi;
-      y[i] = yi;
-    }
-  }
-}
-
 static int run_scenario(const struct matrix *m, const struct mscn *ms, const struct mcase *mc,
                         const struct tb_stc_settings *set, double rate_hz, const char *bench_dir,
                         struct figures *fig)
@@ -493,7 +473,7 @@ static int run_scenario(const struct matrix *m, const struct mscn *ms, const str
     fig->mean_speed_rad_s = fmax(fig->mean_speed_rad_s, mean_w);
     fig->limit_share_pct =
         fmax(fig->limit_share_pct, n_judged ? 100.0 * (double)at_limit[i] / (double)n_judged : 0);
-    lowpass_zero_phase(cmd[i], lp, n, 20.0, dt);
+    tb_an_lowpass_zero_phase(cmd[i], lp, n, 20.0, dt);
     double c2 = 0, u2 = 0, um = 0;
     for (size_t k = skip; k < n; k++) {
       double d = cmd[i][k] - lp[k];

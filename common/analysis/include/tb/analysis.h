@@ -421,6 +421,15 @@ TB_MUST_CHECK int tb_an_sides_agree(const uint64_t *seq_l, const double *dist_l,
                                     const uint64_t *seq_r, const double *dist_r, size_t n_r,
                                     const struct tb_an_sides_limits *lim, struct tb_an_sides *out);
 
+/**
+ * Zero-phase low-pass: a 2nd-order Butterworth (bilinear, cut-off pre-warped) run forward
+ * and backward over x (n values at dt_s), into y (n values; y may not alias x). The gain is
+ * 1 / (1 + r^4), r = tan(pi f dt) / tan(pi fc dt), with no phase lag, so x - y holds what
+ * lies above fc_hz: the command's chatter (tb-report, tb_robust). No allocation;
+ * cycle-safe (but not causal: for recorded data).
+ */
+void tb_an_lowpass_zero_phase(const double *x, double *y, size_t n, double fc_hz, double dt_s);
+
 #ifdef __cplusplus
 }
 #endif
