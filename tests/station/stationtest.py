@@ -77,12 +77,14 @@ class Bench:
         return self.spawn("recorder", [os.path.join(self.bin, "tb-recorder"), "--db", self.db,
                                        "--quiet"] + self.dds())
 
-    def master(self, scenario, run_id=None, name="master"):
+    def master(self, scenario, run_id=None, name="master", judge_record=True):
         """The record is part of the run where this bench started a recorder; the cases
-        that run without one say so to tb-master (--no-record)."""
+        that run without one say so to tb-master (--no-record), and so do the cases that
+        lose samples at the station on purpose (judge_record=False: their gap is the
+        station's fault under test; tests/recorder judges the record)."""
         args = [os.path.join(self.bin, "tb-master"), "--scenario", self.path(scenario), "--json",
                 "--discover-s", "10", "--run-id", run_id or self.case[:20]] + self.dds()
-        if "recorder" not in self.procs:
+        if "recorder" not in self.procs or not judge_record:
             args.append("--no-record")
         return self.spawn(name, args, stdout=subprocess.PIPE)
 

@@ -337,7 +337,7 @@ def realtime_baseline(b, rt, figure):
     return rt.stop(cleanup=b.cleanup, own=own)
 
 
-def realtime_run(b, *extra, config=None):
+def realtime_run(b, *extra, config=None, judge_record=True):
     """Start the real-time bench; returns tb-master's process once the left station runs."""
     b.benchsim("deploy/benches/flywheel.yaml", {"left": "L"}, clock="realtime", dds=False,
                name="sim-left")
@@ -347,7 +347,7 @@ def realtime_run(b, *extra, config=None):
     b.station("left", "L", *(cfg + extra), config=None if config else "deploy/stations/station.yaml",
               clock="realtime", rt=True)
     b.standin("right")
-    m = b.master("tests/station/realtime.yaml", "rt")
+    m = b.master("tests/station/realtime.yaml", "rt", judge_record=judge_record)
     b.check(b.wait_state(["left"], ["running"], 40) is not None, "left: running in real time")
     return m
 
@@ -427,7 +427,10 @@ def case_ring_overflow(b):
     # master's normal stop ends it. The cycle numbers every sample whether or not its push
     # succeeded, so what is lost shows as one gap in seq, exactly as long as the count.
     rt = realtime_qualifier(b)
-    m = realtime_run(b, "--test-stall-writer-ms", "3000", "--allow-test-faults")
+    # (tb-master leaves the record unjudged: the gap is the station's, on purpose; with the
+    # record judged the run fails on it, as issue 15 asks: tests/recorder.)
+    m = realtime_run(b, "--test-stall-writer-ms", "3000", "--allow-test-faults",
+                     judge_record=False)
     rc, v = b.verdict(m, 60)
     b.check(rc == 0 and v.get("verdict") == "pass", "tb-master passes the run: a warning and "
             "missing samples allowed (exit %d: %s)"
