@@ -6,8 +6,7 @@
 
 #include "report.h"
 
-void rep_command_analyze(const struct rep_opts *o, const struct rep_run *r,
-                         struct rep_results *res)
+void rep_command_analyze(const struct rep_opts *o, const struct rep_run *r, struct rep_results *res)
 {
   struct rep_command *c = &res->command;
   memset(c, 0, sizeof *c);

@@ -132,9 +132,9 @@ void rep_opts_defaults(struct rep_opts *o)
   o->command_fc_hz = 20.0;
   o->command_verdict_fail = false; /* a warning until the loop is smooth (issue 14 item 2) */
   o->max_truth_load_dev = 0.005;   /* issue 14: the truthful load error below 0.5 % */
-  o->max_truth_speed_dev = 0.01; /* §5.3 (grade breaks, 155 s) gives 0.55 %: docs/report.md */
-  o->truth_horizon_s = 5.0; /* longer than the paper's 4 s load window */
-  o->truth_skip_s = 1.0;    /* as the master's speed_error_skip_s of the paper scenarios */
+  o->max_truth_speed_dev = 0.01;   /* §5.3 (grade breaks, 155 s) gives 0.55 %: docs/report.md */
+  o->truth_horizon_s = 5.0;        /* longer than the paper's 4 s load window */
+  o->truth_skip_s = 1.0;           /* as the master's speed_error_skip_s of the paper scenarios */
 }
 
 /* A number through tb_cli, with tb-report's messages (not a number; below or above). */

@@ -205,13 +205,15 @@ static void text_response(FILE *f, const struct rep_opts *o, const struct rep_re
 static void text_truth(FILE *f, const struct rep_opts *o, const struct rep_results *res)
 {
   const struct rep_truth *x = &res->truth;
-  fprintf(f, "Simulator truth (simulator_truth: tb-benchsim's true state; a real bench has none)\n");
+  fprintf(f,
+          "Simulator truth (simulator_truth: tb-benchsim's true state; a real bench has none)\n");
   if (!x->evaluated) {
     fprintf(f, "  not evaluated: %s\n\n", x->reason);
     return;
   }
-  fprintf(f, "  %zu truth rows; the run's cycle 0 is simulator step %lld (true against measured "
-             "speed %.5f rad/s RMS)\n",
+  fprintf(f,
+          "  %zu truth rows; the run's cycle 0 is simulator step %lld (true against measured "
+          "speed %.5f rad/s RMS)\n",
           x->rows, (long long)x->c0_steps, x->align_rms_rad_s);
   fprintf(f, "  Load, %s %.3f .. %.3f s: true driving torque %.2f Nm (true shaft torque %.2f Nm)\n",
           x->window_name, x->window.t0_s, x->window.t1_s, x->drive_nm, x->shaft_nm);
@@ -220,11 +222,12 @@ static void text_truth(FILE *f, const struct rep_opts *o, const struct rep_resul
           100.0 * x->load_deviation);
   fprintf(f, "    work: driving %.1f J against ½J_e·Δω² + road %.1f J: %+.3f %%\n", x->work_drive_j,
           x->work_road_j, 100.0 * x->energy_deviation);
-  fprintf(f, "  Speed against a reference vehicle driven by the true torque (from the true state "
-             "every %.1f s), %.1f .. %.3f s: RMS %.4f rad/s (%.3f %% of the mean %.3f rad/s), max "
-             "%.4f rad/s\n",
-          o->truth_horizon_s, o->truth_skip_s, x->t_end_s, x->speed_rms_rad_s, 100.0 * x->speed_error_rms, x->speed_mean_rad_s,
-          x->speed_max_rad_s);
+  fprintf(f,
+          "  Speed against a reference vehicle driven by the true torque (from the true state "
+          "every %.1f s), %.1f .. %.3f s: RMS %.4f rad/s (%.3f %% of the mean %.3f rad/s), max "
+          "%.4f rad/s\n",
+          o->truth_horizon_s, o->truth_skip_s, x->t_end_s, x->speed_rms_rad_s,
+          100.0 * x->speed_error_rms, x->speed_mean_rad_s, x->speed_max_rad_s);
   fprintf(f, "  limits %.2f %% (load), %.2f %% (speed): %s\n\n", 100.0 * o->max_truth_load_dev,
           100.0 * o->max_truth_speed_dev, verdict(x->pass));
 }
@@ -235,8 +238,9 @@ static void text_command(FILE *f, const struct rep_opts *o, const struct rep_res
   const struct rep_command *c = &res->command;
   if (!c->evaluated)
     return;
-  fprintf(f, "Torque command (after %.1f s; limit %.0f Nm; chatter: RMS of command − its %.0f Hz "
-             "low-pass)\n",
+  fprintf(f,
+          "Torque command (after %.1f s; limit %.0f Nm; chatter: RMS of command − its %.0f Hz "
+          "low-pass)\n",
           o->command_skip_s, o->command_limit_nm, o->command_fc_hz);
   for (int k = 0; k < 2; k++) {
     const struct rep_command_side *cs = &c->side[k];

@@ -74,8 +74,7 @@ struct rep_opts {
       step_window_s, resp_fit_window_s, resp_tol, event_delta, resp_max_s, hist_bin_s;
 
   /* the torque command (issue 14): limit, share of cycles at it, chatter above fc */
-  double command_limit_nm, max_command_limit_share, max_chatter_nm, command_skip_s,
-      command_fc_hz;
+  double command_limit_nm, max_command_limit_share, max_chatter_nm, command_skip_s, command_fc_hz;
   bool command_verdict_fail; /* --command-verdict fail: a command over its limits fails */
   /* the simulator's truth: load deviation and reference-vehicle speed error (fractions) */
   double max_truth_load_dev, max_truth_speed_dev;

@@ -29,9 +29,8 @@ int rep_truth_load(tb_store *st, struct rep_run *r, char *err, size_t len)
   if (tb_store_read_truth(st, lo - TRUTH_MARGIN_NS, hi + TRUTH_MARGIN_NS, &r->truth, why,
                           sizeof why) != TB_OK)
     return tb_svc_fail(err, len, -1, "%s", why[0] ? why : "reading the simulator's truth");
-  if (r->truth.n > 0 &&
-      tb_store_run_json(st, r->run_id, &r->params_json, &r->profile_json,
-                        &r->ended_realtime_ns) != TB_OK)
+  if (r->truth.n > 0 && tb_store_run_json(st, r->run_id, &r->params_json, &r->profile_json,
+                                          &r->ended_realtime_ns) != TB_OK)
     return tb_svc_fail(err, len, -1, "reading the run's parameters for the truth");
   return 0;
 }
@@ -273,8 +272,8 @@ void rep_truth_analyze(const struct rep_opts *o, const struct rep_run *r, struct
       q->shaft_nm += t->shaft_torque_nm[k][i];
     }
     /* The true distance, integrated from the run's start (the stations' roads start at 0). */
-    q->s_m = n ? rw[n - 1].s_m + 0.5 * (rw[n - 1].w_rad_s + q->w_rad_s) * v_per_w *
-                                     (q->t_s - rw[n - 1].t_s)
+    q->s_m = n ? rw[n - 1].s_m +
+                     0.5 * (rw[n - 1].w_rad_s + q->w_rad_s) * v_per_w * (q->t_s - rw[n - 1].t_s)
                : 0.0;
     struct tb_veh_pose pose;
     tb_veh_profile_pose(&prof, &contact, q->s_m, &hint, &pose);

@@ -390,27 +390,27 @@ static void publish_status(struct station *st, struct dds_side *d)
 {
   struct station_snapshot s;
   station_snapshot_read(st, &s);
-  struct tb_wire_status ws = {
-      .side = st->cfg.side,
-      .state = s.state,
-      .mode = s.mode,
-      .command_seq = s.command_seq,
-      .setpoint_rejected = s.setpoint_rejected,
-      .now_real_ns = tb_real_ns(),
-      .reject_t_real_ns = d->reject_t_ns,
-      .control_rate_hz = st->cfg.rate_hz,
-      .cycles = s.cycles,
-      .overruns = s.overruns,
-      .latency_p99_ns = s.latency_p99_ns,
-      .latency_max_ns = s.latency_max_ns,
-      .cycle_time_max_ns = s.cycle_time_max_ns,
-      .samples_published = atomic_load(&st->samples_published),
-      .ring_overflows = s.ring_overflows,
-      .can = s.can,
-      .lockstep_paced = st->cfg.clock == CLOCK_LOCKSTEP && st->cfg.lockstep_paced,
-      .lockstep_held = s.lockstep_held,
-      .lockstep_cycle = s.lockstep_cycle,
-      .run_samples = s.run_samples};
+  struct tb_wire_status ws = {.side = st->cfg.side,
+                              .state = s.state,
+                              .mode = s.mode,
+                              .command_seq = s.command_seq,
+                              .setpoint_rejected = s.setpoint_rejected,
+                              .now_real_ns = tb_real_ns(),
+                              .reject_t_real_ns = d->reject_t_ns,
+                              .control_rate_hz = st->cfg.rate_hz,
+                              .cycles = s.cycles,
+                              .overruns = s.overruns,
+                              .latency_p99_ns = s.latency_p99_ns,
+                              .latency_max_ns = s.latency_max_ns,
+                              .cycle_time_max_ns = s.cycle_time_max_ns,
+                              .samples_published = atomic_load(&st->samples_published),
+                              .ring_overflows = s.ring_overflows,
+                              .can = s.can,
+                              .lockstep_paced =
+                                  st->cfg.clock == CLOCK_LOCKSTEP && st->cfg.lockstep_paced,
+                              .lockstep_held = s.lockstep_held,
+                              .lockstep_cycle = s.lockstep_cycle,
+                              .run_samples = s.run_samples};
   snprintf(ws.run_id, sizeof ws.run_id, "%s", s.run_id);
   snprintf(ws.message, sizeof ws.message, "%s", s.message);
   memcpy(ws.alarm_action, s.alarm_action, sizeof ws.alarm_action);
@@ -444,7 +444,8 @@ static void publish_status(struct station *st, struct dds_side *d)
 
 static int dds_setup(struct station *st, struct dds_side *d)
 {
-  d->pp = tb_topic_participant(st->cfg.domain, st->cfg.side == tb_SIDE_LEFT ? "station-left" : "station-right");
+  d->pp = tb_topic_participant(st->cfg.domain,
+                               st->cfg.side == tb_SIDE_LEFT ? "station-left" : "station-right");
   if (d->pp < 0)
     return -1;
   guard = dds_create_guardcondition(d->pp);

@@ -283,7 +283,8 @@ int main(int argc, char **argv)
   setvbuf(stdout, NULL, _IOLBF, 0);
   signal(SIGTERM, on_signal);
   signal(SIGINT, on_signal);
-  dds_entity_t pp = tb_topic_participant(s.o.domain, s.o.side == tb_SIDE_LEFT ? "station-left" : "station-right");
+  dds_entity_t pp =
+      tb_topic_participant(s.o.domain, s.o.side == tb_SIDE_LEFT ? "station-left" : "station-right");
   if (pp < 0) {
     fprintf(stderr, "standin_station: participant: %s\n", dds_strretcode(pp));
     return 1;

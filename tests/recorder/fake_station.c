@@ -27,7 +27,8 @@ int main(int argc, char **argv)
     fprintf(stderr, "fake_station: rate must be 100..12800 Hz, duration > 0\n");
     return 2;
   }
-  dds_entity_t pp = tb_topic_participant(domain, side == tb_SIDE_LEFT ? "station-left" : "station-right");
+  dds_entity_t pp =
+      tb_topic_participant(domain, side == tb_SIDE_LEFT ? "station-left" : "station-right");
   dds_entity_t pub = tb_topic_publisher(pp, partition);
   dds_entity_t topic = tb_topic_create(pp, TB_TOPIC_STATION_SAMPLES);
   dds_qos_t *qos = tb_topic_qos(TB_TOPIC_STATION_SAMPLES);

@@ -19,10 +19,10 @@
 #include "tb/station_cycle.h"
 #include "tb/station_file.h"
 
-#define PROG       "tb_robust"
-#define MAX_CASES  32
-#define MAX_SCN    8
-#define NAME_MAX_  64
+#define PROG        "tb_robust"
+#define MAX_CASES   32
+#define MAX_SCN     8
+#define NAME_MAX_   64
 #define STATION_MAX 1024
 
 struct goals {
@@ -74,8 +74,7 @@ static int load_matrix(const char *path, struct matrix *m)
       (ret = tb_cfg_check_keys(doc, g, gkeys)) < 0 ||
       (ret = tb_cfg_get_double(doc, g, "skip_s", 0, 100, &m->goals.skip_s)) < 0 ||
       (ret = tb_cfg_get_double(doc, g, "speed_rms_pct", 0, 100, &m->goals.speed_rms_pct)) < 0 ||
-      (ret = tb_cfg_get_double(doc, g, "limit_share_pct", 0, 100, &m->goals.limit_share_pct)) <
-          0 ||
+      (ret = tb_cfg_get_double(doc, g, "limit_share_pct", 0, 100, &m->goals.limit_share_pct)) < 0 ||
       (ret = tb_cfg_get_double(doc, g, "chatter_nm", 0, 1e6, &m->goals.chatter_nm)) < 0)
     goto fail;
   /* Scenario files are named relative to the matrix's folder. */
@@ -195,9 +194,10 @@ static char *variant_text(const char *base, size_t len, const char *station, con
     return NULL;
   size_t head = (size_t)(eol + 1 - base);
   char extra[2 * STATION_MAX + 256];
-  int k = snprintf(extra, sizeof extra,
-                   "  # robustness case %s (tests/robustness/matrix.yaml)\n  left: %s\n  right: %s\n",
-                   case_name, station, station);
+  int k =
+      snprintf(extra, sizeof extra,
+               "  # robustness case %s (tests/robustness/matrix.yaml)\n  left: %s\n  right: %s\n",
+               case_name, station, station);
   /* Flow YAML written over several lines in the matrix: one line here. */
   for (char *c = extra; *c; c++)
     if (*c == '\n' && c[1] != '\0' && c[1] != ' ')
@@ -394,8 +394,7 @@ static int run_scenario(const struct matrix *m, const struct mscn *ms, const str
       goto out;
   if (rig.s[0].out.core.state != TB_ST_READY || rig.s[1].out.core.state != TB_ST_READY) {
     fprintf(stderr, PROG ": %s/%s: stations not READY (%d, %d): %s | %s\n", ms->name, mc->name,
-            rig.s[0].out.core.state, rig.s[1].out.core.state, rig.s[0].core.msg,
-            rig.s[1].core.msg);
+            rig.s[0].out.core.state, rig.s[1].out.core.state, rig.s[0].core.msg, rig.s[1].core.msg);
     ret = TB_ESTATE;
     goto out;
   }
@@ -452,12 +451,13 @@ static int run_scenario(const struct matrix *m, const struct mscn *ms, const str
       n_judged++;
     if (trace && k % trace == 0) {
       const struct tb_plant_outputs *po = tb_bsim_outputs(rig.sim);
-      printf("    t %6.2f  left: target %8.4f true %8.4f meter %9.1f cmd %9.1f  right: target %8.4f "
-             "true %8.4f  engine %7.2f gear %d throttle %.2f\n",
-             (double)(k + 1) * dt, rig.s[0].out.core.sample.target_speed_rad_s,
-             po->truth[0].load_speed_rad_s, rig.s[0].out.core.sample.torque_meas_nm,
-             rig.s[0].out.core.sample.torque_cmd_nm, rig.s[1].out.core.sample.target_speed_rad_s,
-             po->truth[1].load_speed_rad_s, po->engine_speed_rad_s, po->gear, po->throttle);
+      printf(
+          "    t %6.2f  left: target %8.4f true %8.4f meter %9.1f cmd %9.1f  right: target %8.4f "
+          "true %8.4f  engine %7.2f gear %d throttle %.2f\n",
+          (double)(k + 1) * dt, rig.s[0].out.core.sample.target_speed_rad_s,
+          po->truth[0].load_speed_rad_s, rig.s[0].out.core.sample.torque_meas_nm,
+          rig.s[0].out.core.sample.torque_cmd_nm, rig.s[1].out.core.sample.target_speed_rad_s,
+          po->truth[1].load_speed_rad_s, po->engine_speed_rad_s, po->gear, po->throttle);
     }
     for (int i = 0; i < 2; i++)
       prev[i] = tb_bsim_outputs(rig.sim)->truth[i];

@@ -150,7 +150,8 @@ int main(int argc, char **argv)
     return 2;
   }
   setvbuf(stdout, NULL, _IOLBF, 0);
-  dds_entity_t pp = tb_topic_participant((dds_domainid_t)atoi(argv[1]), is_pub ? "station-left" : "recorder");
+  dds_entity_t pp =
+      tb_topic_participant((dds_domainid_t)atoi(argv[1]), is_pub ? "station-left" : "recorder");
   if (pp < 0)
     return 1;
   int rc = is_pub ? run_pub(pp, argv[2], atoi(argv[4]), atof(argv[5]))

@@ -36,7 +36,8 @@ static dds_entity_t endpoint(dds_entity_t pp, dds_entity_t ps, enum tb_topic t, 
     return topic;
   }
   dds_qos_t *q = tb_topic_qos(t);
-  dds_entity_t e = writer ? dds_create_writer(ps, topic, q, NULL) : dds_create_reader(ps, topic, q, NULL);
+  dds_entity_t e =
+      writer ? dds_create_writer(ps, topic, q, NULL) : dds_create_reader(ps, topic, q, NULL);
   dds_delete_qos(q);
   *rc = e < 0 ? e : 0;
   return e;
@@ -152,7 +153,8 @@ int main(int argc, char **argv)
     printf("participant=refused rc=%d\n", (int)pp);
     return 3;
   }
-  int rc = is_read ? probe_read(pp, argv[2], seconds) : probe_command(pp, argv[2], argv[4], seconds);
+  int rc =
+      is_read ? probe_read(pp, argv[2], seconds) : probe_command(pp, argv[2], argv[4], seconds);
   dds_delete(pp);
   return rc;
 }

@@ -850,22 +850,14 @@ static void test_killed_node(void **state)
 int main(void)
 {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_spec_errors),
-      cmocka_unit_test(test_udpbus_port_taken),
-      cmocka_unit_test(test_udpbus_on_interface),
-      cmocka_unit_test(test_socketcan_unavailable),
-      cmocka_unit_test(test_frame_bits),
-      cmocka_unit_test(test_send_validation),
-      cmocka_unit_test(test_three_nodes),
-      cmocka_unit_test(test_filters),
-      cmocka_unit_test(test_drops_counted),
-      cmocka_unit_test(test_send_batch),
-      cmocka_unit_test(test_malformed_input),
-      cmocka_unit_test(test_inject_bus_off),
-      cmocka_unit_test(test_stats_rates),
-      cmocka_unit_test(test_wait_timeout),
-      cmocka_unit_test(test_two_processes),
-      cmocka_unit_test(test_killed_node),
+      cmocka_unit_test(test_spec_errors),         cmocka_unit_test(test_udpbus_port_taken),
+      cmocka_unit_test(test_udpbus_on_interface), cmocka_unit_test(test_socketcan_unavailable),
+      cmocka_unit_test(test_frame_bits),          cmocka_unit_test(test_send_validation),
+      cmocka_unit_test(test_three_nodes),         cmocka_unit_test(test_filters),
+      cmocka_unit_test(test_drops_counted),       cmocka_unit_test(test_send_batch),
+      cmocka_unit_test(test_malformed_input),     cmocka_unit_test(test_inject_bus_off),
+      cmocka_unit_test(test_stats_rates),         cmocka_unit_test(test_wait_timeout),
+      cmocka_unit_test(test_two_processes),       cmocka_unit_test(test_killed_node),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -32,7 +32,7 @@ struct entry { /* one readable entry: an object (VAR) or a sub-index of an array
 struct eds {
   struct entry e[64];
   size_t n;
-  uint16_t lists[3][32];             /* Mandatory, Optional, Manufacturer */
+  uint16_t lists[3][32]; /* Mandatory, Optional, Manufacturer */
   size_t n_list[3];
   unsigned nr_rx, nr_tx;
 };
@@ -141,7 +141,7 @@ static const struct entry *find(const struct eds *d, uint16_t index, uint8_t sub
 static uint8_t type_size(unsigned t)
 {
   switch (t) {
-  case 0x2: /* INTEGER8 */
+  case 0x2:           /* INTEGER8 */
   case 0x5: return 1; /* UNSIGNED8 */
   case 0x3:
   case 0x6: return 2;
@@ -246,11 +246,10 @@ static void check_device(enum dev which, const char *file, const uint16_t *pdo_o
     const struct entry *e = &d.e[i];
     struct tb_co_sdo r = upload(which, e->index, e->sub);
     if (r.kind != TB_CO_SDO_UPLOAD_RSP)
-      fail_msg("%s: 0x%04X:%02X is listed but aborts 0x%08X", file, e->index, e->sub,
-               r.abort_code);
+      fail_msg("%s: 0x%04X:%02X is listed but aborts 0x%08X", file, e->index, e->sub, r.abort_code);
     if (r.size != type_size(e->data_type))
-      fail_msg("%s: 0x%04X:%02X has %u bytes, its type 0x%04X %u", file, e->index, e->sub,
-               r.size, e->data_type, type_size(e->data_type));
+      fail_msg("%s: 0x%04X:%02X has %u bytes, its type 0x%04X %u", file, e->index, e->sub, r.size,
+               e->data_type, type_size(e->data_type));
     if (e->has_default && as_type(r.value, e->data_type) != e->default_value)
       fail_msg("%s: 0x%04X:%02X is %lld after reset, DefaultValue %lld", file, e->index, e->sub,
                as_type(r.value, e->data_type), e->default_value);
@@ -271,8 +270,8 @@ static void check_device(enum dev which, const char *file, const uint16_t *pdo_o
       fail_msg("%s: 0x%04X:%02X is %s but refuses a write: 0x%08X", file, e->index, e->sub,
                e->access, w.abort_code);
     if (!writable && (w.kind != TB_CO_SDO_ABORT || w.abort_code != TB_CO_SDO_ABORT_READ_ONLY))
-      fail_msg("%s: 0x%04X:%02X is %s but a write gave kind %d code 0x%08X", file, e->index,
-               e->sub, e->access, w.kind, w.abort_code);
+      fail_msg("%s: 0x%04X:%02X is %s but a write gave kind %d code 0x%08X", file, e->index, e->sub,
+               e->access, w.kind, w.abort_code);
     /* Every listed object is in one of the object lists. */
     if (!is_listed[e->index])
       fail_msg("%s: 0x%04X is in no object list", file, e->index);

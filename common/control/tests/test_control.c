@@ -524,8 +524,12 @@ static void test_dob_with_speed_filter(void **state)
   assert_true(fabs(hidden - 500.0) < 3.0);
   /* Not told: the filtered speed into a DOB built without F. */
   const double dt = 1e-3;
-  struct tb_ctl_dob_cfg cfg = {.model = tb_ctl_model_station(), .q_order = 4, .q_tau_s = 0.005,
-                               .dt_s = dt, .delay_samples = 1, .measured_input = 1};
+  struct tb_ctl_dob_cfg cfg = {.model = tb_ctl_model_station(),
+                               .q_order = 4,
+                               .q_tau_s = 0.005,
+                               .dt_s = dt,
+                               .delay_samples = 1,
+                               .measured_input = 1};
   struct tb_ctl_dob told, untold;
   char msg[160];
   assert_int_equal(tb_ctl_dob_init(&untold, &cfg, msg, sizeof msg), TB_OK);
@@ -562,8 +566,8 @@ static void test_dob_with_speed_filter(void **state)
   assert_int_equal(tb_ctl_2dof_init(&loop, &lc, msg, sizeof msg), TB_OK);
   tb_ctl_2dof_reset_measured(&loop, 12.0, 1500.0, 3000.0);
   struct tb_ctl_2dof_out o;
-  const struct tb_ctl_2dof_in in = {.speed_target_rad_s = 12.0, .speed_rad_s = 12.0,
-                                    .torque_drive_nm = 3000.0, .dt_s = dt};
+  const struct tb_ctl_2dof_in in = {
+      .speed_target_rad_s = 12.0, .speed_rad_s = 12.0, .torque_drive_nm = 3000.0, .dt_s = dt};
   for (int k = 0; k < 10; k++) {
     assert_int_equal(tb_ctl_2dof_step(&loop, &in, &o), TB_OK);
     assert_true(fabs(o.torque_cmd - 1500.0) < 1e-6);
@@ -582,7 +586,7 @@ static int analytic_resp(void *ctx, double w, double *re, double *im)
   (void)ctx;
   /* 1/(jw (1 + jw)²) */
   const double ar = 1.0 - w * w, ai = 2.0 * w; /* (1 + jw)² */
-  const double dr = -w * ai, di = w * ar;       /* jw (1 + jw)² */
+  const double dr = -w * ai, di = w * ar;      /* jw (1 + jw)² */
   const double m2 = dr * dr + di * di;
   *re = dr / m2;
   *im = -di / m2;

@@ -401,8 +401,12 @@ static void *ode_worker_run(void *arg)
   struct decay d = {.k = w->k};
   const enum tb_ode_method methods[] = {TB_ODE_BDF, TB_ODE_ADAMS, TB_ODE_DIRK};
   for (int round = 0; round < 30; round++) {
-    struct tb_ode_cfg cfg = {.n = 1, .rhs = rhs_decay, .user = &d, .method = methods[round % 3],
-                             .rtol = 1e-9, .atol = 1e-12};
+    struct tb_ode_cfg cfg = {.n = 1,
+                             .rhs = rhs_decay,
+                             .user = &d,
+                             .method = methods[round % 3],
+                             .rtol = 1e-9,
+                             .atol = 1e-12};
     double y0 = 1.0, y = 0.0;
     tb_ode *ode = NULL;
     if (tb_ode_create(&ode, &cfg, 0.0, &y0) != TB_OK) {

@@ -736,7 +736,7 @@ model(const struct tb_plant *p, double t_s, const double *y, double *ydot, struc
        * (full capacity at 60 % of idle, none at 45 %), as a driver or an automated clutch
        * does; otherwise stopping the vehicle in gear would stall the engine for good. */
       cap *= clampd((we - 0.45 * v->idle_speed_rad_s) * p->inv_stall_band, 0.0, 1.0);
-      cap *= p->pedal; /* the driver's clutch pedal (drive_logic) */
+      cap *= p->pedal;             /* the driver's clutch pedal (drive_logic) */
       thr = p->throttle_cmd * cap; /* the driver lifts off while the clutch is open */
       const double idle_thr = v->idle_gain_per_rad_s * (v->idle_speed_rad_s - we);
       thr = idle_thr > thr ? idle_thr : thr;

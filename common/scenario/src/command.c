@@ -5,8 +5,8 @@
 
 #include "tb/scenario.h"
 
-void tb_scn_cmd_add(struct tb_scn_cmd_stats *c, const struct tb_scn_criteria *crit,
-                    double rate_hz, double t_s, double cmd_nm)
+void tb_scn_cmd_add(struct tb_scn_cmd_stats *c, const struct tb_scn_criteria *crit, double rate_hz,
+                    double t_s, double cmd_nm)
 {
   if (!c || !crit || !(rate_hz > 0) || !isfinite(cmd_nm))
     return;

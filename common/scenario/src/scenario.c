@@ -203,11 +203,13 @@ static int load_side(tb_cfg_doc *doc, const tb_cfg_node *map, struct tb_scn_side
 
 static int load_criteria(tb_cfg_doc *doc, const tb_cfg_node *step, struct tb_scn_criteria *c)
 {
-  static const char *const keys[] = {
-      "max_alarm_severity",  "running_within_s",    "stopped_within_s",
-      "min_sample_fraction", "max_missing_samples", "max_speed_error_rad_s",
-      "speed_error_skip_s",  "min_distance_m",      "max_command_limit_pct",
-      "max_command_chatter_nm", "command_limit_nm", "command_skip_s", "command_verdict", NULL};
+  static const char *const keys[] = {"max_alarm_severity",    "running_within_s",
+                                     "stopped_within_s",      "min_sample_fraction",
+                                     "max_missing_samples",   "max_speed_error_rad_s",
+                                     "speed_error_skip_s",    "min_distance_m",
+                                     "max_command_limit_pct", "max_command_chatter_nm",
+                                     "command_limit_nm",      "command_skip_s",
+                                     "command_verdict",       NULL};
   static const char *const verdict_names[] = {"warn", "fail", NULL};
   *c = (struct tb_scn_criteria){.max_alarm_severity = TB_SCN_SEV_WARN,
                                 .running_within_s = 3.0,
@@ -245,8 +247,8 @@ static int load_criteria(tb_cfg_doc *doc, const tb_cfg_node *step, struct tb_scn
                                &c->min_distance_m)) < 0 ||
       (ret = tb_cfg_opt_double(doc, m, "max_command_limit_pct", 0, 100, c->max_command_limit_pct,
                                &c->max_command_limit_pct)) < 0 ||
-      (ret = tb_cfg_opt_double(doc, m, "max_command_chatter_nm", 0, 1e7,
-                               c->max_command_chatter_nm, &c->max_command_chatter_nm)) < 0 ||
+      (ret = tb_cfg_opt_double(doc, m, "max_command_chatter_nm", 0, 1e7, c->max_command_chatter_nm,
+                               &c->max_command_chatter_nm)) < 0 ||
       (ret = tb_cfg_opt_double(doc, m, "command_limit_nm", 1, 1e7, c->command_limit_nm,
                                &c->command_limit_nm)) < 0 ||
       (ret = tb_cfg_opt_double(doc, m, "command_skip_s", 0, 3600, c->command_skip_s,

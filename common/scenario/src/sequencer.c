@@ -184,8 +184,7 @@ void tb_scn_seq_command(struct tb_scn_seq *q, int side, const char *run_id, uint
   if (seq_no + 1 != s->next_seq || (q->t_stop_ns != 0 && seq_no >= s->stop_seq))
     return; /* a repeat, or the stop ramp */
   tb_scn_cmd_add(&q->results[q->step].side[side].cmd, &q->scn->steps[q->step].crit,
-                 q->scn->control_rate_hz, (double)seq_no / q->scn->control_rate_hz,
-                 torque_cmd_nm);
+                 q->scn->control_rate_hz, (double)seq_no / q->scn->control_rate_hz, torque_cmd_nm);
 }
 
 /* ---- failure and the controlled stop of both sides ------------------------------------ */
@@ -518,7 +517,7 @@ static int judge_command(struct tb_scn_seq *q, char *why, size_t len, char *deta
                                ", %s command at its limit %.3f %%, chatter %.0f N·m", side_name[k],
                                pct, chatter);
     int over = (c->max_command_limit_pct >= 0 && pct > c->max_command_limit_pct) ||
-                (c->max_command_chatter_nm >= 0 && chatter > c->max_command_chatter_nm);
+               (c->max_command_chatter_nm >= 0 && chatter > c->max_command_chatter_nm);
     if (!over)
       continue;
     if (c->command_verdict_fail) {

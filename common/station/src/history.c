@@ -48,8 +48,7 @@ uint64_t tb_sth_capacity(const struct tb_sth *h)
   return (uint64_t)h->depth * h->run_samples / h->run_batches;
 }
 
-int tb_sth_record_lost(const struct tb_sth *h, const struct tb_sth_ack *ack, char *why,
-                       size_t len)
+int tb_sth_record_lost(const struct tb_sth *h, const struct tb_sth_ack *ack, char *why, size_t len)
 {
   if (!h || !ack || !ack->matched || h->run_batches == 0)
     return 0;

@@ -56,7 +56,7 @@ static void test_record_lost(void **state)
   /* a recorder that has committed nothing yet: everything is still in the history */
   assert_int_equal(tb_sth_record_lost(&h, &ack, why, sizeof why), 0);
   write_run(&h, "a", 1000, 50, 10); /* seq 0..499 gone */
-  ack.committed_until = 500;          /* exactly what left: nothing lost */
+  ack.committed_until = 500;        /* exactly what left: nothing lost */
   assert_int_equal(tb_sth_record_lost(&h, &ack, why, sizeof why), 0);
   ack.committed_until = 300; /* a recorder stopped at 300: 300..499 are lost */
   assert_int_equal(tb_sth_record_lost(&h, &ack, why, sizeof why), 1);

@@ -12,9 +12,9 @@
   "vehicle_torque_nm REAL, " p "temperature_c REAL, " p "drive_enabled INTEGER,"
 static const char truth_schema[] =
     "CREATE TABLE IF NOT EXISTS simulator_truth(rx_realtime_ns INTEGER, bench_id TEXT,"
-    " sim_time_s REAL, steps INTEGER," TRUTH_SIDE_COLS("l_") TRUTH_SIDE_COLS("r_")
-    " engine_speed_rad_s REAL, gear INTEGER, energy_in_j REAL, energy_stored_j REAL,"
-    " energy_lost_j REAL, source TEXT DEFAULT 'simulator');";
+    " sim_time_s REAL, steps INTEGER," TRUTH_SIDE_COLS("l_") TRUTH_SIDE_COLS(
+        "r_") " engine_speed_rad_s REAL, gear INTEGER, energy_in_j REAL, energy_stored_j REAL,"
+              " energy_lost_j REAL, source TEXT DEFAULT 'simulator');";
 
 static const char truth_insert[] =
     "INSERT INTO simulator_truth VALUES(?,?,?,?, ?,?,?,?,?,?, ?,?,?,?,?,?, ?,?,?,?,?, 'simulator')";
@@ -31,10 +31,9 @@ int tb_store_add_truth(tb_store *s, const tb_BenchTruth *t, int64_t rx_realtime_
     return TB_EINVAL;
   if (s->read_only)
     return TB_ESTATE;
-  if (!s->truth_insert &&
-      (sqlite3_exec(s->db, truth_schema, NULL, NULL, NULL) != SQLITE_OK ||
-       sqlite3_prepare_v3(s->db, truth_insert, -1, SQLITE_PREPARE_PERSISTENT, &s->truth_insert,
-                          NULL) != SQLITE_OK))
+  if (!s->truth_insert && (sqlite3_exec(s->db, truth_schema, NULL, NULL, NULL) != SQLITE_OK ||
+                           sqlite3_prepare_v3(s->db, truth_insert, -1, SQLITE_PREPARE_PERSISTENT,
+                                              &s->truth_insert, NULL) != SQLITE_OK))
     return TB_EIO;
   sqlite3_stmt *st = s->truth_insert;
   int k = 1;

@@ -88,7 +88,7 @@ dds_entity_t tb_topic_participant(dds_domainid_t domain, const char *identity)
   }
   enum { ID_CA, PERM_CA, GOV, CERT, KEY, PERM, N_FILES };
   static const char *const what[N_FILES] = {"identity CA", "permissions CA", "governance",
-                                            "certificate", "private key", "permissions"};
+                                            "certificate", "private key",    "permissions"};
   char rel[N_FILES][128];
   snprintf(rel[ID_CA], sizeof rel[ID_CA], "ca/identity_ca.pem");
   snprintf(rel[PERM_CA], sizeof rel[PERM_CA], "ca/permissions_ca.pem");

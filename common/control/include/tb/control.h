@@ -187,10 +187,11 @@ struct tb_ctl_dob_cfg {
   int measured_input;        /**< 1: a measured torque T_e enters the plant beside the
                                   command (the driving torque on the torque meter) and is
                                   taken out of d̂ through Q·(motor lag)⁻¹, so that d̂ is only
-                                  the unmeasured rest; 0: T_e is part of d̂ (paper Fig. 11) */  double speed_filter_tau_s; /**< the speed the DOB is given has been through the loop's
-                                  speed filter F = 1/(tau s + 1)² (tb_ctl_2dof_cfg): the
-                                  command and measured-input paths get F too, so that they
-                                  still cancel for the nominal plant; 0: no filter */
+                                  the unmeasured rest; 0: T_e is part of d̂ (paper Fig. 11) */
+  double speed_filter_tau_s; /**< the speed the DOB is given has been through the loop's
+speed filter F = 1/(tau s + 1)² (tb_ctl_2dof_cfg): the
+command and measured-input paths get F too, so that they
+still cancel for the nominal plant; 0: no filter */
 };
 
 #define TB_CTL_DOB_MAX_DELAY 8
@@ -305,8 +306,8 @@ struct tb_ctl_2dof {
   struct tb_ctl_pi pi;
   struct tb_ctl_dob dob;
   struct tb_ctl_rate rate;
-  struct tb_ctl_dss ff_shape; /**< Q_ff · motor-lag⁻¹ for TB_CTL_FF_SHAPED */
-  struct tb_ctl_dss ff_lead;  /**< lead on the measured torque (torque_ff_lead_s > 0) */
+  struct tb_ctl_dss ff_shape;     /**< Q_ff · motor-lag⁻¹ for TB_CTL_FF_SHAPED */
+  struct tb_ctl_dss ff_lead;      /**< lead on the measured torque (torque_ff_lead_s > 0) */
   struct tb_ctl_dss speed_filter; /**< F on the measured speed (speed_filter_tau_s > 0) */
 };
 

@@ -255,10 +255,10 @@ struct tb_scn_status {
  * over every live one by tb-master: the most advanced for the record, any error.
  */
 struct tb_scn_recorder {
-  int present;                   /**< a live recorder's status is in hand */
-  int error;                     /**< one reports RECORDER_ERROR */
-  char id[TB_SCN_ID_MAX + 1];    /**< the recorder's id (host and pid) */
-  char text[TB_SCN_MSG_MAX];     /**< the error, when error */
+  int present;                       /**< a live recorder's status is in hand */
+  int error;                         /**< one reports RECORDER_ERROR */
+  char id[TB_SCN_ID_MAX + 1];        /**< the recorder's id (host and pid) */
+  char text[TB_SCN_MSG_MAX];         /**< the error, when error */
   char run_id[2][TB_SCN_ID_MAX + 1]; /**< per side: the run it records */
   uint64_t committed_until_seq[2];   /**< per side: 1 + the highest seq of run_id committed */
   uint64_t gaps[2], missing[2];      /**< per side: gaps found in run_id, samples in them */
@@ -287,8 +287,8 @@ struct tb_scn_cmd_stats {
  * Add one cycle's command (N·m at the sprocket) at station time t_s of a run at rate_hz,
  * with crit's limit, skip and cut-off. Cycle-safe, no allocation.
  */
-void tb_scn_cmd_add(struct tb_scn_cmd_stats *c, const struct tb_scn_criteria *crit,
-                    double rate_hz, double t_s, double cmd_nm);
+void tb_scn_cmd_add(struct tb_scn_cmd_stats *c, const struct tb_scn_criteria *crit, double rate_hz,
+                    double t_s, double cmd_nm);
 /** RMS of command − low-pass over the cycles judged, N·m (0 before any). */
 double tb_scn_cmd_chatter_nm(const struct tb_scn_cmd_stats *c);
 /** Share of the cycles judged at the limit, % (0 before any). */
@@ -302,7 +302,7 @@ struct tb_scn_run_stats {
   double max_speed_error_rad_s;
   double distance_m; /**< last distance received */
   enum tb_scn_sev max_severity;
-  double running_s; /**< time between both RUNNING and CMD_STOP */
+  double running_s;            /**< time between both RUNNING and CMD_STOP */
   struct tb_scn_cmd_stats cmd; /**< the torque command (tb_scn_seq_command) */
 };
 

@@ -68,8 +68,7 @@ struct tb_sth_ack {
  * @param why receives e.g. "seq 0..8999 left the history uncommitted (recorder h-12)"
  * @return 1 when the record is lost, else 0. No allocation.
  */
-int tb_sth_record_lost(const struct tb_sth *h, const struct tb_sth_ack *ack, char *why,
-                       size_t len);
+int tb_sth_record_lost(const struct tb_sth *h, const struct tb_sth_ack *ack, char *why, size_t len);
 
 #ifdef __cplusplus
 }
