@@ -110,33 +110,6 @@ static int fill_lookups(sqlite3 *db, const char *path, char *err, size_t err_len
   return TB_OK;
 }
 
-int store_schema_migrate(sqlite3 *db, const char *path, char *err, size_t err_len)
-{
-  int version = 0;
-  if (store_schema_version(db, &version) != TB_OK) {
-    store_set_err(err, err_len, "%s: reading user_version: %s", path, sqlite3_errmsg(db));
-    return TB_EIO;
-  }
-  if (version > TB_STORE_SCHEMA_VERSION) {
-    store_set_err(err, err_len,
-                  "%s: schema version %d is newer than this program's (%d): use the trackbench "
-                  "that wrote it",
-                  path, version, TB_STORE_SCHEMA_VERSION);
-    return TB_EPARSE;
-  }
-  /* One transaction: a database is at one version or the next, never half-way. */
-  if (exec(db, path, "BEGIN", err, err_len) != TB_OK)
-    return TB_EIO;
-  char set[64];
-  snprintf(set, sizeof set, "PRAGMA user_version = %d", TB_STORE_SCHEMA_VERSION);
-  if (fill_lookups(db, path, err, err_len) != TB_OK ||
-      exec(db, path, v1_sql, err, err_len) != TB_OK || exec(db, path, set, err, err_len) != TB_OK) {
-    sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
-    return TB_EIO;
-  }
-  return exec(db, path, "COMMIT", err, err_len);
-}
-
 int store_schema_check_read(sqlite3 *db, const char *path, char *err, size_t err_len)
 {
   int version = 0;
@@ -152,4 +125,22 @@ int store_schema_check_read(sqlite3 *db, const char *path, char *err, size_t err
     return TB_EPARSE;
   }
   return TB_OK;
+}
+
+int store_schema_migrate(sqlite3 *db, const char *path, char *err, size_t err_len)
+{
+  int ret = store_schema_check_read(db, path, err, err_len); /* not newer than this program */
+  if (ret != TB_OK)
+    return ret;
+  /* One transaction: a database is at one version or the next, never half-way. */
+  if (exec(db, path, "BEGIN", err, err_len) != TB_OK)
+    return TB_EIO;
+  char set[64];
+  snprintf(set, sizeof set, "PRAGMA user_version = %d", TB_STORE_SCHEMA_VERSION);
+  if (fill_lookups(db, path, err, err_len) != TB_OK ||
+      exec(db, path, v1_sql, err, err_len) != TB_OK || exec(db, path, set, err, err_len) != TB_OK) {
+    sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+    return TB_EIO;
+  }
+  return exec(db, path, "COMMIT", err, err_len);
 }
